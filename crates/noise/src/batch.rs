@@ -1,0 +1,329 @@
+//! Batch noise generators: N samples at once, through a real FFT.
+//!
+//! Two methods for the power laws ([`Method`]):
+//!
+//! * [`Method::Spectral`] (default) — Timmer & König 1995 ("On generating power law
+//!   noise", A&A 300, 707): Gaussian Fourier coefficients of variance `S₁(f_k) Δf` on the
+//!   grid `f_k = k fs/M`, an inverse real FFT, the first `N` of `M` samples. The PSD is the
+//!   **continuous** law `h f^α` exactly at every grid frequency up to `fs/2`; there is no
+//!   power below the low cut-off `f_min = fs/M`. `M` is the smallest 2^a·3^b·5^c ≥ 2N, so
+//!   the output is not periodic (a plain N-point synthesis, as PyPI `colorednoise` does,
+//!   wraps its end onto its start) and `f_min ≤ fs/(2N)`.
+//! * [`Method::FractionalDifference`] — Kasdin & Walter 1992 ("Discrete simulation of
+//!   power law noise", IEEE FCS): white noise convolved (by FFT) with the impulse response
+//!   of `(1 − z⁻¹)^{−α/2}`: `h_0 = 1`, `h_k = h_{k−1}(k − 1 − α/2)/k`. This is the
+//!   **discrete** law `h (sin(πfT)/(πT))^α` of [`crate::stream`], started from rest at
+//!   `k = 0`: red is exactly a random walk from 0, violet exactly differenced white.
+//!
+//! Gauss–Markov terms use their exact recursion started stationary, the ramp is `±R·kT`.
+//! Each call draws from the caller's RNG in a fixed order, so a seed pins the output.
+
+use crate::error::{Result, at_least, positive};
+use crate::model::NoiseModel;
+use crate::powerlaw::{Color, PowerLaw};
+use crate::stream::Term;
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+use realfft::RealFftPlanner;
+use realfft::num_complex::Complex;
+use std::f64::consts::PI;
+
+/// How a batch power law is synthesised (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Timmer & König: exact continuous power law on the FFT grid.
+    #[default]
+    Spectral,
+    /// Kasdin & Walter: exact discrete power law, from rest.
+    FractionalDifference,
+}
+
+/// Smallest `2^a 3^b 5^c ≥ n` (FFT sizes rustfft handles fastest).
+pub fn fast_len(n: usize) -> usize {
+    let mut best = usize::MAX;
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut m = p35;
+            while m < n {
+                m *= 2;
+            }
+            best = best.min(m);
+            p35 = match p35.checked_mul(3) {
+                Some(v) => v,
+                None => break,
+            };
+        }
+        p5 = match p5.checked_mul(5) {
+            Some(v) => v,
+            None => break,
+        };
+    }
+    best
+}
+
+fn gauss_vec<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Vec<f64> {
+    (0..n).map(|_| rng.sample(StandardNormal)).collect()
+}
+
+/// `n` samples of power law `pl` at sample rate `fs` [Hz] by `method`.
+///
+/// Units: `pl` is one-sided (`S₁(f) = h f^α`, unit²/Hz); the output is in unit.
+///
+/// ```
+/// use gyroalign_noise::{PowerLaw, batch::{power_law, Method}};
+/// use rand::SeedableRng;
+/// let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+/// let pink = PowerLaw::bias_instability(1e-5).unwrap();
+/// let x = power_law(&pink, 4096, 100.0, Method::Spectral, &mut rng).unwrap();
+/// assert_eq!(x.len(), 4096);
+/// ```
+pub fn power_law<R: Rng + ?Sized>(
+    pl: &PowerLaw,
+    n: usize,
+    fs: f64,
+    method: Method,
+    rng: &mut R,
+) -> Result<Vec<f64>> {
+    at_least("n", n, 1)?;
+    let fs = positive("fs", fs)?;
+    if pl.h() == 0.0 {
+        return Ok(vec![0.0; n]);
+    }
+    Ok(match method {
+        Method::Spectral => spectral(pl, n, fs, rng),
+        Method::FractionalDifference => fractional_difference(pl, n, fs, rng),
+    })
+}
+
+fn spectral<R: Rng + ?Sized>(pl: &PowerLaw, n: usize, fs: f64, rng: &mut R) -> Vec<f64> {
+    let m = fast_len(2 * n).max(2);
+    let df = fs / m as f64;
+    let half = m / 2;
+    // x_t = Σ_k X_k e^{2πikt/M} (unnormalised inverse): a bin 0 < k < M/2 adds variance
+    // 4 s_k² when Re, Im ~ N(0, s_k²); want S₁(f_k) Δf.
+    let mut spec: Vec<Complex<f64>> = Vec::with_capacity(half + 1);
+    spec.push(Complex::new(0.0, 0.0));
+    for k in 1..=half {
+        let f = k as f64 * df;
+        let var = pl.psd_one_sided(f) * df;
+        if k == half && m % 2 == 0 {
+            // The Nyquist bin is real and alone: variance S₁ Δf / 2.
+            let re: f64 = rng.sample(StandardNormal);
+            spec.push(Complex::new(re * (var / 2.0).sqrt(), 0.0));
+        } else {
+            let s = var.sqrt() / 2.0;
+            let re: f64 = rng.sample(StandardNormal);
+            let im: f64 = rng.sample(StandardNormal);
+            spec.push(Complex::new(re * s, im * s));
+        }
+    }
+    let mut planner = RealFftPlanner::<f64>::new();
+    let ifft = planner.plan_fft_inverse(m);
+    let mut out = ifft.make_output_vec();
+    ifft.process(&mut spec, &mut out)
+        .expect("spectrum built with the plan's length and real DC/Nyquist bins");
+    out.truncate(n);
+    out
+}
+
+fn fractional_difference<R: Rng + ?Sized>(
+    pl: &PowerLaw,
+    n: usize,
+    fs: f64,
+    rng: &mut R,
+) -> Vec<f64> {
+    let alpha = f64::from(pl.alpha());
+    // Same scale as the streaming form: c² = h fs^{α+1}/(2 (2π)^α).
+    let c = (pl.h() * fs.powf(alpha + 1.0) / (2.0 * (2.0 * PI).powf(alpha))).sqrt();
+    let w = gauss_vec(n, rng);
+    match pl.color() {
+        // The three exact integer cases need no FFT.
+        Color::White => w.into_iter().map(|v| c * v).collect(),
+        Color::Red => {
+            let mut acc = 0.0;
+            w.into_iter()
+                .map(|v| {
+                    acc += c * v;
+                    acc
+                })
+                .collect()
+        }
+        Color::Violet => {
+            let mut prev = 0.0;
+            w.into_iter()
+                .map(|v| {
+                    let y = c * (v - prev);
+                    prev = v;
+                    y
+                })
+                .collect()
+        }
+        Color::Pink | Color::Blue => {
+            let mut h = vec![0.0; n];
+            h[0] = 1.0;
+            for k in 1..n {
+                h[k] = h[k - 1] * (k as f64 - 1.0 - alpha / 2.0) / k as f64;
+            }
+            convolve_prefix(&w, &h).into_iter().map(|v| c * v).collect()
+        }
+    }
+}
+
+/// The first `a.len()` samples of the linear convolution of `a` and `b` (same length).
+fn convolve_prefix(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let n = a.len();
+    let m = fast_len(2 * n);
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(m);
+    let inv = planner.plan_fft_inverse(m);
+    let spectrum = |x: &[f64]| {
+        let mut buf = vec![0.0; m];
+        buf[..n].copy_from_slice(x);
+        let mut s = fwd.make_output_vec();
+        fwd.process(&mut buf, &mut s)
+            .expect("buffers sized by the plan");
+        s
+    };
+    let sa = spectrum(a);
+    let sb = spectrum(b);
+    let mut prod: Vec<Complex<f64>> = sa.iter().zip(&sb).map(|(x, y)| x * y / m as f64).collect();
+    // Round-off leaves tiny imaginary parts in the DC and Nyquist bins; they must be 0.
+    prod[0].im = 0.0;
+    if let Some(last) = prod.last_mut() {
+        last.im = 0.0;
+    }
+    let mut out = inv.make_output_vec();
+    inv.process(&mut prod, &mut out)
+        .expect("buffers sized by the plan");
+    out.truncate(n);
+    out
+}
+
+/// `n` samples of a whole [`NoiseModel`] at `fs` [Hz]: the sum of its terms, power laws by
+/// `method`, drawn in the order quantization, blue, white, pink, red, ramp, Gauss–Markov.
+pub fn model<R: Rng + ?Sized>(
+    model: &NoiseModel,
+    n: usize,
+    fs: f64,
+    method: Method,
+    rng: &mut R,
+) -> Result<Vec<f64>> {
+    model.validate()?;
+    at_least("n", n, 1)?;
+    let fs = positive("fs", fs)?;
+    let mut out = vec![0.0; n];
+    for pl in model.power_laws(fs) {
+        let x = power_law(&pl, n, fs, method, rng)?;
+        out.iter_mut().zip(x).for_each(|(o, v)| *o += v);
+    }
+    let mut add_stream = |mut t: Term, rng: &mut R| {
+        for o in out.iter_mut() {
+            *o += t.next(rng);
+        }
+    };
+    if model.rate_ramp > 0.0 {
+        let t = Term::ramp(model.rate_ramp, fs, rng)?;
+        add_stream(t, rng);
+    }
+    for gm in model.gauss_markov.iter().filter(|g| g.sigma > 0.0) {
+        let t = Term::gauss_markov(gm, fs, rng)?;
+        add_stream(t, rng);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    #[test]
+    fn fast_len_is_smallest_5_smooth() {
+        assert_eq!(fast_len(1), 1);
+        assert_eq!(fast_len(7), 8);
+        assert_eq!(fast_len(11), 12);
+        assert_eq!(fast_len(2_000_000), 2_000_000);
+        assert_eq!(fast_len(2_000_001), 2_025_000);
+        for n in 1..2000usize {
+            let m = fast_len(n);
+            let mut r = m;
+            for p in [2, 3, 5] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            assert_eq!(r, 1, "{m} not 5-smooth");
+            assert!(
+                m >= n
+                    && (n..m).all(|k| {
+                        let mut r = k;
+                        for p in [2, 3, 5] {
+                            while r % p == 0 {
+                                r /= p;
+                            }
+                        }
+                        r != 1
+                    })
+            );
+        }
+    }
+
+    #[test]
+    fn fractional_difference_matches_the_streaming_recursions_exactly() {
+        // With the same draws, Kasdin's white/red are the streaming forms sample for
+        // sample (violet differs only in w_{−1}: 0 here, drawn in the stream).
+        let fs = 100.0;
+        for (pl, color) in [
+            (PowerLaw::random_walk(1e-3).unwrap(), Color::White),
+            (PowerLaw::rate_random_walk(1e-5).unwrap(), Color::Red),
+        ] {
+            let x = power_law(
+                &pl,
+                1000,
+                fs,
+                Method::FractionalDifference,
+                &mut Xoshiro256PlusPlus::seed_from_u64(9),
+            )
+            .unwrap();
+            let mut r = Xoshiro256PlusPlus::seed_from_u64(9);
+            let mut t = Term::power_law(&pl, fs, 1e-4, &mut r).unwrap();
+            let y: Vec<f64> = (0..1000).map(|_| t.next(&mut r)).collect();
+            assert_eq!(x, y, "{color}");
+        }
+    }
+
+    #[test]
+    fn kasdin_pink_impulse_response_is_the_binomial_series() {
+        // (1 − z⁻¹)^{−1/2} = Σ C(2k,k)/4^k z^{−k}: 1, 1/2, 3/8, 5/16, 35/128.
+        let a = [1.0, 0.0, 0.0, 0.0, 0.0];
+        let mut h = [0.0; 5];
+        h[0] = 1.0;
+        for k in 1..5 {
+            h[k] = h[k - 1] * (k as f64 - 1.0 + 0.5) / k as f64;
+        }
+        let y = convolve_prefix(&a, &h);
+        for (got, want) in y.iter().zip([1.0, 0.5, 0.375, 0.3125, 35.0 / 128.0]) {
+            assert!((got - want).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn bad_input_is_named() {
+        let pl = PowerLaw::random_walk(1.0).unwrap();
+        let mut r = Xoshiro256PlusPlus::seed_from_u64(1);
+        let e = power_law(&pl, 0, 100.0, Method::Spectral, &mut r).unwrap_err();
+        assert_eq!(e.to_string(), "n has 0 points: at least 1 needed");
+        let e = power_law(&pl, 10, -1.0, Method::Spectral, &mut r).unwrap_err();
+        assert_eq!(e.to_string(), "fs = -1: must be finite and > 0");
+        let m = NoiseModel {
+            random_walk: f64::NAN,
+            ..NoiseModel::none()
+        };
+        let e = model(&m, 10, 100.0, Method::Spectral, &mut r).unwrap_err();
+        assert_eq!(e.to_string(), "random_walk = NaN: must be finite and >= 0");
+    }
+}

@@ -1,0 +1,553 @@
+//! Streaming noise generators: O(1) memory and O(1) cost per sample, for the simulation
+//! loop.
+//!
+//! Every generator draws from the caller's RNG (`R: Rng + ?Sized`), one standard normal
+//! per term and sample, so one RNG stream per Monte Carlo run drives all of a run's noise.
+//!
+//! # What each colour is, exactly
+//!
+//! Let `w_k` be unit white noise and `T = 1/fs`. The streaming forms realise the
+//! **discrete power law** `S₁(f) = h · (sin(πfT)/(πT))^α`, which equals `h f^α` for
+//! `f ≪ fs` (Kasdin 1995, "Discrete simulation of colored noise and stochastic processes
+//! and 1/f^α power law noise generation", Proc. IEEE 83(5), eq. 84):
+//!
+//! | colour | recursion | exact? | valid band |
+//! |---|---|---|---|
+//! | white | `y = c w_k` | exact | `(0, fs/2]` |
+//! | red | `y_k = y_{k−1} + c w_k`, `y_{−1} = 0` | exact (random walk from 0 at t = 0) | `(0, fs/2]` |
+//! | violet | `y_k = c (w_k − w_{k−1})` | exact | `(0, fs/2]` |
+//! | pink | IIR, below | within ±0.01 dB of the discrete law | `[5 f_low, fs/2]` |
+//! | blue | inverse of the pink IIR | within ±0.01 dB of the discrete law | `[5 f_low, fs/2]` |
+//!
+//! Against the *continuous* law `h f^α` of the batch generators the discrete law differs
+//! by the factor `(sinc(fT))^α`: less than 2.6 % (0.11 dB) for |α| ≤ 1 and 5.2 % for
+//! |α| = 2 below `fs/8`, 1.6 dB (α = ±1) at Nyquist.
+//!
+//! **The flicker IIR.** `(1 − z⁻¹)^{∓1/2}` is approximated by a product of first-order
+//! sections `(x + a_i)/(x + b_i)` in `x = 1 − z⁻¹` with interleaved real corners: the top
+//! eight fitted by least squares against `(2 sin πfT)^{−1}` on `[10⁻⁷ fs/2, fs/2]`
+//! (script `crates/noise/tools/design_flicker.py`), the rest a geometric lattice of two
+//! sections per decade continuing the fit downwards, down to one section below `f_low`. It runs in
+//! parallel form (partial fractions: `K` independent one-pole recursions and a weighted
+//! sum, no dependency chain across sections). At `fs = 100 Hz`, `f_low = 10⁻⁴ Hz` it has
+//! `K = 13` sections. Its states start from their **stationary** joint distribution
+//! (pivoted Cholesky of `P_ij = 1/(1 − p_i p_j)`), so a run does not begin with a
+//! transient hours long; below `f_low` the PSD is flat (white) at the level it has there.
+//!
+//! **Gauss–Markov** is discretised exactly and starts stationary. **Rate ramp** is
+//! `±R·kT`, its sign drawn once.
+
+use crate::error::{NoiseError, Result, non_negative, positive};
+use crate::model::{GaussMarkov, NoiseModel};
+use crate::powerlaw::{Color, PowerLaw};
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+use std::f64::consts::PI;
+
+#[inline(always)]
+fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+/// Top eight zero corners `a_i` of the pink sections, in `θ = 2πf/fs`
+/// (`tools/design_flicker.py`).
+const PINK_A: [f64; 8] = [
+    15.196956270604748,
+    1.4352080189016236,
+    0.3776732048091266,
+    0.12390241268298295,
+    0.04335343866703245,
+    0.015251455375778187,
+    0.005174685029308671,
+    0.0016656404831636186,
+];
+/// Top eight pole corners `b_i` of the pink sections, in `θ = 2πf/fs`.
+const PINK_B: [f64; 8] = [
+    3.573170758090511,
+    0.702459376938199,
+    0.21337905606649737,
+    0.07303078773854094,
+    0.025767185971082063,
+    0.008943624770256703,
+    0.0029511748572336014,
+    0.0009366633460581574,
+];
+/// `ln G` of the fit: `|H_pink|² = G (2 sin πfT)^{−1}`.
+const PINK_LN_GAIN: f64 = 3.6447829129503;
+/// Lattice ratio below the fitted sections: two sections per decade.
+const LATTICE_RATIO: f64 = 3.1622776601683795; // √10
+
+/// A streaming pink (`α = −1`) or blue (`α = +1`) generator.
+#[derive(Debug, Clone)]
+pub struct Flicker {
+    /// Poles of the parallel form.
+    p: Vec<f64>,
+    /// Residues.
+    r: Vec<f64>,
+    /// Direct term.
+    d: f64,
+    /// States (unit-variance input).
+    s: Vec<f64>,
+    /// Output scale.
+    c: f64,
+}
+
+impl Flicker {
+    /// A flicker generator of `color` (pink or blue) at one-sided level `h`, sample rate
+    /// `fs` [Hz], power law down to `f_low` [Hz] (`f_low ≤ fs/20`), started stationary.
+    pub fn new<R: Rng + ?Sized>(
+        color: Color,
+        h: f64,
+        fs: f64,
+        f_low: f64,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let sign = match color {
+            Color::Pink => -1,
+            Color::Blue => 1,
+            _ => {
+                return Err(NoiseError::invalid(
+                    "color",
+                    color,
+                    "must be pink or blue for a flicker generator",
+                ));
+            }
+        };
+        non_negative("h", h)?;
+        let fs = positive("fs", fs)?;
+        let f_low = positive("flicker_low_hz", f_low)?;
+        if f_low > fs / 20.0 {
+            return Err(NoiseError::invalid(
+                "flicker_low_hz",
+                f_low,
+                "must be <= fs/20 (at least a decade and a half of power law)",
+            ));
+        }
+        let theta_low = 2.0 * PI * f_low / fs;
+        // Corners (a: zeros, b: poles) of the pink design, down to f_low.
+        let mut corners: Vec<(f64, f64)> = Vec::new();
+        for i in 0.. {
+            let (a, b) = if i < PINK_A.len() {
+                (PINK_A[i], PINK_B[i])
+            } else {
+                let k = LATTICE_RATIO.powi((i + 1 - PINK_A.len()) as i32);
+                (PINK_A[7] / k, PINK_B[7] / k)
+            };
+            if b < theta_low / LATTICE_RATIO {
+                break;
+            }
+            corners.push(if sign < 0 { (a, b) } else { (b, a) });
+        }
+        // (x + a)/(x + b) with x = 1 − w = ((1+a)/(1+b)) (1 − w/(1+a))/(1 − w/(1+b)).
+        let z: Vec<f64> = corners.iter().map(|&(a, _)| 1.0 / (1.0 + a)).collect();
+        let p: Vec<f64> = corners.iter().map(|&(_, b)| 1.0 / (1.0 + b)).collect();
+        let g: f64 = corners
+            .iter()
+            .map(|&(a, b)| (1.0 + a) / (1.0 + b))
+            .product();
+        // Partial fractions H(w) = d + Σ r_i/(1 − p_i w); d = H(∞) = g Π z_i / Π p_i.
+        let d = g * z.iter().product::<f64>() / p.iter().product::<f64>();
+        let r: Vec<f64> = p
+            .iter()
+            .enumerate()
+            .map(|(i, &pi)| {
+                let num: f64 = z.iter().map(|&zj| 1.0 - zj / pi).product();
+                let den: f64 = p
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, &pj)| 1.0 - pj / pi)
+                    .product();
+                g * num / den
+            })
+            .collect();
+        let ln_gain = f64::from(-sign) * PINK_LN_GAIN;
+        // Output scale: (2/fs) c² |H|² = h (sin(πf/fs) fs/π)^α with |H|² = G (2 sin)^α.
+        let alpha = f64::from(sign);
+        let c = (h * fs.powf(alpha + 1.0) / (2.0 * (2.0 * PI).powf(alpha) * ln_gain.exp())).sqrt();
+        let mut me = Self {
+            s: vec![0.0; p.len()],
+            p,
+            r,
+            d,
+            c,
+        };
+        me.draw_stationary_state(rng);
+        Ok(me)
+    }
+
+    /// Number of first-order sections.
+    pub fn sections(&self) -> usize {
+        self.p.len()
+    }
+
+    /// Draws the states from their stationary joint distribution
+    /// `E[s_i s_j] = 1/(1 − p_i p_j)` (unit-variance input), by pivoted Cholesky:
+    /// directions with variance below 1e-14 of the largest are dropped.
+    fn draw_stationary_state<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let k = self.p.len();
+        let cov = |i: usize, j: usize| 1.0 / (1.0 - self.p[i] * self.p[j]);
+        // Pivoted Cholesky (Higham, "Accuracy and Stability of Numerical Algorithms",
+        // §10.3): L columns stored as Vec<[k]>.
+        let mut diag: Vec<f64> = (0..k).map(|i| cov(i, i)).collect();
+        let dmax = diag.iter().cloned().fold(0.0, f64::max);
+        let mut cols: Vec<Vec<f64>> = Vec::new();
+        let mut used = vec![false; k];
+        for _ in 0..k {
+            let (piv, &dp) = diag
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !used[*i])
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .expect("k > 0 unused pivots remain");
+            if dp <= 1e-14 * dmax {
+                break;
+            }
+            used[piv] = true;
+            let lpp = dp.sqrt();
+            let col: Vec<f64> = (0..k)
+                .map(|i| {
+                    if used[i] && i != piv {
+                        0.0
+                    } else {
+                        let s: f64 = cols.iter().map(|c| c[i] * c[piv]).sum();
+                        (cov(i, piv) - s) / lpp
+                    }
+                })
+                .collect();
+            for i in 0..k {
+                if !used[i] {
+                    diag[i] -= col[i] * col[i];
+                }
+            }
+            cols.push(col);
+        }
+        self.s.iter_mut().for_each(|s| *s = 0.0);
+        for col in &cols {
+            let z = gauss(rng);
+            for (s, l) in self.s.iter_mut().zip(col) {
+                *s += l * z;
+            }
+        }
+    }
+
+    /// Next sample.
+    #[inline]
+    pub fn next<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
+        let x = gauss(rng);
+        let mut y = self.d * x;
+        for ((s, &p), &r) in self.s.iter_mut().zip(&self.p).zip(&self.r) {
+            *s = p * *s + x;
+            y += r * *s;
+        }
+        self.c * y
+    }
+}
+
+/// One streaming term of a [`NoiseStream`].
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub enum Term {
+    /// `c w_k`.
+    White {
+        /// Scale.
+        c: f64,
+    },
+    /// `c (w_k − w_{k−1})`.
+    Violet {
+        /// Scale.
+        c: f64,
+        /// `w_{k−1}`.
+        prev: f64,
+    },
+    /// Random walk `y_k = y_{k−1} + c w_k` from 0.
+    Red {
+        /// Scale.
+        c: f64,
+        /// Current value.
+        y: f64,
+    },
+    /// Pink or blue IIR.
+    Flicker(Flicker),
+    /// Exact first-order Gauss–Markov.
+    GaussMarkov {
+        /// `e^{−T/T_c}`.
+        phi: f64,
+        /// `σ √(1 − φ²)`.
+        q: f64,
+        /// Current value.
+        x: f64,
+    },
+    /// `slope · k T`.
+    Ramp {
+        /// Signed slope times the sample interval [unit per sample].
+        step: f64,
+        /// Current value.
+        y: f64,
+    },
+}
+
+impl Term {
+    /// A power-law term at sample rate `fs`, flicker band down to `f_low`, started in its
+    /// stationary state where it has one (all but red).
+    pub fn power_law<R: Rng + ?Sized>(
+        pl: &PowerLaw,
+        fs: f64,
+        f_low: f64,
+        rng: &mut R,
+    ) -> Result<Self> {
+        let fs = positive("fs", fs)?;
+        let alpha = f64::from(pl.alpha());
+        // Discrete power law with the exact filters 1, (1−z⁻¹)^{±1}:
+        // c² = h fs^{α+1} / (2 (2π)^α).
+        let c = (pl.h() * fs.powf(alpha + 1.0) / (2.0 * (2.0 * PI).powf(alpha))).sqrt();
+        Ok(match pl.color() {
+            Color::White => Term::White { c },
+            Color::Red => Term::Red { c, y: 0.0 },
+            Color::Violet => Term::Violet {
+                c,
+                prev: gauss(rng),
+            },
+            Color::Pink | Color::Blue => {
+                Term::Flicker(Flicker::new(pl.color(), pl.h(), fs, f_low, rng)?)
+            }
+        })
+    }
+
+    /// A Gauss–Markov term at sample rate `fs`, started stationary.
+    pub fn gauss_markov<R: Rng + ?Sized>(gm: &GaussMarkov, fs: f64, rng: &mut R) -> Result<Self> {
+        gm.validate()?;
+        let fs = positive("fs", fs)?;
+        let phi = (-1.0 / (fs * gm.correlation_time)).exp();
+        // 1 − φ² by expm1 keeps its precision when T ≪ T_c.
+        let q = gm.sigma * (-(-2.0 / (fs * gm.correlation_time)).exp_m1()).sqrt();
+        Ok(Term::GaussMarkov {
+            phi,
+            q,
+            x: gm.sigma * gauss(rng),
+        })
+    }
+
+    /// A rate ramp of slope `±r` [unit/s] (sign drawn from `rng`) at sample rate `fs`.
+    pub fn ramp<R: Rng + ?Sized>(r: f64, fs: f64, rng: &mut R) -> Result<Self> {
+        non_negative("rate_ramp", r)?;
+        let fs = positive("fs", fs)?;
+        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        Ok(Term::Ramp {
+            step: sign * r / fs,
+            y: -sign * r / fs,
+        })
+    }
+
+    /// Next sample.
+    #[inline]
+    pub fn next<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
+        match self {
+            Term::White { c } => *c * gauss(rng),
+            Term::Violet { c, prev } => {
+                let w = gauss(rng);
+                let y = *c * (w - *prev);
+                *prev = w;
+                y
+            }
+            Term::Red { c, y } => {
+                *y += *c * gauss(rng);
+                *y
+            }
+            Term::Flicker(f) => f.next(rng),
+            Term::GaussMarkov { phi, q, x } => {
+                let out = *x;
+                *x = *phi * *x + *q * gauss(rng);
+                out
+            }
+            Term::Ramp { step, y } => {
+                *y += *step;
+                *y
+            }
+        }
+    }
+}
+
+/// The streaming noise of one sensor channel: the sum of its model's terms.
+///
+/// ```
+/// use gyroalign_noise::{NoiseModel, stream::NoiseStream};
+/// use rand::SeedableRng;
+/// let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+/// let model = NoiseModel { random_walk: 1e-3, bias_instability: 1e-5, ..NoiseModel::none() };
+/// let mut s = NoiseStream::new(&model, 100.0, &mut rng).unwrap();
+/// let x: Vec<f64> = (0..1000).map(|_| s.next(&mut rng)).collect();
+/// assert!(x.iter().all(|v| v.is_finite()));
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct NoiseStream {
+    terms: Vec<Term>,
+}
+
+impl NoiseStream {
+    /// Builds the terms of `model` at sample rate `fs` [Hz], drawing their initial states
+    /// from `rng` in a fixed order (quantization, blue, white, pink, red, ramp,
+    /// Gauss–Markov terms).
+    pub fn new<R: Rng + ?Sized>(model: &NoiseModel, fs: f64, rng: &mut R) -> Result<Self> {
+        model.validate()?;
+        let fs = positive("fs", fs)?;
+        let mut terms = Vec::new();
+        for pl in model.power_laws(fs) {
+            terms.push(Term::power_law(&pl, fs, model.flicker_low_hz, rng)?);
+        }
+        if model.rate_ramp > 0.0 {
+            terms.push(Term::ramp(model.rate_ramp, fs, rng)?);
+        }
+        for gm in model.gauss_markov.iter().filter(|g| g.sigma > 0.0) {
+            terms.push(Term::gauss_markov(gm, fs, rng)?);
+        }
+        Ok(Self { terms })
+    }
+
+    /// A stream of one term.
+    pub fn from_term(term: Term) -> Self {
+        Self { terms: vec![term] }
+    }
+
+    /// `true` if the stream always returns 0 (no terms) — then it draws nothing.
+    pub fn is_silent(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Next sample: the sum of the terms.
+    #[inline]
+    pub fn next<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
+        match self.terms.as_mut_slice() {
+            [] => 0.0,
+            [t] => t.next(rng),
+            ts => ts.iter_mut().map(|t| t.next(rng)).sum(),
+        }
+    }
+
+    /// Fills `out` with the next `out.len()` samples.
+    pub fn fill<R: Rng + ?Sized>(&mut self, out: &mut [f64], rng: &mut R) {
+        for v in out {
+            *v = self.next(rng);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    fn rng(seed: u64) -> Xoshiro256PlusPlus {
+        Xoshiro256PlusPlus::seed_from_u64(seed)
+    }
+
+    /// |H(e^{−iθ})|² of a flicker generator's parallel form.
+    fn response(f: &Flicker, theta: f64) -> f64 {
+        let (c, s) = (theta.cos(), theta.sin());
+        // w = e^{−iθ}; 1/(1 − p w)
+        let mut re = f.d;
+        let mut im = 0.0;
+        for (&p, &r) in f.p.iter().zip(&f.r) {
+            let (dr, di) = (1.0 - p * c, p * s);
+            let den = dr * dr + di * di;
+            re += r * dr / den;
+            im += r * -di / den;
+        }
+        re * re + im * im
+    }
+
+    #[test]
+    fn flicker_response_follows_the_discrete_power_law_over_its_band() {
+        let fs = 100.0;
+        let f_low = 1e-4;
+        for color in [Color::Pink, Color::Blue] {
+            let fl = Flicker::new(color, 1.0, fs, f_low, &mut rng(1)).unwrap();
+            assert_eq!(fl.sections(), 13);
+            let alpha = f64::from(color.alpha());
+            // One-sided PSD of the output: (2/fs) c² |H|²; target h (fs/π sin(πf/fs))^α.
+            let mut worst: f64 = 0.0;
+            for i in 0..=400 {
+                let f = 5.0 * f_low * (fs / 2.0 / (5.0 * f_low)).powf(i as f64 / 400.0);
+                let th = 2.0 * PI * f / fs;
+                let s = 2.0 / fs * fl.c * fl.c * response(&fl, th);
+                let target = (fs / PI * (PI * f / fs).sin()).powf(alpha);
+                worst = worst.max((10.0 * (s / target).log10()).abs());
+            }
+            // The fit's own error is 0.004 dB; truncating the lattice one section below
+            // f_low adds a little near 5 f_low (0.0067 dB measured). Deterministic: 0.01 dB.
+
+            assert!(worst < 0.01, "{color}: worst deviation {worst} dB");
+        }
+    }
+
+    #[test]
+    fn flicker_rejects_bad_bands() {
+        let e = Flicker::new(Color::Pink, 1.0, 100.0, 10.0, &mut rng(1)).unwrap_err();
+        assert!(e.to_string().starts_with("flicker_low_hz = 10"), "{e}");
+        let e = Flicker::new(Color::Red, 1.0, 100.0, 1e-3, &mut rng(1)).unwrap_err();
+        assert!(e.to_string().starts_with("color = red"), "{e}");
+        let e = Flicker::new(Color::Pink, f64::NAN, 100.0, 1e-3, &mut rng(1)).unwrap_err();
+        assert!(e.to_string().starts_with("h = NaN"), "{e}");
+    }
+
+    #[test]
+    fn stationary_start_has_the_stationary_variance() {
+        // The variance of the very first sample over many independent starts equals the
+        // long-run variance: no transient. Long-run variance of the parallel form with
+        // unit input: Σ_k (d δ_k0 + Σ r_i p_i^k)² = d² + 2d Σr_i + Σ_ij r_i r_j/(1 − p_i p_j).
+        let fs = 100.0;
+        let mut r = rng(7);
+        let proto = Flicker::new(Color::Pink, 1.0, fs, 1e-4, &mut r).unwrap();
+        let (d, p, rr) = (proto.d, &proto.p, &proto.r);
+        let mut var = d * d + 2.0 * d * rr.iter().sum::<f64>();
+        for i in 0..p.len() {
+            for j in 0..p.len() {
+                var += rr[i] * rr[j] / (1.0 - p[i] * p[j]);
+            }
+        }
+        var *= proto.c * proto.c;
+        let n = 20_000;
+        let mut sum2 = 0.0;
+        for _ in 0..n {
+            let mut f = Flicker::new(Color::Pink, 1.0, fs, 1e-4, &mut r).unwrap();
+            let x = f.next(&mut r);
+            sum2 += x * x;
+        }
+        let est = sum2 / n as f64;
+        // Sample variance of n Gaussian draws: relative std √(2/n) = 1 %; 4σ.
+        let tol = 4.0 * (2.0 / n as f64).sqrt();
+        assert!(((est - var) / var).abs() < tol, "est {est} want {var}");
+    }
+
+    #[test]
+    fn gauss_markov_and_ramp_are_exact() {
+        let gm = GaussMarkov {
+            sigma: 2.0,
+            correlation_time: 3.0,
+        };
+        let mut r = rng(3);
+        let mut t = Term::gauss_markov(&gm, 10.0, &mut r).unwrap();
+        if let Term::GaussMarkov { phi, q, .. } = t {
+            assert!((phi - (-1.0f64 / 30.0).exp()).abs() < 1e-15);
+            assert!((q * q + 4.0 * phi * phi - 4.0).abs() < 1e-12);
+        } else {
+            panic!("not a Gauss–Markov term");
+        }
+        let _ = t.next(&mut r);
+        let mut ramp = Term::ramp(0.5, 4.0, &mut r).unwrap();
+        let v: Vec<f64> = (0..4).map(|_| ramp.next(&mut r)).collect();
+        let s = v[1].signum();
+        assert_eq!(v, vec![0.0, s * 0.125, s * 0.25, s * 0.375]);
+    }
+
+    #[test]
+    fn empty_model_is_silent_and_draws_nothing() {
+        let mut r = rng(5);
+        let mut s = NoiseStream::new(&NoiseModel::none(), 100.0, &mut r).unwrap();
+        assert!(s.is_silent());
+        let before = r.clone();
+        assert_eq!(s.next(&mut r), 0.0);
+        assert_eq!(r, before);
+    }
+}
