@@ -44,7 +44,8 @@
 //!   (the long taus). Here, a tau whose decimated series is too short (or degenerate, e.g.
 //!   constant data) reuses the noise type identified at the nearest shorter tau, so that
 //!   every point has an edf; if no shorter tau has one, `α = 0` (white rate noise) is
-//!   assumed.
+//!   assumed. Between 30 and [`NOISE_ID_RELIABLE_POINTS`] points the identification may
+//!   only keep or lower `α` from one tau to the next (conservative error bars).
 //! * The identified `α` is clamped into the range Greenhall's EDF supports for the
 //!   statistic (`α + 2d > 1`, `−4 ≤ α ≤ 2`; `d = 2` for ADEV…TDEV, `d = 3` for the
 //!   Hadamard pair), where AllanTools would raise. The `alpha` reported is the one used.
@@ -68,6 +69,16 @@ pub const ONE_SIGMA_CI: f64 = 0.682_689_492_137_085_9;
 /// Minimum length of the (decimated) series for the lag-1 noise identification, as in
 /// AllanTools and Riley & Greenhall (2004).
 pub const NOISE_ID_MIN_POINTS: usize = 30;
+
+/// Below this many decimated points, [`deviation`] lets the lag-1 identification only
+/// keep or *lower* `α` relative to the previous (shorter) τ.
+///
+/// With 30–100 points the lag-1 estimate misclassifies often (white rate noise is called
+/// white phase noise, `α = 2`, in about 8 % of 32-point series), and a too-high `α` gives
+/// an edf orders of magnitude too large — error bars far too narrow. A too-low `α` only
+/// gives wider, conservative bars; and for a sum of power laws the dominant `α` can only
+/// fall as τ grows, so the rule rarely costs anything.
+pub const NOISE_ID_RELIABLE_POINTS: usize = 100;
 
 /// Greenhall's `J_max`, the longest exact sum before the table approximations.
 const J_MAX: f64 = 100.0;
@@ -341,14 +352,15 @@ pub fn deviation(
     };
     let mut last_alpha: Option<i32> = None;
     for (&m, &(dev, n, id)) in ms.iter().zip(&points) {
-        let alpha = match id {
-            Some(a) => {
-                let a = a.clamp(alpha_lo, alpha_hi);
-                last_alpha = Some(a);
-                a
+        let alpha = match (id, last_alpha) {
+            // Few points: the id may only keep or lower α (see NOISE_ID_RELIABLE_POINTS).
+            (Some(a), Some(prev)) if x.len().div_ceil(m) < NOISE_ID_RELIABLE_POINTS => {
+                a.clamp(alpha_lo, alpha_hi).min(prev)
             }
-            None => last_alpha.unwrap_or(0),
+            (Some(a), _) => a.clamp(alpha_lo, alpha_hi),
+            (None, prev) => prev.unwrap_or(0),
         };
+        last_alpha = Some(alpha);
         let edf = edf_greenhall(
             alpha,
             d,

@@ -15,6 +15,16 @@
 //!   **discrete** law `h (sin(πfT)/(πT))^α` of [`crate::stream`], started from rest at
 //!   `k = 0`: red is exactly a random walk from 0, violet exactly differenced white.
 //!
+//! **Which to use.** The two agree for `f ≪ fs`, so for white, pink and red noise the
+//! choice hardly matters. Violet and blue have their power at Nyquist, where they differ
+//! by up to `(π/2)^α`: the IEEE quantization coefficient Q is *defined* by the discrete
+//! law (IEEE Std 952-1997 C.1.1: `S₂ = (4Q²/T) sin²(πfT)`), so
+//! [`Method::FractionalDifference`] gives exactly `σ²(τ) = 3Q²/τ²`, while
+//! [`Method::Spectral`] violet data have an Allan variance `2 ln 2` times larger (the
+//! continuous `f²` up to Nyquist, summed into phase sample by sample). Use the
+//! fractional difference to simulate a sensor from its IEEE coefficients, the spectral
+//! method for an exact continuous `h f^α` (what PyPI `colorednoise` produces).
+//!
 //! Gauss–Markov terms use their exact recursion started stationary, the ramp is `±R·kT`.
 //! Each call draws from the caller's RNG in a fixed order, so a seed pins the output.
 
@@ -68,7 +78,7 @@ fn gauss_vec<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Vec<f64> {
     (0..n).map(|_| rng.sample(StandardNormal)).collect()
 }
 
-/// `n` samples of power law `pl` at sample rate `fs` [Hz] by `method`.
+/// `n` samples of power law `pl` at sample rate `fs` (Hz) by `method`.
 ///
 /// Units: `pl` is one-sided (`S₁(f) = h f^α`, unit²/Hz); the output is in unit.
 ///
@@ -109,7 +119,7 @@ fn spectral<R: Rng + ?Sized>(pl: &PowerLaw, n: usize, fs: f64, rng: &mut R) -> V
     for k in 1..=half {
         let f = k as f64 * df;
         let var = pl.psd_one_sided(f) * df;
-        if k == half && m % 2 == 0 {
+        if k == half && m.is_multiple_of(2) {
             // The Nyquist bin is real and alone: variance S₁ Δf / 2.
             let re: f64 = rng.sample(StandardNormal);
             spec.push(Complex::new(re * (var / 2.0).sqrt(), 0.0));
@@ -202,7 +212,7 @@ fn convolve_prefix(a: &[f64], b: &[f64]) -> Vec<f64> {
     out
 }
 
-/// `n` samples of a whole [`NoiseModel`] at `fs` [Hz]: the sum of its terms, power laws by
+/// `n` samples of a whole [`NoiseModel`] at `fs` (Hz): the sum of its terms, power laws by
 /// `method`, drawn in the order quantization, blue, white, pink, red, ramp, Gauss–Markov.
 pub fn model<R: Rng + ?Sized>(
     model: &NoiseModel,
@@ -252,7 +262,7 @@ mod tests {
             let m = fast_len(n);
             let mut r = m;
             for p in [2, 3, 5] {
-                while r % p == 0 {
+                while r.is_multiple_of(p) {
                     r /= p;
                 }
             }
@@ -262,7 +272,7 @@ mod tests {
                     && (n..m).all(|k| {
                         let mut r = k;
                         for p in [2, 3, 5] {
-                            while r % p == 0 {
+                            while r.is_multiple_of(p) {
                                 r /= p;
                             }
                         }

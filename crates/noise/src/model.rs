@@ -16,12 +16,12 @@ use std::f64::consts::PI;
 pub struct GaussMarkov {
     /// Stationary standard deviation σ [unit].
     pub sigma: f64,
-    /// Correlation time `T_c = 1/μ` [s].
+    /// Correlation time `T_c = 1/μ` (s).
     pub correlation_time: f64,
 }
 
 impl GaussMarkov {
-    /// Allan variance at `tau` [s] (exact for the continuous process; IEEE Std 952 C.1.6,
+    /// Allan variance at `tau` (s) (exact for the continuous process; IEEE Std 952 C.1.6,
     /// El-Sheimy et al. 2008 eq. 14 with `q_c² = 2σ²/T_c`):
     /// `σ²(τ) = (2σ²T_c/τ) [1 − (T_c/2τ)(3 − 4e^{−τ/T_c} + e^{−2τ/T_c})]`.
     pub fn allan_variance(&self, tau: f64) -> f64 {
@@ -87,7 +87,7 @@ pub struct NoiseModel {
     pub flicker_angle: f64,
     /// Exponentially correlated terms.
     pub gauss_markov: Vec<GaussMarkov>,
-    /// Lower edge of the flicker (pink, blue) power laws [Hz]; below it their PSD is flat.
+    /// Lower edge of the flicker (pink, blue) power laws (Hz); below it their PSD is flat.
     pub flicker_low_hz: f64,
 }
 
@@ -194,7 +194,7 @@ impl NoiseModel {
         v
     }
 
-    /// Model Allan variance at `tau` [s] for data sampled at `fs` [Hz]: the sum of the
+    /// Model Allan variance at `tau` (s) for data sampled at `fs` (Hz): the sum of the
     /// terms' asymptotic IEEE Std 952 forms (table above).
     pub fn allan_variance(&self, tau: f64, fs: f64) -> f64 {
         let pl: f64 = self

@@ -116,7 +116,7 @@ impl PowerLaw {
         Ok(Self { color, h })
     }
 
-    /// Angle (velocity) quantization `q` [unit·s] at sample rate `fs` [Hz]: violet.
+    /// Angle (velocity) quantization `q` [unit·s] at sample rate `fs` (Hz): violet.
     pub fn quantization(q: f64, fs: f64) -> Result<Self> {
         crate::error::non_negative("quantization", q)?;
         let fs = positive("fs", fs)?;
@@ -166,13 +166,13 @@ impl PowerLaw {
         0.5 * self.psd_one_sided(f.abs())
     }
 
-    /// Allan variance of this noise at `tau` [s], sampled at `fs` [Hz] (so with the
+    /// Allan variance of this noise at `tau` (s), sampled at `fs` (Hz) (so with the
     /// high cut-off `f_h = fs/2` that white and flicker angle noise need).
     ///
     /// NIST SP 1065 Table 6 (Barnes et al. 1971), one-sided `h_α`:
     /// violet `3 f_h h₂/(4π²τ²)`, blue `h₁ (1.038 + 3 ln(2π f_h τ))/(4π²τ²)`,
     /// white `h₀/(2τ)`, pink `2 ln 2 · h₋₁`, red `(2π²/3) h₋₂ τ`. These are the
-    /// asymptotic forms (τ ≫ 1/f_h); [`crate::NoiseModel::allan_variance_exact`] evaluates
+    /// asymptotic forms (τ ≫ 1/f_h); [`crate::allan_variance_from_psd`] evaluates
     /// paper eq. 5 itself.
     pub fn allan_variance(&self, tau: f64, fs: f64) -> f64 {
         let fh = fs / 2.0;

@@ -94,7 +94,7 @@ pub struct Flicker {
 
 impl Flicker {
     /// A flicker generator of `color` (pink or blue) at one-sided level `h`, sample rate
-    /// `fs` [Hz], power law down to `f_low` [Hz] (`f_low ≤ fs/20`), started stationary.
+    /// `fs` (Hz), power law down to `f_low` (Hz) (`f_low ≤ fs/20`), started stationary.
     pub fn new<R: Rng + ?Sized>(
         color: Color,
         h: f64,
@@ -385,7 +385,7 @@ pub struct NoiseStream {
 }
 
 impl NoiseStream {
-    /// Builds the terms of `model` at sample rate `fs` [Hz], drawing their initial states
+    /// Builds the terms of `model` at sample rate `fs` (Hz), drawing their initial states
     /// from `rng` in a fixed order (quantization, blue, white, pink, red, ramp,
     /// Gauss–Markov terms).
     pub fn new<R: Rng + ?Sized>(model: &NoiseModel, fs: f64, rng: &mut R) -> Result<Self> {
