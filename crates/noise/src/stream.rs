@@ -16,8 +16,8 @@
 //! | white | `y = c w_k` | exact | `(0, fs/2]` |
 //! | red | `y_k = y_{k−1} + c w_k`, `y_{−1} = 0` | exact (random walk from 0 at t = 0) | `(0, fs/2]` |
 //! | violet | `y_k = c (w_k − w_{k−1})` | exact | `(0, fs/2]` |
-//! | pink | IIR, below | within ±0.01 dB of the discrete law | `[5 f_low, fs/2]` |
-//! | blue | inverse of the pink IIR | within ±0.01 dB of the discrete law | `[5 f_low, fs/2]` |
+//! | pink | IIR, below | within ±0.04 dB (1 %) of the discrete law | `[5 f_low, fs/2]` |
+//! | blue | inverse of the pink IIR | within ±0.04 dB (1 %) of the discrete law | `[5 f_low, fs/2]` |
 //!
 //! Against the *continuous* law `h f^α` of the batch generators the discrete law differs
 //! by the factor `(sinc(fT))^α`: less than 2.6 % (0.11 dB) for |α| ≤ 1 and 5.2 % for
@@ -26,11 +26,12 @@
 //! **The flicker IIR.** `(1 − z⁻¹)^{∓1/2}` is approximated by a product of first-order
 //! sections `(x + a_i)/(x + b_i)` in `x = 1 − z⁻¹` with interleaved real corners: the top
 //! eight fitted by least squares against `(2 sin πfT)^{−1}` on `[10⁻⁷ fs/2, fs/2]`
-//! (script `crates/noise/tools/design_flicker.py`), the rest a geometric lattice of two
-//! sections per decade continuing the fit downwards, down to one section below `f_low`. It runs in
+//! (script `crates/noise/tools/design_flicker.py`), the rest a geometric lattice of 1.5
+//! sections per decade continuing the fit downwards, down to one section below `f_low`
+//! (two per decade would fit to 0.004 dB but cost 30 % more per sample). It runs in
 //! parallel form (partial fractions: `K` independent one-pole recursions and a weighted
 //! sum, no dependency chain across sections). At `fs = 100 Hz`, `f_low = 10⁻⁴ Hz` it has
-//! `K = 13` sections. Its states start from their **stationary** joint distribution
+//! `K = 10` sections. Its states start from their **stationary** joint distribution
 //! (pivoted Cholesky of `P_ij = 1/(1 − p_i p_j)`), so a run does not begin with a
 //! transient hours long; below `f_low` the PSD is flat (white) at the level it has there.
 //!
@@ -52,30 +53,30 @@ fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 /// Top eight zero corners `a_i` of the pink sections, in `θ = 2πf/fs`
 /// (`tools/design_flicker.py`).
 const PINK_A: [f64; 8] = [
-    15.196956270604748,
-    1.4352080189016236,
-    0.3776732048091266,
-    0.12390241268298295,
-    0.04335343866703245,
-    0.015251455375778187,
-    0.005174685029308671,
-    0.0016656404831636186,
+    9.761292979529603,
+    0.8479440375700167,
+    0.19170301355128386,
+    0.05176819485892724,
+    0.014602168349122466,
+    0.004104521148941768,
+    0.0010840250825343756,
+    0.0002501760569003261,
 ];
 /// Top eight pole corners `b_i` of the pink sections, in `θ = 2πf/fs`.
 const PINK_B: [f64; 8] = [
-    3.573170758090511,
-    0.702459376938199,
-    0.21337905606649737,
-    0.07303078773854094,
-    0.025767185971082063,
-    0.008943624770256703,
-    0.0029511748572336014,
-    0.0009366633460581574,
+    2.223195996054062,
+    0.3873695974625946,
+    0.09864144997260345,
+    0.0274381695328958,
+    0.007766385830728151,
+    0.0021372241387876234,
+    0.0005301089609439644,
+    0.00011612652219962365,
 ];
 /// `ln G` of the fit: `|H_pink|² = G (2 sin πfT)^{−1}`.
-const PINK_LN_GAIN: f64 = 3.6447829129503;
-/// Lattice ratio below the fitted sections: two sections per decade.
-const LATTICE_RATIO: f64 = 3.1622776601683795; // √10
+const PINK_LN_GAIN: f64 = 3.212781405970938;
+/// Lattice ratio below the fitted sections: 1.5 sections per decade, `10^(2/3)`.
+const LATTICE_RATIO: f64 = 4.641588833612778;
 
 /// A streaming pink (`α = −1`) or blue (`α = +1`) generator.
 #[derive(Debug, Clone)]
@@ -90,7 +91,12 @@ pub struct Flicker {
     s: Vec<f64>,
     /// Output scale.
     c: f64,
+    /// Number of real sections (the arrays are padded beyond it).
+    sections: usize,
 }
+
+/// Width of the partial sums in [`Flicker::next`].
+const LANES: usize = 4;
 
 impl Flicker {
     /// A flicker generator of `color` (pink or blue) at one-sided level `h`, sample rate
@@ -165,20 +171,27 @@ impl Flicker {
         // Output scale: (2/fs) c² |H|² = h (sin(πf/fs) fs/π)^α with |H|² = G (2 sin)^α.
         let alpha = f64::from(sign);
         let c = (h * fs.powf(alpha + 1.0) / (2.0 * (2.0 * PI).powf(alpha) * ln_gain.exp())).sqrt();
+        let sections = p.len();
         let mut me = Self {
             s: vec![0.0; p.len()],
             p,
             r,
             d,
             c,
+            sections,
         };
         me.draw_stationary_state(rng);
+        // Pad to a multiple of LANES with inert sections (p = r = 0) for `next`.
+        let padded = sections.next_multiple_of(LANES);
+        me.p.resize(padded, 0.0);
+        me.r.resize(padded, 0.0);
+        me.s.resize(padded, 0.0);
         Ok(me)
     }
 
     /// Number of first-order sections.
     pub fn sections(&self) -> usize {
-        self.p.len()
+        self.sections
     }
 
     /// Draws the states from their stationary joint distribution
@@ -235,12 +248,21 @@ impl Flicker {
     #[inline]
     pub fn next<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
         let x = gauss(rng);
-        let mut y = self.d * x;
-        for ((s, &p), &r) in self.s.iter_mut().zip(&self.p).zip(&self.r) {
-            *s = p * *s + x;
-            y += r * *s;
+        // Four independent partial sums (the section arrays are padded to a multiple of
+        // four with p = r = 0): no serial dependency through the sum, so it vectorises.
+        let mut acc = [0.0; LANES];
+        for ((s, p), r) in self
+            .s
+            .chunks_exact_mut(LANES)
+            .zip(self.p.chunks_exact(LANES))
+            .zip(self.r.chunks_exact(LANES))
+        {
+            for j in 0..LANES {
+                s[j] = p[j] * s[j] + x;
+                acc[j] += r[j] * s[j];
+            }
         }
-        self.c * y
+        self.c * (self.d * x + acc.iter().sum::<f64>())
     }
 }
 
@@ -463,7 +485,7 @@ mod tests {
         let f_low = 1e-4;
         for color in [Color::Pink, Color::Blue] {
             let fl = Flicker::new(color, 1.0, fs, f_low, &mut rng(1)).unwrap();
-            assert_eq!(fl.sections(), 13);
+            assert_eq!(fl.sections(), 10);
             let alpha = f64::from(color.alpha());
             // One-sided PSD of the output: (2/fs) c² |H|²; target h (fs/π sin(πf/fs))^α.
             let mut worst: f64 = 0.0;
@@ -474,10 +496,11 @@ mod tests {
                 let target = (fs / PI * (PI * f / fs).sin()).powf(alpha);
                 worst = worst.max((10.0 * (s / target).log10()).abs());
             }
-            // The fit's own error is 0.004 dB; truncating the lattice one section below
-            // f_low adds a little near 5 f_low (0.0067 dB measured). Deterministic: 0.01 dB.
+            // The fit's own error is 0.034 dB (design_flicker.py); truncating the lattice
+            // one section below f_low adds almost nothing at 5 f_low (0.0343 dB measured
+            // in all). Deterministic, so no statistical margin: 0.04 dB.
 
-            assert!(worst < 0.01, "{color}: worst deviation {worst} dB");
+            assert!(worst < 0.04, "{color}: worst deviation {worst} dB");
         }
     }
 
