@@ -1,0 +1,73 @@
+//! Plant step speed against the cost of drawing its six Gaussian numbers.
+//!
+//! Read the ratios: `plant_step/stabilized_white` over `plant_step/six_gaussians` is one
+//! stabilized-mode step (six white-noise sensors, attitude update, gimbal angles) in units
+//! of the six raw draws it needs (target ≤ 2); `plant_step/servo_white` is the same in servo
+//! mode with the gimbals moving. Throughput is one element per iteration, so criterion
+//! prints steps/s.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
+use gyroalign_platform::{Command, Plant, PlantConfig};
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::hint::black_box;
+
+/// The default plant (paper's initial errors, 52° N) with white noise on all six sensors.
+fn noisy_config() -> PlantConfig {
+    PlantConfig {
+        gyro: GyroConfig {
+            noise: GyroNoiseConfig {
+                arw_deg_per_sqrt_h: 1e-3,
+                ..GyroNoiseConfig::default()
+            },
+            ..GyroConfig::default()
+        },
+        accel: AccelConfig {
+            noise: AccelNoiseConfig {
+                vrw_m_per_s_per_sqrt_h: 1e-4,
+                ..AccelNoiseConfig::default()
+            },
+            ..AccelConfig::default()
+        },
+        ..PlantConfig::default()
+    }
+}
+
+fn plant_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plant_step");
+    g.throughput(Throughput::Elements(1));
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    g.bench_function("six_gaussians", |b| {
+        b.iter(|| {
+            let v: [f64; 6] = std::array::from_fn(|_| rng.sample(StandardNormal));
+            black_box(v)
+        })
+    });
+    let cfg = noisy_config();
+    let mut plant = Plant::new(&cfg, &mut rng).unwrap();
+    let hold = Command::Stabilized {
+        rate: cfg.site.earth_rate_n(),
+    };
+    g.bench_function("stabilized_white", |b| {
+        b.iter(|| black_box(plant.step(black_box(&hold), &mut rng)))
+    });
+    let mut plant = Plant::new(&cfg, &mut rng).unwrap();
+    // The inner gimbal follows a ramp (0.1 mrad/s), so the servo never comes to rest.
+    let mut k = 0u64;
+    g.bench_function("servo_white", |b| {
+        b.iter(|| {
+            k += 1;
+            let turn = Command::Servo {
+                gimbal: Vector3::new(0.01, -0.02, k as f64 * 1e-6),
+            };
+            black_box(plant.step(black_box(&turn), &mut rng))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, plant_step);
+criterion_main!(benches);

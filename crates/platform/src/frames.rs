@@ -1,0 +1,357 @@
+//! Frames, rotations and every sign convention of the crate — written once, here.
+//!
+//! # Frames
+//!
+//! | frame | axes | what |
+//! |---|---|---|
+//! | i | inertial | non-rotating; coincides with n at t = 0 |
+//! | n | **ENU**: x east, y north, z up (right-handed) | local level navigation frame at the site (SPEC §1) |
+//! | b | body of the vehicle on the pad | coincides with n when the base heading, pitch and roll are 0 (for a rocket on the pad z_b is the longitudinal axis) |
+//! | p | platform (the sensor triads' axes) | the ideal aligned platform has **x_p = E, y_p = N, z_p = U** |
+//!
+//! **The paper's platform axes** are x_П up (the vehicle's longitudinal axis), y_П north,
+//! z_П east, so paper (x_П, y_П, z_П) = ours (z_p, y_p, x_p): the paper's vertical channel is
+//! our z, its east channel our x. (As printed, up–north–east is a *left*-handed triple —
+//! up × north = west; we read it as a relabelling of our right-handed axes.)
+//!
+//! # Attitude
+//!
+//! `C_p^n` is the direction cosine matrix taking platform coordinates to navigation
+//! coordinates, `v^n = C_p^n v^p`; its columns are the platform axes resolved in n. It is
+//! held as the unit quaternion `q_p^n` (Hamilton product, `q ⊗ v ⊗ q*` rotates `v` from p
+//! to n), so that composing frames is `q_p^n = q_b^n ⊗ q_p^b`. `C_n^p = (C_p^n)ᵀ`.
+//!
+//! # Misalignment φ (the alignment error)
+//!
+//! `φ = (φ_E, φ_N, φ_U)` is the rotation vector with `C_p^n = exp([φ×])` (`[φ×]` the
+//! cross-product matrix): the platform is n turned by |φ| about φ. Reported as
+//! **pitch = φ_E, roll = φ_N, heading = φ_U**. Signs, by the right-hand rule:
+//! * positive **pitch** (about East) lifts the platform's north axis y_p above the horizon;
+//!   the north accelerometer then reads `+g·φ_E`;
+//! * positive **roll** (about North) dips the platform's east axis x_p below the horizon;
+//!   the east accelerometer then reads `−g·φ_N`;
+//! * positive **heading** (about Up) turns the platform **counter-clockwise seen from
+//!   above**: x_p moves from east towards north. (This is the opposite sense to a compass
+//!   azimuth, which is clockwise from north.)
+//!
+//! For large angles φ is the exact log map ([`rotation_vector`]), never a small-angle
+//! shortcut. To first order `C_n^p f^n = f^n − φ × f^n`.
+//!
+//! # Euler angles (the paper's pitch ϑ, roll γ, heading ψ)
+//!
+//! `C_p^n = R_U(ψ) · R_E(ϑ) · R_N(γ)`: heading first about Up, then pitch about the once
+//! turned east axis, then roll about the twice turned north axis (intrinsic z–x–y), each
+//! `R_a(θ)` a right-handed rotation by θ about axis a. To first order (ϑ, γ, ψ) = φ, so the
+//! same names and signs hold. The base (vehicle) attitude on the pad uses the same sequence
+//! ([`attitude_from_euler`]). At ϑ = ±90° roll and heading are not separable; the
+//! decomposition then returns roll = 0.
+//!
+//! # Kinematics
+//!
+//! `Ċ_p^n = C_p^n [ω_np^p ×]` with `ω_np^p = ω_ip^p − C_n^p Ω^n` on a stationary base
+//! (Titterton & Weston, *Strapdown Inertial Navigation Technology*, 2nd ed., ch. 3: direction
+//! cosine and quaternion propagation). Because n turns at the constant rate `Ω^n` relative to
+//! i, the exact step for a constant platform rate `ω_ip^p` over `dt` is
+//!
+//! `C_p^n(t+dt) = exp(−[Ω^n×]dt) · C_p^n(t) · exp([ω_ip^p×]dt)`,
+//!
+//! the product of the Earth's rotation (a constant, precomputed once) and the platform's
+//! body rotation — the rotation-vector form of Savage, "Strapdown inertial navigation
+//! integration algorithm design, part 1: attitude algorithms", J. Guid. Control Dyn. 21(1),
+//! 1998, which is exact when the rate is constant over the step. The exponential is the
+//! quaternion form of Rodrigues' formula, with a Taylor series in θ² below θ = 0.2 rad that
+//! is exact to round-off ([`exp_rotation_vector`]).
+//!
+//! # Psi-angle error equation
+//!
+//! With the torquing command `ω_cmd = Ω^n` (the command of an aligned platform) and the gyro
+//! error ε, the platform's inertial rate is `ω_ip^p = Ω^n − ε`, so
+//! `ω_np^p = Ω^n − ε − (I − [φ×])Ω^n = −ε − Ω^n × φ` to first order, and since
+//! `Ċ_p^n ≈ [φ̇×]`:
+//!
+//! `φ̇ = −Ω^n × φ − ε`
+//!
+//! — the psi-angle equation of a stationary platform (Titterton & Weston, 2nd ed., ch. 12,
+//! attitude error propagation), with the sign fixed by our `C_p^n = exp([φ×])`.
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Pitch, roll and heading, in the unit the context names (rad in code, deg in a config key
+/// ending in `_deg`).
+///
+/// As a misalignment vector: pitch = φ_E, roll = φ_N, heading = φ_U ([`Self::from_vector`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PitchRollHeading {
+    /// Pitch: about East (the platform's x_p) [rad or as named].
+    pub pitch: f64,
+    /// Roll: about North (y_p).
+    pub roll: f64,
+    /// Heading: about Up (z_p), counter-clockwise seen from above.
+    pub heading: f64,
+}
+
+impl PitchRollHeading {
+    /// From a misalignment vector `(φ_E, φ_N, φ_U)`.
+    pub fn from_vector(v: &Vector3<f64>) -> Self {
+        Self {
+            pitch: v.x,
+            roll: v.y,
+            heading: v.z,
+        }
+    }
+
+    /// As a vector `(pitch, roll, heading)` = `(φ_E, φ_N, φ_U)`.
+    pub fn to_vector(&self) -> Vector3<f64> {
+        Vector3::new(self.pitch, self.roll, self.heading)
+    }
+
+    /// Every angle multiplied by `k` (e.g. [`crate::units::DEG`] to turn degrees to rad).
+    pub fn scaled(&self, k: f64) -> Self {
+        Self::from_vector(&(self.to_vector() * k))
+    }
+}
+
+/// Below this θ² the exponential uses its Taylor series (θ < 0.2 rad: the first neglected
+/// term of `cos(θ/2)` is `(θ/2)¹⁰/10! < 3·10⁻¹⁷`).
+const EXP_SERIES_MAX_THETA2: f64 = 0.04;
+/// Below this θ² two terms fewer suffice (θ < 10⁻³ rad: `(θ/2)⁶/720 < 3·10⁻²²`), the usual
+/// case of one step of a platform's motion.
+const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
+/// Below this `u = |q_v|/q_w` the log uses the series of `atan(u)/u` (first neglected term
+/// `u¹⁰/11 < 10⁻¹⁸`).
+const LOG_SERIES_MAX_U2: f64 = 4e-4;
+
+/// `exp([r×])` as a unit quaternion: the rotation by |r| \[rad\] about r.
+///
+/// Rodrigues' formula in quaternion form, `q = (cos(θ/2), sin(θ/2)/θ · r)`, exact to
+/// round-off for every θ: a Taylor series in θ² for θ < 0.2 rad (no transcendental
+/// function, no cancellation), `sin_cos` above.
+#[inline]
+pub fn exp_rotation_vector(r: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let t2 = r.norm_squared();
+    let (c, s) = if t2 < EXP_SERIES_MAX_THETA2 {
+        // Horner in x² = (θ/2)², reciprocal coefficients folded at compile time (no division).
+        let x2 = 0.25 * t2;
+        if t2 < EXP_SHORT_SERIES_MAX_THETA2 {
+            let c = 1.0 - x2 * (1.0 / 2.0 - x2 * (1.0 / 24.0));
+            let s = 0.5 * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0)));
+            return UnitQuaternion::new_unchecked(Quaternion::new(c, s * r.x, s * r.y, s * r.z));
+        }
+        let c =
+            1.0 - x2 * (1.0 / 2.0 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40_320.0))));
+        let s = 0.5
+            * (1.0
+                - x2 * (1.0 / 6.0
+                    - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362_880.0)))));
+        (c, s)
+    } else {
+        let t = t2.sqrt();
+        let (s, c) = (0.5 * t).sin_cos();
+        (c, s / t)
+    };
+    UnitQuaternion::new_unchecked(Quaternion::new(c, s * r.x, s * r.y, s * r.z))
+}
+
+/// The rotation vector of `q` (log map) \[rad\], angle in `[0, π]`.
+///
+/// `2 atan(|v|/w) · v/|v|` with the sign of `q` chosen so that `w ≥ 0`; a series of
+/// `atan(u)/u` for small angles (exact to round-off, unlike `acos(w)`, which loses half
+/// the digits near the identity). Scale-invariant in `q`, so a slightly non-unit `q` gives
+/// the rotation it represents.
+#[inline]
+pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let q = q.quaternion();
+    let (w, v) = if q.w < 0.0 {
+        (-q.w, -q.imag())
+    } else {
+        (q.w, q.imag())
+    };
+    let s2 = v.norm_squared();
+    if s2 < LOG_SERIES_MAX_U2 * w * w {
+        let inv_w = 1.0 / w;
+        let u2 = s2 * inv_w * inv_w;
+        let atan_u_over_u =
+            1.0 - u2 * (1.0 / 3.0 - u2 * (1.0 / 5.0 - u2 * (1.0 / 7.0 - u2 * (1.0 / 9.0))));
+        v * (2.0 * atan_u_over_u * inv_w)
+    } else {
+        let s = s2.sqrt();
+        v * (2.0 * s.atan2(w) / s)
+    }
+}
+
+/// The misalignment vector φ = (φ_E, φ_N, φ_U) \[rad\] of a platform attitude `C_p^n`:
+/// `C_p^n = exp([φ×])` (module doc).
+pub fn misalignment(attitude: &UnitQuaternion<f64>) -> Vector3<f64> {
+    rotation_vector(attitude)
+}
+
+/// The platform attitude `C_p^n = exp([φ×])` of a misalignment φ \[rad\].
+pub fn attitude_from_misalignment(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
+    exp_rotation_vector(phi)
+}
+
+/// `C = R_U(heading) · R_E(pitch) · R_N(roll)` [angles in rad] (module doc, Euler angles).
+pub fn attitude_from_euler(e: &PitchRollHeading) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), e.heading)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), e.pitch)
+        * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), e.roll)
+}
+
+/// The Euler pitch, roll, heading \[rad\] of `C`, inverse of [`attitude_from_euler`]:
+/// pitch in `[−π/2, π/2]`, roll and heading in `(−π, π]`.
+pub fn euler(attitude: &UnitQuaternion<f64>) -> PitchRollHeading {
+    // C = R_z(ψ) R_x(ϑ) R_y(γ): C₂₁ = sin ϑ, (C₂₀, C₂₂) = cos ϑ (−sin γ, cos γ),
+    // (C₀₁, C₁₁) = cos ϑ (−sin ψ, cos ψ).
+    let c = attitude.to_rotation_matrix();
+    let c = c.matrix();
+    PitchRollHeading {
+        pitch: c[(2, 1)].atan2(c[(2, 0)].hypot(c[(2, 2)])),
+        roll: (-c[(2, 0)]).atan2(c[(2, 2)]),
+        heading: (-c[(0, 1)]).atan2(c[(1, 1)]),
+    }
+}
+
+/// `R_x(a₀) · R_y(a₁) · R_z(a₂)` \[rad\]: the x–y–z rotation sequence of the gimbals
+/// ([`crate::gimbal`]) and of the base sway.
+#[inline]
+pub fn rotation_xyz(a: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let (sx, cx) = (0.5 * a.x).sin_cos();
+    let (sy, cy) = (0.5 * a.y).sin_cos();
+    let (sz, cz) = (0.5 * a.z).sin_cos();
+    // (cx + sx i)(cy + sy j)(cz + sz k), expanded.
+    UnitQuaternion::new_unchecked(Quaternion::new(
+        cx * cy * cz - sx * sy * sz,
+        sx * cy * cz + cx * sy * sz,
+        cx * sy * cz - sx * cy * sz,
+        cx * cy * sz + sx * sy * cz,
+    ))
+}
+
+/// The axes of the x–y–z sequence resolved in the final frame, as the columns of a matrix
+/// `J(a)` \[dimensionless\]: the angular velocity of `R_x(a₀)R_y(a₁)R_z(a₂)` relative to its
+/// base, in final-frame axes, is `J(a) · ȧ`.
+///
+/// Columns: first axis `R_z(−a₂)R_y(−a₁) e_x = (cos a₁ cos a₂, −cos a₁ sin a₂, sin a₁)`,
+/// second `R_z(−a₂) e_y = (sin a₂, cos a₂, 0)`, third `e_z`. Singular when cos a₁ = 0.
+#[inline]
+pub fn rate_axes_xyz(a: &Vector3<f64>) -> Matrix3<f64> {
+    let (s1, c1) = a.y.sin_cos();
+    let (s2, c2) = a.z.sin_cos();
+    Matrix3::new(c1 * c2, s2, 0.0, -c1 * s2, c2, 0.0, s1, 0.0, 1.0)
+}
+
+/// [`rotation_xyz`] and [`rate_axes_xyz`] together, from one set of half-angle sines and
+/// cosines (three `sin_cos` instead of five).
+#[inline]
+pub(crate) fn rotation_and_axes_xyz(a: &Vector3<f64>) -> (UnitQuaternion<f64>, Matrix3<f64>) {
+    let (sx, cx) = (0.5 * a.x).sin_cos();
+    let (sy, cy) = (0.5 * a.y).sin_cos();
+    let (sz, cz) = (0.5 * a.z).sin_cos();
+    let q = UnitQuaternion::new_unchecked(Quaternion::new(
+        cx * cy * cz - sx * sy * sz,
+        sx * cy * cz + cx * sy * sz,
+        cx * sy * cz - sx * cy * sz,
+        cx * cy * sz + sx * sy * cz,
+    ));
+    // Double-angle formulas for the full angles a₁, a₂.
+    let (s1, c1) = (2.0 * sy * cy, cy * cy - sy * sy);
+    let (s2, c2) = (2.0 * sz * cz, cz * cz - sz * sz);
+    let j = Matrix3::new(c1 * c2, s2, 0.0, -c1 * s2, c2, 0.0, s1, 0.0, 1.0);
+    (q, j)
+}
+
+/// The rotation `R(a)ᵀ R(a + Δ)` of the x–y–z sequence over an angle increment Δ, from the
+/// axes `J(a)` of [`rate_axes_xyz`] at the start: exactly
+/// `exp(J₀Δ₀) ⊗ exp(J₁Δ₁) ⊗ exp(J₂Δ₂)` (since `R_x(a₀+Δ₀) = R_x(a₀)R_x(Δ₀)` and
+/// `Rᵀ R_a(Δ) R = exp([Rᵀe_a ×]Δ)`), computed from small quantities only, so a small
+/// increment keeps its full relative precision.
+#[inline]
+pub(crate) fn increment_xyz(axes: &Matrix3<f64>, d: &Vector3<f64>) -> UnitQuaternion<f64> {
+    exp_rotation_vector(&(axes.column(0) * d.x))
+        * exp_rotation_vector(&(axes.column(1) * d.y))
+        * exp_rotation_vector(&(axes.column(2) * d.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// Angle of `a⁻¹ b` by the precise log map (nalgebra's `angle_to` goes through `acos`).
+    fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
+        rotation_vector(&(a.inverse() * b)).norm()
+    }
+
+    #[test]
+    fn exp_and_log_are_exact_to_round_off_on_both_branches() {
+        for &theta in &[1e-12, 1e-7, 1e-3, 0.1, 0.199_999, 0.200_001, 1.0, 3.0] {
+            let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+            let q = exp_rotation_vector(&(axis * theta));
+            let reference =
+                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), theta);
+            let d = (q.quaternion() - reference.quaternion()).norm();
+            assert!(d < 2e-16, "theta {theta}: {d}");
+            assert!((q.quaternion().norm() - 1.0).abs() < 3e-16);
+            let back = rotation_vector(&q);
+            assert!(
+                (back - axis * theta).norm() <= 4e-16 * theta.max(1e-300) + 1e-300,
+                "theta {theta}: {}",
+                (back - axis * theta).norm() / theta
+            );
+        }
+        // The log map picks the short way round and handles −q.
+        let q = exp_rotation_vector(&Vector3::new(0.0, 0.0, 1.5 * PI));
+        let r = rotation_vector(&q);
+        assert!((r - Vector3::new(0.0, 0.0, -0.5 * PI)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn misalignment_signs_match_the_accelerometer_picture() {
+        // f^p = C_n^p (0, 0, g): north accelerometer +g·pitch, east −g·roll.
+        let g = 9.8;
+        let phi = Vector3::new(1e-4, 2e-4, 0.0);
+        let f =
+            attitude_from_misalignment(&phi).inverse_transform_vector(&Vector3::new(0.0, 0.0, g));
+        assert!((f.x + g * phi.y).abs() < 1e-10 && (f.y - g * phi.x).abs() < 1e-10);
+        // Positive heading turns x_p from east towards north.
+        let x_p = attitude_from_misalignment(&Vector3::new(0.0, 0.0, 0.1)) * Vector3::x();
+        assert!(x_p.y > 0.0);
+    }
+
+    #[test]
+    fn euler_round_trips_and_agrees_with_phi_to_first_order() {
+        let e = PitchRollHeading {
+            pitch: 0.4,
+            roll: -1.2,
+            heading: 2.9,
+        };
+        let back = euler(&attitude_from_euler(&e));
+        assert!((back.to_vector() - e.to_vector()).norm() < 1e-14);
+        let small = Vector3::new(3e-5, 2e-5, 1e-5);
+        let e = euler(&attitude_from_misalignment(&small));
+        // Second-order difference: |φ|² scale.
+        assert!((e.to_vector() - small).norm() < 1e-9);
+    }
+
+    #[test]
+    fn xyz_increment_composes_exactly() {
+        let a = Vector3::new(0.3, -0.7, 2.0);
+        let d = Vector3::new(1e-3, -2e-3, 5e-4);
+        let exact = rotation_xyz(&a).inverse() * rotation_xyz(&(a + d));
+        let inc = increment_xyz(&rate_axes_xyz(&a), &d);
+        assert!(angle_between(&inc, &exact) < 1e-15);
+        // J(a)·ȧ is the relative angular velocity (first order).
+        let r = rotation_vector(&exact);
+        assert!((r - rate_axes_xyz(&a) * d).norm() < d.norm_squared());
+        let (q2, j2) = rotation_and_axes_xyz(&a);
+        assert!(angle_between(&q2, &rotation_xyz(&a)) < 1e-16);
+        assert!((j2 - rate_axes_xyz(&a)).amax() < 1e-15);
+        let q = rotation_xyz(&a);
+        let reference = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), a.x)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a.y)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a.z);
+        assert!(angle_between(&q, &reference) < 1e-15);
+    }
+}

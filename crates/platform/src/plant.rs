@@ -1,0 +1,572 @@
+//! The three-axis gimbal platform plant: what the alignment algorithms drive.
+//!
+//! # State
+//!
+//! The platform attitude `C_p^n` (a unit quaternion — full 3-D kinematics, never a
+//! small-angle shortcut), the true gimbal angles, the servo states, the stabilization-lag
+//! state (the platform's inertial rate), the base attitude with its sway, and one run's
+//! sensor triads (see [`crate::frames`] for every convention).
+//!
+//! # Drive modes, chosen by each step's [`Command`]
+//!
+//! * **Stabilized** (`Command::Stabilized { rate }`, the torquing command ω_cmd in platform
+//!   axes [rad/s]): the stabilization loops null the gyro output against the command, so
+//!   the platform's inertial rate solves the gyro model `m(ω_ip^p) = ω_cmd`:
+//!   `ω* = K⁻¹(ω_cmd − Δ − δ_on − δ(t))` (the step's noise sample held over the step) — the
+//!   gyro errors become platform drift, and with an ideal loop the gyros read exactly the
+//!   command. With a stabilization lag τ > 0 the rate follows ω* as a
+//!   first-order lag, stepped exactly (`ω ← ω* + (ω − ω*)e^{−dt/τ}`), the platform turning
+//!   by the lag's exact mean rate over the step. The attitude steps exactly for a rate
+//!   constant over the step: `C_p^n ← exp(−[Ω^n×]dt) · C_p^n · exp([ω_ip^p×]dt)`, the
+//!   Earth factor precomputed. The base is isolated: its sway changes only the gimbal
+//!   angles (bearing friction and imbalance torques are not modelled).
+//! * **Servo / caged** (`Command::Servo { gimbal }`, commanded gimbal angles \[rad\], absolute
+//!   and not wrapped): each gimbal follows its command through the second-order servo of
+//!   [`crate::servo`]; the platform is carried by the base, `C_p^n = C_b^n(t) · C_p^b(α)`,
+//!   and turns with the Earth, the base sway and the gimbal motion.
+//! * **Switching**: a Servo command after Stabilized ones **cages** the platform — the
+//!   servo engages at the current gimbal angles, at rest relative to the base; a Stabilized
+//!   command after Servo ones **frees** it — the loops take over at the current attitude and
+//!   inertial rate. The plant starts in stabilized mode.
+//!
+//! # Outputs ([`Measurement`], at the end of each step)
+//!
+//! * `gyro`: the mean inertial rate of the platform over the step, through the gyro model
+//!   [rad/s] — the angle increment over dt, exactly consistent with the attitude change
+//!   (in servo mode it is built from the gimbal, sway and Earth increments, each small, so
+//!   a platform at rest reads `C_n^p Ω^n` to round-off);
+//! * `accel`: the mean specific force `C_n^p g^n` over the step (trapezoid of its end values,
+//!   error `(ω dt)² g/12`), through the accelerometer model [m/s²]; the platform sits at the
+//!   centre of the sway (no lever arm);
+//! * `gimbal`: the angle-sensor readings (outer, middle, inner) \[rad\] at the step's end.
+//!
+//! The truth (attitude, misalignment, true gimbal angles) is only in [`Plant::truth`], for
+//! metrics.
+//!
+//! # Random draws
+//!
+//! At construction ([`Plant::new`]): the gyro triad, then the accelerometer triad (each as
+//! in [`crate::sensor`]), then the sway's random parts ([`crate::sway`]). Each step: gyro
+//! noise x, y, z; accelerometer noise x, y, z; sway x, y, z (enabled axes); angle-sensor
+//! noise outer, middle, inner (when σ > 0). Silent sources draw nothing.
+
+use crate::earth::SiteConfig;
+use crate::error::{PlatformError, Result, finite, non_negative, positive};
+use crate::frames::{
+    self, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
+    rotation_and_axes_xyz, rotation_vector, rotation_xyz,
+};
+use crate::gimbal::{self, AngleSensor, AngleTracker, GimbalConfig, check_lock};
+use crate::sensor::{AccelConfig, GyroConfig, Triad};
+use crate::servo::Servo;
+use crate::sway::{Sway, SwayConfig};
+use crate::units::DEG;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// The vehicle on the pad: its attitude in n and its sway.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaseConfig {
+    /// Body heading \[deg\] (about Up, counter-clockwise seen from above; [`crate::frames`]).
+    pub heading_deg: f64,
+    /// Body pitch \[deg\].
+    pub pitch_deg: f64,
+    /// Body roll \[deg\].
+    pub roll_deg: f64,
+    /// Wind sway.
+    pub sway: SwayConfig,
+}
+
+/// Everything a plant is built from (one run's random draws come from the RNG).
+///
+/// TOML, with every key optional:
+/// ```
+/// let cfg: gyroalign_platform::PlantConfig = toml::from_str(r#"
+///     dt_s = 0.01
+///     [site]
+///     latitude_deg = 45.0
+///     gravity = { fixed_m_per_s2 = 9.81 }
+///     [initial_misalignment_deg]
+///     pitch = 3.0
+///     roll = 2.0
+///     heading = 1.0
+///     [gyro.noise]
+///     arw_deg_per_sqrt_h = 1e-3
+/// "#).unwrap();
+/// assert!(cfg.validate().is_ok());
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// Time step \[s\], > 0. Default 0.01 (the paper's 100 Hz).
+    pub dt_s: f64,
+    /// Stabilization-loop time constant τ \[s\], ≥ 0; 0 = ideal. Default 0.
+    pub stabilization_lag_s: f64,
+    /// Where the pad is, and which gravity.
+    pub site: SiteConfig,
+    /// The vehicle's attitude and sway.
+    pub base: BaseConfig,
+    /// Initial platform attitude as the misalignment vector φ \[deg\]
+    /// (`C_p^n = exp([φ×])`, pitch = φ_E, roll = φ_N, heading = φ_U). Default the
+    /// paper's 3°, 2°, 1°.
+    pub initial_misalignment_deg: PitchRollHeading,
+    /// Gimbal lock margin, servos, angle sensors.
+    pub gimbal: GimbalConfig,
+    /// Gyro triad errors.
+    pub gyro: GyroConfig,
+    /// Accelerometer triad errors.
+    pub accel: AccelConfig,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.01,
+            stabilization_lag_s: 0.0,
+            site: SiteConfig::default(),
+            base: BaseConfig::default(),
+            initial_misalignment_deg: PitchRollHeading {
+                pitch: 3.0,
+                roll: 2.0,
+                heading: 1.0,
+            },
+            gimbal: GimbalConfig::default(),
+            gyro: GyroConfig::default(),
+            accel: AccelConfig::default(),
+        }
+    }
+}
+
+impl PlantConfig {
+    /// Checks every field; errors name it by its TOML path.
+    pub fn validate(&self) -> Result<()> {
+        positive("dt_s", self.dt_s)?;
+        non_negative("stabilization_lag_s", self.stabilization_lag_s)?;
+        self.site.validate()?;
+        finite("base.heading_deg", self.base.heading_deg)?;
+        finite("base.pitch_deg", self.base.pitch_deg)?;
+        finite("base.roll_deg", self.base.roll_deg)?;
+        self.base.sway.validate()?;
+        let m = &self.initial_misalignment_deg;
+        finite("initial_misalignment_deg.pitch", m.pitch)?;
+        finite("initial_misalignment_deg.roll", m.roll)?;
+        finite("initial_misalignment_deg.heading", m.heading)?;
+        self.gimbal.validate()?;
+        self.gyro.validate()?;
+        self.accel.validate()
+    }
+}
+
+/// What an algorithm sends to the plant for one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// Stabilized mode: torquing rate command ω_cmd in platform axes [rad/s].
+    Stabilized {
+        /// ω_cmd [rad/s].
+        rate: Vector3<f64>,
+    },
+    /// Servo (caged) mode: commanded gimbal angles (outer, middle, inner) \[rad\].
+    Servo {
+        /// α_c \[rad\].
+        gimbal: Vector3<f64>,
+    },
+}
+
+/// The drive mode the plant is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Stabilized (torquing) mode.
+    Stabilized,
+    /// Servo (caged) mode.
+    Servo,
+}
+
+/// What an algorithm sees after one step: sensor outputs and angle-sensor readings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Time at the end of the step \[s\].
+    pub t: f64,
+    /// Gyro outputs: mean inertial rate over the step, in platform axes [rad/s].
+    pub gyro: Vector3<f64>,
+    /// Accelerometer outputs: mean specific force over the step, platform axes [m/s²].
+    pub accel: Vector3<f64>,
+    /// Gimbal angle-sensor readings (outer, middle, inner) \[rad\], in (−π, π].
+    pub gimbal: Vector3<f64>,
+}
+
+/// The plant's true state, for metrics only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// Time \[s\].
+    pub t: f64,
+    /// Platform attitude `C_p^n`.
+    pub attitude: UnitQuaternion<f64>,
+    /// Base (body) attitude `C_b^n`, sway included.
+    pub base_attitude: UnitQuaternion<f64>,
+    /// True gimbal angles (outer, middle, inner) \[rad\].
+    pub gimbal: Vector3<f64>,
+    /// Gimbal rates of the servo [rad/s]; `None` in stabilized mode.
+    pub servo_rate: Option<Vector3<f64>>,
+    /// The drive mode.
+    pub mode: Mode,
+}
+
+impl Truth {
+    /// The misalignment vector φ = (φ_E, φ_N, φ_U) \[rad\]: `C_p^n = exp([φ×])`.
+    pub fn misalignment(&self) -> Vector3<f64> {
+        frames::misalignment(&self.attitude)
+    }
+
+    /// The paper's Euler pitch, roll, heading \[rad\] of the platform.
+    pub fn euler(&self) -> PitchRollHeading {
+        frames::euler(&self.attitude)
+    }
+}
+
+/// The gimbaled platform on its base, with one run's sensors.
+///
+/// ```
+/// use gyroalign_platform::{Command, Plant, PlantConfig};
+/// use nalgebra::Vector3;
+/// use rand::SeedableRng;
+///
+/// let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+/// let cfg = PlantConfig::default(); // perfect sensors, paper's initial errors 3°, 2°, 1°
+/// let mut plant = Plant::new(&cfg, &mut rng).unwrap();
+/// // Hold the platform: torque at the Earth rate it would need if it were aligned.
+/// let omega = cfg.site.earth_rate_n();
+/// for _ in 0..100 {
+///     let m = plant.step(&Command::Stabilized { rate: omega }, &mut rng).unwrap();
+///     assert!(m.accel.z > 9.7); // the platform is only a few degrees off level
+/// }
+/// let phi = plant.truth().misalignment();
+/// assert!((phi.x - 3f64.to_radians()).abs() < 1e-5); // pitch error, 1 s later
+/// ```
+#[derive(Debug, Clone)]
+pub struct Plant {
+    dt: f64,
+    steps: u64,
+    /// Ω^n [rad/s].
+    earth_rate: Vector3<f64>,
+    /// g [m/s²].
+    gravity: f64,
+    /// exp(−[Ω^n×]dt).
+    earth_step: UnitQuaternion<f64>,
+    /// C_b0^n, the base without sway.
+    base_nominal: UnitQuaternion<f64>,
+    /// C_b^n(t).
+    base: UnitQuaternion<f64>,
+    /// C_n^b(t).
+    base_inv: UnitQuaternion<f64>,
+    /// C_p^n(t).
+    attitude: UnitQuaternion<f64>,
+    mode: Mode,
+    /// ω_ip^p: the lag state in stabilized mode, the last mean rate in servo mode [rad/s].
+    rate: Vector3<f64>,
+    /// τ > 0.
+    lagged: bool,
+    /// e^{−dt/τ}.
+    lag_keep: f64,
+    /// τ(1 − e^{−dt/τ})/dt: weight of the old rate in the step's mean.
+    lag_mean: f64,
+    servo: Servo,
+    /// `C_p^b` and `J` of the servo angles at t (servo mode).
+    servo_attitude: UnitQuaternion<f64>,
+    servo_axes: Matrix3<f64>,
+    sway: Sway,
+    /// `J` of the sway angles at t.
+    sway_axes: Matrix3<f64>,
+    tracker: AngleTracker,
+    /// True gimbal angles at t \[rad\].
+    gimbal: Vector3<f64>,
+    lock_margin: f64,
+    /// f^p(t) [m/s²].
+    force: Vector3<f64>,
+    gyro: Triad,
+    accel: Triad,
+    angle_sensor: AngleSensor,
+}
+
+impl Plant {
+    /// Builds a plant from `config`, making this run's random draws from `rng` (module doc
+    /// for the order). Fails on an invalid config (naming the field) or when the initial
+    /// attitude puts the gimbals in lock.
+    pub fn new<R: Rng + ?Sized>(config: &PlantConfig, rng: &mut R) -> Result<Self> {
+        config.validate()?;
+        let dt = config.dt_s;
+        let gyro = config.gyro.build(1.0 / dt, rng)?;
+        let accel = config.accel.build(1.0 / dt, rng)?;
+        let sway = Sway::new(&config.base.sway, dt, rng)?;
+        let earth_rate = config.site.earth_rate_n();
+        let b = &config.base;
+        let base_nominal = frames::attitude_from_euler(&PitchRollHeading {
+            pitch: b.pitch_deg * DEG,
+            roll: b.roll_deg * DEG,
+            heading: b.heading_deg * DEG,
+        });
+        let base = base_nominal * rotation_xyz(&sway.angles());
+        let phi = config.initial_misalignment_deg.scaled(DEG).to_vector();
+        let attitude = frames::attitude_from_misalignment(&phi);
+        let lock_margin = config.gimbal.lock_margin_deg * DEG;
+        let attitude_pb = base.inverse() * attitude;
+        let gimbal = gimbal::angles(&attitude_pb, lock_margin)?;
+        let gravity = config.site.gravity();
+        let tau = config.stabilization_lag_s;
+        let (lag_keep, lag_mean) = if tau > 0.0 {
+            let keep = (-dt / tau).exp();
+            (keep, -tau * (-dt / tau).exp_m1() / dt)
+        } else {
+            (0.0, 0.0)
+        };
+        Ok(Self {
+            dt,
+            steps: 0,
+            earth_rate,
+            gravity,
+            earth_step: exp_rotation_vector(&(-earth_rate * dt)),
+            base_nominal,
+            base,
+            base_inv: base.inverse(),
+            attitude,
+            mode: Mode::Stabilized,
+            rate: attitude.inverse_transform_vector(&earth_rate),
+            lagged: tau > 0.0,
+            lag_keep,
+            lag_mean,
+            servo: Servo::new(&config.gimbal.servo, dt, gimbal),
+            servo_attitude: attitude_pb,
+            servo_axes: gimbal::rate_axes(&gimbal),
+            sway_axes: rate_axes_xyz(&sway.angles()),
+            sway,
+            tracker: AngleTracker::new(&attitude_pb),
+            gimbal,
+            lock_margin,
+            force: attitude.inverse_transform_vector(&Vector3::new(0.0, 0.0, gravity)),
+            gyro,
+            accel,
+            angle_sensor: AngleSensor::new(&config.gimbal.angle_sensor),
+        })
+    }
+
+    /// Advances one step of `dt` under `cmd` and returns what the sensors read at its end.
+    ///
+    /// Errors: a non-finite command (naming it), or gimbal lock at the end of the step
+    /// (the step is still taken; the run should be treated as failed).
+    #[inline]
+    pub fn step<R: Rng + ?Sized>(&mut self, cmd: &Command, rng: &mut R) -> Result<Measurement> {
+        check_command(cmd)?;
+        let noise_gyro = self.gyro.draw_noise(rng);
+        let noise_accel = self.accel.draw_noise(rng);
+        let sway_before = self.sway.angles();
+        let sway_axes_before = self.sway_axes;
+        let base_inv_before = self.base_inv;
+        if !self.sway.is_static() {
+            let s = self.sway.advance((self.steps + 1) as f64 * self.dt, rng);
+            let (q, j) = rotation_and_axes_xyz(&s);
+            self.base = self.base_nominal * q;
+            self.base_inv = self.base.inverse();
+            self.sway_axes = j;
+        }
+        let gyro = match cmd {
+            Command::Stabilized { rate } => {
+                if self.mode == Mode::Servo {
+                    self.mode = Mode::Stabilized;
+                    self.tracker = AngleTracker::new(&(base_inv_before * self.attitude));
+                }
+                self.step_stabilized(rate, &noise_gyro)
+            }
+            Command::Servo { gimbal } => {
+                if self.mode == Mode::Stabilized {
+                    self.mode = Mode::Servo;
+                    self.servo.cage(self.gimbal);
+                    (self.servo_attitude, self.servo_axes) = rotation_and_axes_xyz(&self.gimbal);
+                }
+                let rate = self.step_servo(gimbal, &sway_before, &sway_axes_before);
+                self.gyro.output(&rate, &noise_gyro)
+            }
+        };
+        self.steps += 1;
+        check_lock(self.gimbal.y, self.lock_margin)?;
+        let force = self.specific_force();
+        let mean_force = (self.force + force) * 0.5;
+        self.force = force;
+        Ok(Measurement {
+            t: self.time(),
+            gyro,
+            accel: self.accel.output(&mean_force, &noise_accel),
+            gimbal: self.angle_sensor.read(&self.gimbal, rng),
+        })
+    }
+
+    /// `f^p = C_n^p (0, 0, g)`: g times the third row of `C_p^n`, from the quaternion.
+    #[inline]
+    fn specific_force(&self) -> Vector3<f64> {
+        let q = self.attitude.quaternion();
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        let g2 = 2.0 * self.gravity;
+        Vector3::new(
+            g2 * (x * z - w * y),
+            g2 * (y * z + w * x),
+            self.gravity - g2 * (x * x + y * y),
+        )
+    }
+
+    /// Stabilized step; returns the gyro output.
+    #[inline]
+    fn step_stabilized(&mut self, cmd: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
+        let target = self.gyro.input(cmd, noise);
+        let (mean, gyro) = if self.lagged {
+            let mean = target + (self.rate - target) * self.lag_mean;
+            self.rate = target + (self.rate - target) * self.lag_keep;
+            (mean, self.gyro.output(&mean, noise))
+        } else {
+            // The ideal loop nulls the gyro output against the command exactly.
+            self.rate = target;
+            (target, self.gyro.quantize(cmd))
+        };
+        self.attitude = self.earth_step * self.attitude * exp_rotation_vector(&(mean * self.dt));
+        self.attitude.renormalize_fast();
+        self.gimbal = self.tracker.update(&(self.base_inv * self.attitude));
+        gyro
+    }
+
+    /// Servo step; returns the platform's mean inertial rate over it.
+    fn step_servo(
+        &mut self,
+        cmd: &Vector3<f64>,
+        sway_before: &Vector3<f64>,
+        sway_axes_before: &Matrix3<f64>,
+    ) -> Vector3<f64> {
+        let before = self.servo.angle();
+        self.servo.step(cmd);
+        let after = self.servo.angle();
+        // The platform's rotation over the step relative to n, in platform axes at t:
+        // C_n^p(t) C_p^n(t+dt) = [C_b^p (sway increment) C_p^b] · (gimbal increment).
+        let moved = after != before;
+        let mut relative = if moved {
+            increment_xyz(&self.servo_axes, &(after - before))
+        } else {
+            UnitQuaternion::identity()
+        };
+        if !self.sway.is_static() {
+            let d = increment_xyz(sway_axes_before, &(self.sway.angles() - sway_before));
+            let in_p = self.servo_attitude.inverse_transform_vector(&d.imag());
+            relative = UnitQuaternion::new_unchecked(Quaternion::from_parts(d.w, in_p)) * relative;
+        }
+        // Inertial increment: C_n^p(t) exp([Ω^n×]dt) C_p^n(t+dt) = exp([C_n^p Ω^n dt ×]) · relative.
+        let earth = exp_rotation_vector(
+            &(self.attitude.inverse_transform_vector(&self.earth_rate) * self.dt),
+        );
+        let mean = rotation_vector(&(earth * relative)) / self.dt;
+        if moved {
+            (self.servo_attitude, self.servo_axes) = rotation_and_axes_xyz(&after);
+        }
+        self.attitude = self.base * self.servo_attitude;
+        self.rate = mean;
+        self.gimbal = after.map(gimbal::wrap);
+        mean
+    }
+
+    /// The true state, for metrics only.
+    pub fn truth(&self) -> Truth {
+        Truth {
+            t: self.time(),
+            attitude: self.attitude,
+            base_attitude: self.base,
+            gimbal: self.gimbal,
+            servo_rate: (self.mode == Mode::Servo).then(|| self.servo.rate()),
+            mode: self.mode,
+        }
+    }
+
+    /// This run's gyro triad (its per-run draws), for metrics only.
+    pub fn gyro_triad(&self) -> &Triad {
+        &self.gyro
+    }
+
+    /// This run's accelerometer triad (its per-run draws), for metrics only.
+    pub fn accel_triad(&self) -> &Triad {
+        &self.accel
+    }
+
+    /// Time step \[s\].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Time \[s\]: steps taken × dt.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// The current drive mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+}
+
+/// A command must be finite.
+#[inline]
+fn check_command(cmd: &Command) -> Result<()> {
+    let (name, v) = match cmd {
+        Command::Stabilized { rate } => ("command.rate", rate),
+        Command::Servo { gimbal } => ("command.gimbal", gimbal),
+    };
+    // One test on the sum in the usual case: it is finite if every element is (it can
+    // also overflow for huge finite elements, which the search below then clears).
+    if (v.x + v.y + v.z).is_finite() {
+        return Ok(());
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(PlatformError::invalid(
+            format!("{name}[{i}]"),
+            v[i],
+            "must be finite",
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    #[test]
+    fn lag_weights_are_the_exact_first_order_solution() {
+        let cfg = PlantConfig {
+            stabilization_lag_s: 0.05,
+            initial_misalignment_deg: PitchRollHeading::default(),
+            ..PlantConfig::default()
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut p = Plant::new(&cfg, &mut rng).unwrap();
+        let start = p.rate;
+        let cmd = Vector3::new(1e-3, 0.0, 0.0);
+        for _ in 0..10 {
+            p.step(&Command::Stabilized { rate: cmd }, &mut rng)
+                .unwrap();
+        }
+        // ω(t) = ω* + (ω₀ − ω*) e^{−t/τ}, here t = 0.1 s = 2τ.
+        let want = cmd + (start - cmd) * (-2.0f64).exp();
+        assert!((p.rate - want).norm() < 1e-16, "{}", (p.rate - want).norm());
+    }
+
+    #[test]
+    fn non_finite_commands_are_rejected_by_name() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut p = Plant::new(&PlantConfig::default(), &mut rng).unwrap();
+        let e = p
+            .step(
+                &Command::Servo {
+                    gimbal: Vector3::new(0.0, 0.0, f64::NAN),
+                },
+                &mut rng,
+            )
+            .unwrap_err();
+        assert_eq!(e.to_string(), "command.gimbal[2] = NaN: must be finite");
+    }
+}
