@@ -1,0 +1,66 @@
+//! The four algorithms by name, for configs and the Monte Carlo engine.
+
+use crate::analytic::{Analytic, AnalyticConfig};
+use crate::kalman::{Kalman, KalmanConfig};
+use crate::optimization::{Optimization, OptimizationConfig};
+use crate::two_stage::{TwoStage, TwoStageConfig};
+use crate::{Algorithm, Result, Site};
+use serde::{Deserialize, Serialize};
+
+/// One algorithm with its parameters. In TOML, a table named after the algorithm:
+/// `[two_stage]`, `[optimization]`, `[analytic]` or `[kalman]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum AlgorithmConfig {
+    /// The paper's classical algorithm ([`crate::two_stage`]).
+    TwoStage(TwoStageConfig),
+    /// The paper's optimization algorithm ([`crate::optimization`]).
+    Optimization(OptimizationConfig),
+    /// One-shot attitude solution and refinement ([`crate::analytic`]).
+    Analytic(AnalyticConfig),
+    /// Zero-velocity Kalman filter ([`crate::kalman`]).
+    Kalman(KalmanConfig),
+}
+
+impl AlgorithmConfig {
+    /// Each algorithm with its default (paper-calibrated) parameters, in the order of the
+    /// paper's tables and then ours.
+    pub fn defaults() -> [AlgorithmConfig; 4] {
+        [
+            AlgorithmConfig::TwoStage(TwoStageConfig::default()),
+            AlgorithmConfig::Optimization(OptimizationConfig::default()),
+            AlgorithmConfig::Analytic(AnalyticConfig::default()),
+            AlgorithmConfig::Kalman(KalmanConfig::default()),
+        ]
+    }
+
+    /// The algorithm's name as in configs and tables.
+    pub fn name(&self) -> &'static str {
+        match self {
+            AlgorithmConfig::TwoStage(_) => "two_stage",
+            AlgorithmConfig::Optimization(_) => "optimization",
+            AlgorithmConfig::Analytic(_) => "analytic",
+            AlgorithmConfig::Kalman(_) => "kalman",
+        }
+    }
+
+    /// Checks the parameters for a plant step of `dt` \[s\].
+    pub fn validate(&self, dt: f64) -> Result<()> {
+        match self {
+            AlgorithmConfig::TwoStage(c) => c.validate(),
+            AlgorithmConfig::Optimization(c) => c.validate(),
+            AlgorithmConfig::Analytic(c) => c.validate(),
+            AlgorithmConfig::Kalman(c) => c.validate(dt),
+        }
+    }
+
+    /// The algorithm, ready to run at `site`.
+    pub fn build(&self, site: &Site) -> Result<Box<dyn Algorithm>> {
+        Ok(match self {
+            AlgorithmConfig::TwoStage(c) => Box::new(TwoStage::new(site, c)?),
+            AlgorithmConfig::Optimization(c) => Box::new(Optimization::new(site, c)?),
+            AlgorithmConfig::Analytic(c) => Box::new(Analytic::new(site, c)?),
+            AlgorithmConfig::Kalman(c) => Box::new(Kalman::new(site, c)?),
+        })
+    }
+}

@@ -1,0 +1,60 @@
+//! The one error type of `gyroalign-align`.
+
+use gyroalign_platform::PlatformError;
+use std::fmt::Display;
+
+/// What can go wrong in an alignment run: a bad algorithm parameter (named, with its value
+/// and what is allowed), a site where the algorithm cannot work, or a plant failure.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AlignError {
+    /// A parameter is out of its allowed range (or NaN).
+    #[error("{field} = {value}: {allowed}")]
+    InvalidParameter {
+        /// The config key, with its path.
+        field: String,
+        /// The offending value, formatted.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The plant rejected its config or failed during the run (e.g. gimbal lock).
+    #[error(transparent)]
+    Platform(#[from] PlatformError),
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, AlignError>;
+
+impl AlignError {
+    /// Shorthand for [`AlignError::InvalidParameter`].
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        AlignError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// `v` must be finite and > 0.
+pub(crate) fn positive(field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(AlignError::invalid(field, v, "must be finite and > 0"))
+    }
+}
+
+/// `v` must be finite and ≥ 0.
+pub(crate) fn non_negative(field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(AlignError::invalid(field, v, "must be finite and >= 0"))
+    }
+}

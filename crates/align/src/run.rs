@@ -1,0 +1,139 @@
+//! One alignment run: a plant, an algorithm, the metrics — and optionally the time series.
+
+use crate::metrics::{MetricsTracker, RunMetrics};
+use crate::{Algorithm, Command, Measurement, Result};
+use gyroalign_platform::Plant;
+use gyroalign_platform::frames::rotation_vector;
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::Rng;
+
+/// Arcminutes per radian.
+pub const ARCMIN_PER_RAD: f64 = 180.0 * 60.0 / std::f64::consts::PI;
+
+/// The time series of one run, sampled every `every` steps (and at t = 0).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    /// Record every this many steps (≥ 1).
+    pub every: usize,
+    /// Time \[s\].
+    pub t: Vec<f64>,
+    /// True misalignment `[pitch, roll, heading]` \[arcmin\].
+    pub error_arcmin: Vec<[f64; 3]>,
+    /// Gyro outputs \[rad/s\] (NaN at t = 0).
+    pub gyro: Vec<[f64; 3]>,
+    /// Accelerometer outputs \[m/s²\] (NaN at t = 0).
+    pub accel: Vec<[f64; 3]>,
+    /// Gimbal angle readings \[rad\] (NaN at t = 0).
+    pub gimbal: Vec<[f64; 3]>,
+    /// The command sent after this sample: a rate \[rad/s\] or gimbal angles \[rad\].
+    pub command: Vec<[f64; 3]>,
+    /// `true` where the command is a servo (gimbal angle) command.
+    pub servo: Vec<bool>,
+    /// The algorithm's stage index.
+    pub stage: Vec<u8>,
+    /// The algorithm's iteration counter.
+    pub iteration: Vec<u32>,
+}
+
+impl Trace {
+    /// An empty trace recording every `every` steps (0 is taken as 1).
+    pub fn every(every: usize) -> Self {
+        Self {
+            every: every.max(1),
+            ..Self::default()
+        }
+    }
+
+    fn push(
+        &mut self,
+        t: f64,
+        err: [f64; 3],
+        m: Option<&Measurement>,
+        cmd: &Command,
+        alg: &dyn Algorithm,
+    ) {
+        let nan = [f64::NAN; 3];
+        let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        self.t.push(t);
+        self.error_arcmin.push(err);
+        self.gyro.push(m.map_or(nan, |m| arr(&m.gyro)));
+        self.accel.push(m.map_or(nan, |m| arr(&m.accel)));
+        self.gimbal.push(m.map_or(nan, |m| arr(&m.gimbal)));
+        let (c, servo) = match cmd {
+            Command::Stabilized { rate } => (arr(rate), false),
+            Command::Servo { gimbal } => (arr(gimbal), true),
+        };
+        self.command.push(c);
+        self.servo.push(servo);
+        let mk = alg.marker();
+        self.stage.push(mk.stage);
+        self.iteration.push(mk.iteration);
+    }
+}
+
+/// What one run gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOutcome {
+    /// Settle times, steady state and final errors per channel.
+    pub metrics: RunMetrics,
+    /// When the algorithm declared itself aligned, if it did.
+    pub aligned_at: Option<f64>,
+    /// The algorithm's own final 1-σ `[pitch, roll, heading]` \[arcmin\], if it has one.
+    pub reported_sigma_arcmin: Option<[f64; 3]>,
+}
+
+/// The true misalignment `[pitch, roll, heading]` \[arcmin\] of `plant` from the orientation
+/// `R_U(reference_azimuth)`: `φ = log(C_p^n R_Uᵀ)`.
+pub fn error_arcmin(plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
+    let mut q = plant.truth().attitude;
+    if reference_azimuth != 0.0 {
+        q *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -reference_azimuth);
+    }
+    let phi = rotation_vector(&q) * ARCMIN_PER_RAD;
+    [phi.x, phi.y, phi.z]
+}
+
+/// Runs `alg` on `plant` for `steps` steps with a ±`tol_arcmin` settling band, drawing the
+/// plant's noise from `rng`, recording into `trace` if given.
+///
+/// The loop: the algorithm's first command; then each step the plant advances under the
+/// command and returns its measurement, the metrics take the true error, the algorithm
+/// answers with the next command. Errors: the plant's (gimbal lock, a non-finite command).
+pub fn run<R: Rng + ?Sized>(
+    plant: &mut Plant,
+    alg: &mut dyn Algorithm,
+    steps: usize,
+    tol_arcmin: f64,
+    rng: &mut R,
+    mut trace: Option<&mut Trace>,
+) -> Result<RunOutcome> {
+    let mut metrics = MetricsTracker::new(tol_arcmin);
+    let mut cmd = alg.start();
+    let e0 = error_arcmin(plant, alg.reference_azimuth());
+    metrics.push(0.0, e0);
+    if let Some(tr) = trace.as_deref_mut() {
+        tr.push(0.0, e0, None, &cmd, alg);
+    }
+    for k in 1..=steps {
+        let m = plant.step(&cmd, rng)?;
+        let e = error_arcmin(plant, alg.reference_azimuth());
+        metrics.push(m.t, e);
+        cmd = alg.step(&m);
+        if let Some(tr) = trace.as_deref_mut()
+            && k % tr.every == 0
+        {
+            tr.push(m.t, e, Some(&m), &cmd, alg);
+        }
+    }
+    Ok(RunOutcome {
+        metrics: metrics.finish(),
+        aligned_at: alg.aligned_at(),
+        reported_sigma_arcmin: alg.reported_sigma().map(|s| {
+            [
+                s.x * ARCMIN_PER_RAD,
+                s.y * ARCMIN_PER_RAD,
+                s.z * ARCMIN_PER_RAD,
+            ]
+        }),
+    })
+}

@@ -1,0 +1,292 @@
+//! The paper's classical algorithm (eqs. 11–17): coarse leveling, fine leveling, then
+//! gyrocompassing, in stabilized mode.
+//!
+//! # The loops
+//!
+//! The platform is torqued at the Earth rate it would need if it were aligned,
+//! `Ω̂^p = Ω (0, cos L, sin L)`, plus the loop corrections `ω_c`. The leveling loops of
+//! paper eq. 11 integrate the horizontal accelerometers into "velocities" and torque the
+//! platform about the orthogonal horizontal axis (in our axes, x_p = E, y_p = N; the paper's
+//! eq. 11 pairs its own axes the same way):
+//!
+//! ```text
+//! V̇_E = f_x − k1 V_E        ω_c,N = +k2 V_E / R          (roll channel, φ_N)
+//! V̇_N = f_y − k1 V_N        ω_c,E = −k2 V_N / R          (pitch channel, φ_E)
+//! ```
+//!
+//! With `f_x = −g φ_N`, `f_y = +g φ_E` (`gyroalign_platform::frames`) and the psi-angle
+//! equation `φ̇ = −Ω×φ − ε + ω_c`, each channel is `s² + k1 s + k2 g/R` — the paper's
+//! loop without the Schuler term (the base does not move, so there is no `V/R` of a real
+//! velocity to feed back; see SPEC §4). Cross-coupling through `−Ω×φ` is kept in the plant.
+//!
+//! **Gyrocompassing** (paper eqs. 16–17; the third-order loop of Britting, *Inertial
+//! Navigation Systems Analysis*, 1971, ch. 10, and Titterton & Weston §10.2.2): in the
+//! steady state of the pitch channel the torque `−k2 V_N/R` balances the azimuth term
+//! `−Ω cos L · φ_U` of `φ̇_E` (plus the east gyro bias), so `ψ̂ = −(k2/R) V_N / (Ω cos L)`
+//! is the heading error read from the leveling signal, and the azimuth is torqued by
+//! `ω_c,U = −k_ψ ψ̂`. The pitch channel becomes the third-order loop
+//! `s³ + k1 s² + (k2 g/R) s + (k2 g/R) k_ψ` (stable for `k_ψ < k1`). In steady state with
+//! an east gyro bias ε_E the heading error is `φ_U = −ε_E/(Ω cos L)` and the tilt
+//! `φ_E = −∇_N/g` (∇ the accelerometer bias): the classical floors.
+//!
+//! # Stage switching (documented rule)
+//!
+//! 1. **coarse leveling**, both channels with the paper's large-misalignment gains, until
+//!    the tilt seen by the accelerometers, `|f_h|/g` low-passed with time constant
+//!    `tilt_filter_s`, falls below `coarse_exit_tilt_arcmin`;
+//! 2. **fine leveling**: the roll channel goes on with the paper's fine gains, the pitch
+//!    channel with the gyrocompass loop's (at first without the azimuth feedback), until the
+//!    heading read from the leveling signal is credible, `|ψ̂| < gyrocompass_start_heading_deg`
+//!    (while the pitch channel is still levelling, `ψ̂` holds its transient, `φ̇_E/(Ω cos L)`:
+//!    tens of degrees, and feeding it to the azimuth would slew the platform that far);
+//! 3. **gyrocompassing**: the azimuth feedback `k_ψ` is switched on.
+//!
+//! At the first switch the roll velocity is rescaled by `k2_old/k2_new`, so that the
+//! torquing command is continuous.
+//!
+//! # Calibration against the paper's Table 2 (noiseless: 191 s / 163 s / 257 s)
+//!
+//! Defaults: coarse `k1 = 0.15 1/s, k2 = 4500` (paper: 0.1–0.2, 4000–5000), exit at 6′;
+//! roll fine `k1 = 0.04, k2 = 280` (paper: 0.01–0.04, 100–300); pitch/gyrocompass loop
+//! `k1 = 0.15, k2 = 4500` (the coarse values kept), `k_ψ = 0.027 1/s`, switched on at
+//! `|ψ̂| < 3°`. Noiseless, at 52° N from the paper's 3°/2°/1°, they give pitch 57.9 s,
+//! roll 163.7 s, heading 257.2 s (test `paper_calibration`): roll and heading on the
+//! paper's 163 s and 257 s, with the heading overshoot of its Fig. 8 (k2 = 280 rather
+//! than 300 because the roll loop's speed also moves the heading through the `Ω_U φ_N`
+//! coupling). The pitch channel settles much sooner than
+//! the paper's 191 s, and no choice within the paper's ranges can fix that: in the
+//! third-order gyrocompass loop the heading converges no faster than the pitch channel's
+//! bandwidth allows, and with the fine gains (k1 ≤ 0.04, k2 ≤ 300) its fastest heading
+//! mode decays at 0.0073 1/s (roots of the cubic): 1° → 3′ would take over 400 s. A heading
+//! settling at 257 s needs the pitch channel at coarse-range gains, which level it in under
+//! a minute. (Leveling alone, both channels on the fine gains after the coarse stage, gives
+//! pitch 197 s and roll 161 s — the paper's pair — but then gyrocompassing can only start
+//! after ~200 s.)
+
+use crate::error::{AlignError, Result, positive};
+use crate::{Algorithm, Command, EARTH_RADIUS, Marker, Measurement, Site};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Gains of one leveling channel (paper eq. 11).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelingGains {
+    /// Velocity damping `k1` \[1/s\].
+    pub k1_per_s: f64,
+    /// Torquing gain `k2` (dimensionless: `ω = k2 V/R`).
+    pub k2: f64,
+}
+
+/// Gains of the third-order gyrocompass loop of the pitch channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GyrocompassGains {
+    /// Velocity damping `k1` \[1/s\].
+    pub k1_per_s: f64,
+    /// Torquing gain `k2`.
+    pub k2: f64,
+    /// Azimuth gain `k_ψ` \[1/s\]: `ω_c,U = −k_ψ ψ̂`; must be < `k1_per_s` (stability).
+    pub k_heading_per_s: f64,
+}
+
+/// Parameters of the two-stage algorithm (module docs for their meaning and defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TwoStageConfig {
+    /// Coarse leveling, both channels.
+    pub coarse: LevelingGains,
+    /// Fine leveling of the roll channel after the coarse stage.
+    pub fine: LevelingGains,
+    /// Gyrocompass loop of the pitch channel after the coarse stage.
+    pub gyrocompass: GyrocompassGains,
+    /// Coarse stage ends when the filtered tilt falls below this \[arcmin\].
+    pub coarse_exit_tilt_arcmin: f64,
+    /// Gyrocompassing starts when the heading read from the leveling signal is below
+    /// this \[deg\].
+    pub gyrocompass_start_heading_deg: f64,
+    /// Time constant of the tilt low-pass used for switching \[s\].
+    pub tilt_filter_s: f64,
+}
+
+impl Default for TwoStageConfig {
+    fn default() -> Self {
+        Self {
+            coarse: LevelingGains {
+                k1_per_s: 0.15,
+                k2: 4500.0,
+            },
+            fine: LevelingGains {
+                k1_per_s: 0.04,
+                k2: 280.0,
+            },
+            gyrocompass: GyrocompassGains {
+                k1_per_s: 0.15,
+                k2: 4500.0,
+                k_heading_per_s: 0.027,
+            },
+            coarse_exit_tilt_arcmin: 6.0,
+            gyrocompass_start_heading_deg: 3.0,
+            tilt_filter_s: 1.0,
+        }
+    }
+}
+
+impl TwoStageConfig {
+    /// Checks every field; errors name it as `two_stage.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        for (name, g) in [("coarse", &self.coarse), ("fine", &self.fine)] {
+            positive(&format!("two_stage.{name}.k1_per_s"), g.k1_per_s)?;
+            positive(&format!("two_stage.{name}.k2"), g.k2)?;
+        }
+        let gc = &self.gyrocompass;
+        positive("two_stage.gyrocompass.k1_per_s", gc.k1_per_s)?;
+        positive("two_stage.gyrocompass.k2", gc.k2)?;
+        positive("two_stage.gyrocompass.k_heading_per_s", gc.k_heading_per_s)?;
+        if gc.k_heading_per_s >= gc.k1_per_s {
+            return Err(AlignError::invalid(
+                "two_stage.gyrocompass.k_heading_per_s",
+                gc.k_heading_per_s,
+                format!(
+                    "must be < gyrocompass.k1_per_s = {} (Routh: the third-order loop is unstable otherwise)",
+                    gc.k1_per_s
+                ),
+            ));
+        }
+        positive(
+            "two_stage.coarse_exit_tilt_arcmin",
+            self.coarse_exit_tilt_arcmin,
+        )?;
+        positive(
+            "two_stage.gyrocompass_start_heading_deg",
+            self.gyrocompass_start_heading_deg,
+        )?;
+        positive("two_stage.tilt_filter_s", self.tilt_filter_s)?;
+        Ok(())
+    }
+}
+
+/// Stage names of [`TwoStage`].
+pub const STAGES: &[&str] = &["coarse leveling", "fine leveling", "gyrocompassing"];
+
+/// The two-stage algorithm, running.
+#[derive(Debug, Clone)]
+pub struct TwoStage {
+    cfg: TwoStageConfig,
+    dt: f64,
+    g: f64,
+    omega_n: f64,
+    earth_rate: Vector3<f64>,
+    /// Loop velocities `V_E`, `V_N` \[m/s\].
+    v: [f64; 2],
+    /// Current gains (k1, k2) of the roll (E) and pitch (N) channels.
+    k_e: (f64, f64),
+    k_n: (f64, f64),
+    k_heading: f64,
+    /// Low-passed tilt |f_h|/g \[rad\] and its filter weight per step.
+    tilt: f64,
+    tilt_alpha: f64,
+    stage: u8,
+    t: f64,
+    stage_start: [Option<f64>; 3],
+}
+
+impl TwoStage {
+    /// The algorithm at `site` with `cfg`. Errors: an invalid `cfg`, or a site too close to
+    /// a pole for gyrocompassing.
+    pub fn new(site: &Site, cfg: &TwoStageConfig) -> Result<Self> {
+        cfg.validate()?;
+        site.require_gyrocompass("two_stage")?;
+        let c = &cfg.coarse;
+        Ok(Self {
+            cfg: *cfg,
+            dt: site.dt,
+            g: site.gravity,
+            omega_n: site.omega_north(),
+            earth_rate: site.earth_rate_n(),
+            v: [0.0; 2],
+            k_e: (c.k1_per_s, c.k2),
+            k_n: (c.k1_per_s, c.k2),
+            k_heading: 0.0,
+            tilt: f64::INFINITY,
+            tilt_alpha: 1.0 - (-site.dt / cfg.tilt_filter_s).exp(),
+            stage: 0,
+            t: 0.0,
+            stage_start: [Some(0.0), None, None],
+        })
+    }
+
+    /// When each stage began \[s\] (`None`: not reached).
+    pub fn stage_starts(&self) -> [Option<f64>; 3] {
+        self.stage_start
+    }
+
+    fn enter(&mut self, stage: u8) {
+        self.stage = stage;
+        self.stage_start[usize::from(stage)] = Some(self.t);
+    }
+
+    /// The heading error read from the pitch channel, `ψ̂ = −(k2/R) V_N / (Ω cos L)` \[rad\].
+    pub fn heading_estimate(&self) -> f64 {
+        -self.k_n.1 * self.v[1] / (EARTH_RADIUS * self.omega_n)
+    }
+
+    fn command(&self) -> Command {
+        let r = EARTH_RADIUS;
+        let w_n = self.k_e.1 * self.v[0] / r;
+        let w_e = -self.k_n.1 * self.v[1] / r;
+        let w_u = -self.k_heading * self.heading_estimate();
+        Command::Stabilized {
+            rate: self.earth_rate + Vector3::new(w_e, w_n, w_u),
+        }
+    }
+}
+
+impl Algorithm for TwoStage {
+    fn stages(&self) -> &'static [&'static str] {
+        STAGES
+    }
+
+    fn start(&mut self) -> Command {
+        self.command()
+    }
+
+    fn step(&mut self, m: &Measurement) -> Command {
+        self.t = m.t;
+        let (fx, fy) = (m.accel.x, m.accel.y);
+        let tilt = fx.hypot(fy) / self.g;
+        self.tilt = if self.tilt.is_finite() {
+            self.tilt + self.tilt_alpha * (tilt - self.tilt)
+        } else {
+            tilt
+        };
+        // Euler step of V̇ = f − k1 V (the accelerometer output is the mean over the step).
+        self.v[0] += (fx - self.k_e.0 * self.v[0]) * self.dt;
+        self.v[1] += (fy - self.k_n.0 * self.v[1]) * self.dt;
+        match self.stage {
+            0 if self.tilt < self.cfg.coarse_exit_tilt_arcmin.to_radians() / 60.0 => {
+                let (f, gc) = (&self.cfg.fine, &self.cfg.gyrocompass);
+                self.v[0] *= self.k_e.1 / f.k2;
+                self.v[1] *= self.k_n.1 / gc.k2;
+                self.k_e = (f.k1_per_s, f.k2);
+                self.k_n = (gc.k1_per_s, gc.k2);
+                self.enter(1);
+            }
+            1 if self.heading_estimate().abs()
+                < self.cfg.gyrocompass_start_heading_deg.to_radians() =>
+            {
+                self.k_heading = self.cfg.gyrocompass.k_heading_per_s;
+                self.enter(2);
+            }
+            _ => {}
+        }
+        self.command()
+    }
+
+    fn marker(&self) -> Marker {
+        Marker {
+            stage: self.stage,
+            iteration: 0,
+        }
+    }
+}
