@@ -18,6 +18,10 @@ pub enum AlignError {
         /// What is allowed.
         allowed: String,
     },
+    /// A scenario file that is not valid TOML or does not fit the schema (unknown key,
+    /// wrong type): where, and the parser's message.
+    #[error("{0}")]
+    Config(String),
     /// The plant rejected its config or failed during the run (e.g. gimbal lock).
     #[error(transparent)]
     Platform(#[from] PlatformError),

@@ -23,12 +23,17 @@
 pub mod algorithm;
 pub mod analytic;
 mod caged;
+pub mod campaign;
 pub mod cg;
 mod error;
 pub mod kalman;
 pub mod metrics;
 pub mod optimization;
+pub mod output;
+pub mod paper;
 pub mod run;
+pub mod scenario;
+pub mod summary;
 pub mod two_stage;
 
 pub use algorithm::AlgorithmConfig;

@@ -7,7 +7,9 @@
 //!   ±tolerance band (SPEC §4: "the last time |error| leaves the band"). A run whose final
 //!   sample is outside the band has **not settled** (`None`), whatever its length.
 //! * **steady state** — mean and standard deviation of the error over the samples after
-//!   settling (`None` if not settled).
+//!   settling that also lie in the steady-state window (the last third of a run, from
+//!   `steady_from`; [`crate::run::run`]): the transient's tail inside the band is not
+//!   steady state. `None` if not settled.
 //! * **final error** — the last sample.
 //!
 //! The truth (φ) enters here only: algorithms never see it.
@@ -32,7 +34,7 @@ struct ChannelTracker {
 
 impl ChannelTracker {
     #[inline]
-    fn push(&mut self, t: f64, e: f64, tol: f64) {
+    fn push(&mut self, t: f64, e: f64, tol: f64, steady_from: f64) {
         self.last = e;
         if e.abs() > tol {
             self.settled_at = None;
@@ -44,6 +46,9 @@ impl ChannelTracker {
         if self.settled_at.is_none() {
             self.settled_at = Some(t);
         }
+        if t < steady_from {
+            return;
+        }
         self.n += 1;
         let d = e - self.mean;
         self.mean += d / self.n as f64;
@@ -51,7 +56,7 @@ impl ChannelTracker {
     }
 
     fn finish(&self) -> ChannelMetrics {
-        let steady = self.settled_at.map(|_| Steady {
+        let steady = self.settled_at.filter(|_| self.n > 0).map(|_| Steady {
             mean: self.mean,
             std: if self.n > 1 {
                 (self.m2 / (self.n - 1) as f64).sqrt()
@@ -116,14 +121,17 @@ impl RunMetrics {
 #[derive(Debug, Clone)]
 pub struct MetricsTracker {
     tol_arcmin: f64,
+    steady_from: f64,
     ch: [ChannelTracker; 3],
 }
 
 impl MetricsTracker {
-    /// A tracker with a ±`tol_arcmin` band.
-    pub fn new(tol_arcmin: f64) -> Self {
+    /// A tracker with a ±`tol_arcmin` band whose steady-state window starts at
+    /// `steady_from` \[s\].
+    pub fn new(tol_arcmin: f64, steady_from: f64) -> Self {
         Self {
             tol_arcmin,
+            steady_from,
             ch: [ChannelTracker::default(); 3],
         }
     }
@@ -132,7 +140,7 @@ impl MetricsTracker {
     #[inline]
     pub fn push(&mut self, t: f64, err_arcmin: [f64; 3]) {
         for (c, e) in self.ch.iter_mut().zip(err_arcmin) {
-            c.push(t, e, self.tol_arcmin);
+            c.push(t, e, self.tol_arcmin, self.steady_from);
         }
     }
 
@@ -166,7 +174,7 @@ mod tests {
 
     #[test]
     fn settle_time_is_the_last_exit_and_never_settled_is_none() {
-        let mut m = MetricsTracker::new(3.0);
+        let mut m = MetricsTracker::new(3.0, 0.0);
         // pitch: 10, 5, 2 (in), 4 (out), 1, 1 → settles at t = 4
         // roll: always in → settles at t = 0
         // heading: in, then out at the end → never settled
@@ -195,6 +203,23 @@ mod tests {
         assert_eq!(r.channels[2].final_error, 3.5);
         assert!(!r.settled());
         assert_eq!(r.settle_time_all(), None);
+    }
+
+    #[test]
+    fn steady_state_is_taken_from_its_window_only() {
+        let mut m = MetricsTracker::new(3.0, 2.0);
+        for (i, e) in [2.5, 2.0, 1.0, 1.0, 1.0].iter().enumerate() {
+            m.push(i as f64, [*e; 3]);
+        }
+        let c = m.finish().channels[0];
+        assert_eq!(c.settle_time, Some(0.0));
+        let s = c.steady.unwrap();
+        assert_eq!((s.mean, s.std, s.samples), (1.0, 0.0, 3));
+        // Settled, but the run ended before the window: no steady state.
+        let mut m = MetricsTracker::new(3.0, 10.0);
+        m.push(0.0, [1.0; 3]);
+        let c = m.finish().channels[0];
+        assert_eq!((c.settle_time, c.steady), (Some(0.0), None));
     }
 
     #[test]

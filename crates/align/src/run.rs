@@ -107,7 +107,9 @@ pub fn run<R: Rng + ?Sized>(
     rng: &mut R,
     mut trace: Option<&mut Trace>,
 ) -> Result<RunOutcome> {
-    let mut metrics = MetricsTracker::new(tol_arcmin);
+    // Steady state: the last third of the run (see `metrics`).
+    let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
+    let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
     let mut cmd = alg.start();
     let e0 = error_arcmin(plant, alg.reference_azimuth());
     metrics.push(0.0, e0);

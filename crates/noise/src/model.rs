@@ -140,6 +140,32 @@ impl NoiseModel {
         Ok(m)
     }
 
+    /// One colour at the level where its (asymptotic, IEEE Std 952) Allan deviation at
+    /// `tau` (s) is `sigma` (unit), for data sampled at `fs` (Hz): a normalisation by a
+    /// measurable quantity that does not depend on the sample rate for white, pink and red
+    /// (violet and blue, whose Allan variance involves the bandwidth, use `f_h = fs/2`).
+    ///
+    /// ```
+    /// use gyroalign_noise::{Color, NoiseModel};
+    /// let m = NoiseModel::color_with_allan_deviation(Color::Red, 1e-3, 1.0, 100.0).unwrap();
+    /// // K²τ/3 = σ² at τ = 1 s.
+    /// assert!((m.rate_random_walk - 1e-3 * 3f64.sqrt()).abs() < 1e-15);
+    /// ```
+    pub fn color_with_allan_deviation(color: Color, sigma: f64, tau: f64, fs: f64) -> Result<Self> {
+        non_negative("sigma", sigma)?;
+        let tau = positive("tau", tau)?;
+        let fs = positive("fs", fs)?;
+        let unit = PowerLaw::new(color, 1.0)?.allan_variance(tau, fs);
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(NoiseError::invalid(
+                "tau",
+                tau,
+                "must be longer than 1/(π fs) for violet and blue noise",
+            ));
+        }
+        Self::color(color, sigma * sigma / unit, fs)
+    }
+
     /// Checks every coefficient (finite, ≥ 0; correlation times and `flicker_low_hz` > 0).
     pub fn validate(&self) -> Result<()> {
         non_negative("quantization", self.quantization)?;
@@ -355,6 +381,22 @@ mod tests {
             assert_eq!(p[0].color(), c);
             assert!(rel(p[0].h(), 3e-9) < 1e-12, "{c}");
         }
+    }
+
+    #[test]
+    fn colors_at_an_allan_deviation_have_it() {
+        let fs = 100.0;
+        for c in Color::ALL {
+            for tau in [0.1, 1.0, 10.0] {
+                let m = NoiseModel::color_with_allan_deviation(c, 2e-4, tau, fs).unwrap();
+                assert!(
+                    rel(m.allan_variance(tau, fs).sqrt(), 2e-4) < 1e-12,
+                    "{c} tau {tau}"
+                );
+            }
+        }
+        let e = NoiseModel::color_with_allan_deviation(Color::Pink, -1.0, 1.0, fs).unwrap_err();
+        assert!(e.to_string().starts_with("sigma = -1"), "{e}");
     }
 
     #[test]

@@ -1,0 +1,402 @@
+//! A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
+//! run length, tolerance — a TOML file or a preset.
+//!
+//! ```toml
+//! name = "paper"
+//! seed = 2022
+//! runs = 100                 # per noise case and algorithm
+//! duration_s = 600.0
+//! tolerance_arcmin = 3.0
+//! trace_runs = 0             # keep whole trajectories of this many runs per group
+//!
+//! [plant]                    # gyroalign_platform::PlantConfig: dt, site, base, errors …
+//! dt_s = 0.01
+//! [plant.site]
+//! latitude_deg = 52.0
+//!
+//! [[noise_cases]]            # each replaces the gyro and accelerometer noise of [plant]
+//! name = "white"
+//! gyro = { arw_deg_per_sqrt_h = 1.0e-3 }
+//! accel = { vrw_m_per_s_per_sqrt_h = 1.0e-3 }
+//!
+//! [[algorithms]]
+//! [algorithms.two_stage]     # or optimization, analytic, kalman, with their parameters
+//! ```
+//!
+//! Unknown keys are errors (every table is `deny_unknown_fields`), and [`Scenario::validate`]
+//! range-checks every value, naming it by its TOML path.
+
+use crate::algorithm::AlgorithmConfig;
+use crate::error::{AlignError, Result, positive};
+use gyroalign_noise::{Color, NoiseModel};
+use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
+use gyroalign_platform::{PlantConfig, PlatformError};
+use serde::{Deserialize, Serialize};
+
+/// One noise case: the random part of all six sensors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseCase {
+    /// Name, as in the tables ("none", "white", …).
+    pub name: String,
+    /// Gyro noise (each axis).
+    #[serde(default)]
+    pub gyro: GyroNoiseConfig,
+    /// Accelerometer noise (each axis).
+    #[serde(default)]
+    pub accel: AccelNoiseConfig,
+}
+
+/// A whole Monte Carlo campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name (used in the default output folder).
+    pub name: String,
+    /// Campaign seed: run `r` of noise case `c` draws from the stream `(seed, c·runs + r)`.
+    pub seed: u64,
+    /// Runs per noise case and algorithm.
+    pub runs: usize,
+    /// Length of each run \[s\].
+    pub duration_s: f64,
+    /// Settling band ± \[arcmin\].
+    pub tolerance_arcmin: f64,
+    /// Keep the whole trajectory of the first this many runs of each case and algorithm.
+    pub trace_runs: usize,
+    /// Plant, sensors (their noise is replaced by each case's), site, initial errors.
+    pub plant: PlantConfig,
+    /// The noise cases, run one at a time. Empty: one case, the plant's own noise.
+    pub noise_cases: Vec<NoiseCase>,
+    /// The algorithms compared.
+    pub algorithms: Vec<AlgorithmConfig>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        paper()
+    }
+}
+
+/// Largest number of runs per group accepted (the job index must fit comfortably).
+pub const MAX_RUNS: usize = 1 << 32;
+
+/// The preset names, for `--preset` and the error that lists them.
+pub const PRESETS: [&str; 2] = ["paper", "navigation_grade"];
+
+/// A preset by name.
+pub fn preset(name: &str) -> Result<Scenario> {
+    match name {
+        "paper" => Ok(paper()),
+        "navigation_grade" => Ok(navigation_grade()),
+        other => Err(AlignError::invalid(
+            "preset",
+            other,
+            format!("must be one of: {}", PRESETS.join(", ")),
+        )),
+    }
+}
+
+/// The levels of the paper preset's noise cases: the Allan deviation at τ = 1 s of each
+/// colour on each sensor, gyro \[°/h\] and accelerometer \[m/s²\]. The paper says its noises
+/// do not exceed 10⁻³ °/h and 10⁻⁵ m/s², red ten times the others ("0.1 … for the others,
+/// 1 for red"): red at those maxima, the others a tenth of them.
+pub const PAPER_LEVELS: [(Color, f64, f64); 5] = [
+    (Color::White, 1e-4, 1e-6),
+    (Color::Pink, 1e-4, 1e-6),
+    (Color::Red, 1e-3, 1e-5),
+    (Color::Blue, 1e-4, 1e-6),
+    (Color::Violet, 1e-4, 1e-6),
+];
+
+/// The paper's experiment (the default job): 52° N, gravity 9.81 m/s² as in the paper,
+/// initial errors pitch 3°, roll 2°, heading 1°, ±3′, 600 s at 100 Hz, calibrated sensors
+/// (paper eq. 4: no systematic errors left), noise cases none, white, pink, red, blue,
+/// violet at [`PAPER_LEVELS`], the two paper algorithms and our two.
+pub fn paper() -> Scenario {
+    let mut plant = PlantConfig::default();
+    plant.site.latitude_deg = 52.0;
+    plant.site.gravity = gyroalign_platform::earth::GravityModel::Fixed(9.81);
+    let fs = 1.0 / plant.dt_s;
+    let mut cases = vec![NoiseCase {
+        name: "none".into(),
+        gyro: GyroNoiseConfig::default(),
+        accel: AccelNoiseConfig::default(),
+    }];
+    for (color, gyro_deg_per_h, accel_m_per_s2) in PAPER_LEVELS {
+        let g = NoiseModel::color_with_allan_deviation(
+            color,
+            gyro_deg_per_h * gyroalign_platform::units::DEG_PER_H,
+            1.0,
+            fs,
+        )
+        .expect("preset levels are valid");
+        let a = NoiseModel::color_with_allan_deviation(color, accel_m_per_s2, 1.0, fs)
+            .expect("preset levels are valid");
+        cases.push(NoiseCase {
+            name: color.name().into(),
+            gyro: GyroNoiseConfig::from_model(&g),
+            accel: AccelNoiseConfig::from_model(&a),
+        });
+    }
+    Scenario {
+        name: "paper".into(),
+        seed: 2022,
+        runs: 100,
+        duration_s: 600.0,
+        tolerance_arcmin: 3.0,
+        trace_runs: 0,
+        plant,
+        noise_cases: cases,
+        algorithms: AlgorithmConfig::defaults().to_vec(),
+    }
+}
+
+/// A navigation-grade platform (FOG and vibrating-string accelerometers, typical
+/// datasheet values) with every error term at once, one case, the four algorithms.
+pub fn navigation_grade() -> Scenario {
+    let mut s = paper();
+    s.name = "navigation_grade".into();
+    s.plant.site.gravity = gyroalign_platform::earth::GravityModel::Wgs84;
+    let g = &mut s.plant.gyro;
+    g.scale_factor_sigma_ppm = 10.0;
+    g.turn_on_bias_sigma_deg_per_h = 0.005;
+    g.noise = GyroNoiseConfig {
+        arw_deg_per_sqrt_h: 0.002,
+        bias_instability_deg_per_h: 0.003,
+        rrw_deg_per_h_per_sqrt_h: 0.001,
+        angle_quantization_arcsec: 0.05,
+        ..GyroNoiseConfig::default()
+    };
+    let a = &mut s.plant.accel;
+    a.scale_factor_sigma_ppm = 20.0;
+    a.turn_on_bias_sigma_ug = 30.0;
+    a.noise = AccelNoiseConfig {
+        vrw_m_per_s_per_sqrt_h: 0.005,
+        bias_instability_ug: 5.0,
+        ..AccelNoiseConfig::default()
+    };
+    s.plant.gimbal.angle_sensor.noise_arcsec = 1.0;
+    s.noise_cases = vec![NoiseCase {
+        name: "navigation_grade".into(),
+        gyro: s.plant.gyro.noise.clone(),
+        accel: s.plant.accel.noise.clone(),
+    }];
+    s
+}
+
+/// A platform error under a path prefix (`plant.`, `noise_cases[2].`).
+fn prefixed(prefix: &str, e: PlatformError) -> AlignError {
+    match e {
+        PlatformError::InvalidParameter {
+            field,
+            value,
+            allowed,
+        } => AlignError::invalid(format!("{prefix}{field}"), value, allowed),
+        other => AlignError::invalid(prefix.trim_end_matches('.'), "invalid", other.to_string()),
+    }
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML; unknown keys and type errors are reported by the TOML
+    /// parser with their line; then every value is range-checked ([`Scenario::validate`]).
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let s: Scenario = toml::from_str(text).map_err(|e| {
+            let at = e.span().map_or(String::new(), |sp| {
+                let before = &text[..sp.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                format!("line {line}, column {col}: ")
+            });
+            AlignError::Config(format!("{at}{}", e.message()))
+        })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The scenario as TOML (what `--print-preset` prints; reads back to the same
+    /// scenario).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// The plant config of noise case `i` (its noise on the sensors).
+    pub fn plant_for_case(&self, i: usize) -> PlantConfig {
+        let mut p = self.plant.clone();
+        if let Some(c) = self.noise_cases.get(i) {
+            p.gyro.noise = c.gyro.clone();
+            p.accel.noise = c.accel.clone();
+        }
+        p
+    }
+
+    /// The case names (one, "plant", when `noise_cases` is empty).
+    pub fn case_names(&self) -> Vec<String> {
+        if self.noise_cases.is_empty() {
+            vec!["plant".into()]
+        } else {
+            self.noise_cases.iter().map(|c| c.name.clone()).collect()
+        }
+    }
+
+    /// Steps per run.
+    pub fn steps(&self) -> usize {
+        (self.duration_s / self.plant.dt_s).round() as usize
+    }
+
+    /// Range-checks every value, naming it by its TOML path.
+    pub fn validate(&self) -> Result<()> {
+        if self.name.is_empty() || self.name.contains(['/', '\\']) {
+            return Err(AlignError::invalid(
+                "name",
+                format!("{:?}", self.name),
+                "must be non-empty and contain no path separator",
+            ));
+        }
+        if self.runs == 0 || self.runs > MAX_RUNS {
+            return Err(AlignError::invalid(
+                "runs",
+                self.runs,
+                format!("must be in 1..={MAX_RUNS}"),
+            ));
+        }
+        positive("duration_s", self.duration_s)?;
+        positive("tolerance_arcmin", self.tolerance_arcmin)?;
+        if self.trace_runs > self.runs {
+            return Err(AlignError::invalid(
+                "trace_runs",
+                self.trace_runs,
+                format!("must be <= runs = {}", self.runs),
+            ));
+        }
+        self.plant.validate().map_err(|e| prefixed("plant.", e))?;
+        let steps = self.duration_s / self.plant.dt_s;
+        if steps < 1.0 || (steps - steps.round()).abs() > 1e-6 {
+            return Err(AlignError::invalid(
+                "duration_s",
+                self.duration_s,
+                format!(
+                    "must be a whole number (>= 1) of plant.dt_s = {} s",
+                    self.plant.dt_s
+                ),
+            ));
+        }
+        for (i, c) in self.noise_cases.iter().enumerate() {
+            if c.name.is_empty() || self.noise_cases[..i].iter().any(|o| o.name == c.name) {
+                return Err(AlignError::invalid(
+                    format!("noise_cases[{i}].name"),
+                    format!("{:?}", c.name),
+                    "must be non-empty and unique",
+                ));
+            }
+            // The case's noise checked in place: field names come out as
+            // noise_cases[i].gyro.…, as the user wrote them.
+            self.plant_for_case(i).validate().map_err(|e| match e {
+                PlatformError::InvalidParameter {
+                    field,
+                    value,
+                    allowed,
+                } => AlignError::invalid(
+                    format!("noise_cases[{i}].{}", field.replace(".noise.", ".")),
+                    value,
+                    allowed,
+                ),
+                other => prefixed(&format!("noise_cases[{i}]."), other),
+            })?;
+        }
+        if self.algorithms.is_empty() {
+            return Err(AlignError::invalid(
+                "algorithms",
+                "[]",
+                "must list at least one algorithm",
+            ));
+        }
+        let site = crate::Site::from_plant(&self.plant);
+        for (i, a) in self.algorithms.iter().enumerate() {
+            a.validate(self.plant.dt_s).map_err(|e| match e {
+                AlignError::InvalidParameter {
+                    field,
+                    value,
+                    allowed,
+                } => AlignError::invalid(format!("algorithms[{i}].{field}"), value, allowed),
+                other => other,
+            })?;
+            a.build(&site)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_round_trip_through_toml() {
+        for name in PRESETS {
+            let s = preset(name).unwrap();
+            s.validate().unwrap();
+            let back = Scenario::from_toml(&s.to_toml()).unwrap();
+            assert_eq!(back, s, "{name}");
+        }
+        let e = preset("moon").unwrap_err().to_string();
+        assert_eq!(e, "preset = moon: must be one of: paper, navigation_grade");
+    }
+
+    #[test]
+    fn paper_levels_are_allan_deviations_at_one_second() {
+        let s = paper();
+        let fs = 1.0 / s.plant.dt_s;
+        for (case, (color, g, a)) in s.noise_cases[1..].iter().zip(PAPER_LEVELS) {
+            assert_eq!(case.name, color.name());
+            let gm = case.gyro.to_model();
+            let got = gm.allan_variance(1.0, fs).sqrt() / gyroalign_platform::units::DEG_PER_H;
+            assert!((got / g - 1.0).abs() < 1e-9, "{color} gyro {got}");
+            let am = case.accel.to_model();
+            assert!(
+                (am.allan_variance(1.0, fs).sqrt() / a - 1.0).abs() < 1e-9,
+                "{color} accel"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_values_are_named_by_their_path() {
+        let cases: [(&str, &str); 7] = [
+            ("runs = 0", "runs = 0: must be in 1..="),
+            (
+                "duration_s = -5.0",
+                "duration_s = -5: must be finite and > 0",
+            ),
+            (
+                "duration_s = 600.005",
+                "duration_s = 600.005: must be a whole number",
+            ),
+            (
+                "[plant]\ndt_s = 0.0",
+                "plant.dt_s = 0: must be finite and > 0",
+            ),
+            (
+                "[plant.site]\nlatitude_deg = 95.0",
+                "plant.site.latitude_deg = 95",
+            ),
+            (
+                "[[noise_cases]]\nname = \"w\"\ngyro = { arw_deg_per_sqrt_h = -1.0 }",
+                "noise_cases[0].gyro.arw_deg_per_sqrt_h = -1: must be finite and >= 0",
+            ),
+            (
+                "[[algorithms]]\n[algorithms.kalman]\nupdate_s = -1.0",
+                "algorithms[0].kalman.update_s = -1: must be finite and > 0",
+            ),
+        ];
+        for (toml_text, want) in cases {
+            let e = Scenario::from_toml(toml_text).unwrap_err().to_string();
+            assert!(e.starts_with(want), "{toml_text:?}: {e}");
+        }
+        let e = Scenario::from_toml("runz = 5").unwrap_err().to_string();
+        assert!(e.contains("unknown field `runz`"), "{e}");
+        let e = Scenario::from_toml("[plant.gyro.noise]\narw = 1.0")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `arw`"), "{e}");
+    }
+}

@@ -1,0 +1,282 @@
+//! The `montecarlo` binary: determinism across threads and shards, resume after a kill,
+//! the preset as TOML, and bad input (exit status 2, one line naming field and value).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_montecarlo");
+
+fn mc(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) {
+    let o = mc(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// A small campaign: the paper preset (six noise cases, four algorithms), 3 runs of 120 s.
+fn small_scenario(dir: &Path, runs: usize, duration_s: f64) -> PathBuf {
+    let o = mc(&["--print-preset"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut s = gyroalign_align::scenario::Scenario::from_toml(&text).unwrap();
+    s.runs = runs;
+    s.duration_s = duration_s;
+    let p = dir.join("small.toml");
+    fs::write(&p, s.to_toml()).unwrap();
+    p
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn summary_is_identical_for_1_2_8_threads_and_3_merged_shards() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = small_scenario(d.path(), 3, 120.0);
+    let cfg = cfg.to_str().unwrap();
+    let out = |n: &str| d.path().join(n);
+    for t in ["1", "2", "8"] {
+        ok(&[
+            "--config",
+            cfg,
+            "--threads",
+            t,
+            "--quiet",
+            "--out",
+            out(t).to_str().unwrap(),
+        ]);
+    }
+    let reference = read(&out("1").join("summary.json"));
+    assert!(reference.len() > 1000);
+    for t in ["2", "8"] {
+        assert_eq!(read(&out(t).join("summary.json")), reference, "{t} threads");
+        assert_eq!(
+            read(&out(t).join("runs.csv")),
+            read(&out("1").join("runs.csv"))
+        );
+    }
+    let mut shards = Vec::new();
+    for k in 1..=3 {
+        let dir = out(&format!("shard{k}"));
+        ok(&[
+            "--config",
+            cfg,
+            "--shard",
+            &format!("{k}/3"),
+            "--threads",
+            "2",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            !dir.join("summary.json").exists(),
+            "a shard writes no summary"
+        );
+        shards.push(dir.to_str().unwrap().to_string());
+    }
+    let merged = out("merged");
+    let mut args = vec!["--quiet", "--out", merged.to_str().unwrap(), "--merge"];
+    args.extend(shards.iter().map(String::as_str));
+    ok(&args);
+    assert_eq!(
+        read(&merged.join("summary.json")),
+        reference,
+        "merged shards"
+    );
+    assert_eq!(
+        read(&merged.join("summary.csv")),
+        read(&out("1").join("summary.csv"))
+    );
+    assert_eq!(
+        read(&merged.join("runs.csv")),
+        read(&out("1").join("runs.csv"))
+    );
+    // Merging an incomplete set is refused.
+    let o = mc(&[
+        "--quiet",
+        "--out",
+        out("bad").to_str().unwrap(),
+        "--merge",
+        &shards[0],
+        &shards[2],
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("run the missing shards"));
+}
+
+#[test]
+fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
+    let d = tempfile::tempdir().unwrap();
+    // 6 × 4 × 4 = 96 runs of 600 s, one thread, a journal flush every 4 runs: a few
+    // seconds in all, killed as soon as the journal holds runs.
+    let cfg = small_scenario(d.path(), 4, 600.0);
+    let cfg = cfg.to_str().unwrap();
+    let full = d.path().join("full");
+    ok(&[
+        "--config",
+        cfg,
+        "--threads",
+        "2",
+        "--quiet",
+        "--out",
+        full.to_str().unwrap(),
+    ]);
+    let cut = d.path().join("cut");
+    let mut child = Command::new(BIN)
+        .args([
+            "--config",
+            cfg,
+            "--threads",
+            "1",
+            "--chunk",
+            "4",
+            "--quiet",
+            "--out",
+            cut.to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    let journal = cut.join("journal.jsonl");
+    let t0 = std::time::Instant::now();
+    while fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 8 {
+        assert!(t0.elapsed().as_secs() < 120, "no progress");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = fs::read_to_string(&journal).unwrap().lines().count();
+    assert!(
+        !cut.join("summary.json").exists(),
+        "killed before the end (done {done} of 96)"
+    );
+    // Without --resume the folder is refused, with it the campaign finishes.
+    let o = mc(&["--config", cfg, "--quiet", "--out", cut.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    ok(&[
+        "--resume",
+        "--threads",
+        "2",
+        "--quiet",
+        "--out",
+        cut.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        read(&cut.join("summary.json")),
+        read(&full.join("summary.json"))
+    );
+    assert_eq!(read(&cut.join("runs.csv")), read(&full.join("runs.csv")));
+}
+
+#[test]
+fn the_preset_printed_as_toml_reads_back_to_the_same_campaign() {
+    let d = tempfile::tempdir().unwrap();
+    let o = mc(&["--print-preset", "--runs", "2"]);
+    assert!(o.status.success());
+    let p = d.path().join("paper.toml");
+    fs::write(&p, &o.stdout).unwrap();
+    let a = d.path().join("a");
+    let b = d.path().join("b");
+    ok(&[
+        "--config",
+        p.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    ok(&["--runs", "2", "--quiet", "--out", b.to_str().unwrap()]);
+    assert_eq!(read(&a.join("summary.json")), read(&b.join("summary.json")));
+}
+
+/// Exit status 2 and a single line naming the field, the value and what is allowed.
+fn rejected(args: &[&str], want: &[&str]) {
+    let o = mc(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    let line = err.trim_end();
+    for w in want {
+        assert!(line.contains(w), "{args:?}: {line:?} lacks {w:?}");
+    }
+    if !args.iter().any(|a| a.starts_with("--s") || *a == "--bogus") {
+        assert_eq!(line.lines().count(), 1, "{args:?}: {line:?}");
+    }
+}
+
+#[test]
+fn bad_input_exits_2_naming_field_value_and_range() {
+    let d = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.path().join(name);
+        fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let out = d.path().join("out");
+    let out = out.to_str().unwrap();
+    let malformed = write("malformed.toml", "runs = [1,");
+    rejected(
+        &["--config", &malformed, "--out", out],
+        &["malformed.toml: line 1, column 11:"],
+    );
+    let unknown = write("unknown.toml", "runs = 3\nrunz = 4\n");
+    rejected(
+        &["--config", &unknown, "--out", out],
+        &["line 2, column 1: unknown field `runz`, expected one of"],
+    );
+    let range = write(
+        "range.toml",
+        "runs = 3\n[plant.site]\nlatitude_deg = 123.0\n",
+    );
+    rejected(
+        &["--config", &range, "--out", out],
+        &["plant.site.latitude_deg = 123", "90"],
+    );
+    let pole = write("pole.toml", "runs = 3\n[plant.site]\nlatitude_deg = 85.0\n");
+    rejected(
+        &["--config", &pole, "--out", out],
+        &["site.latitude_deg = 85", "<= 80"],
+    );
+    rejected(
+        &["--runs", "0", "--out", out],
+        &["runs = 0", "must be in 1..="],
+    );
+    rejected(
+        &["--preset", "moon", "--out", out],
+        &["preset = moon", "paper, navigation_grade"],
+    );
+    rejected(
+        &["--shard", "4/3", "--out", out],
+        &["--shard = 4/3", "1 <= K <= N"],
+    );
+    rejected(&["--threads", "0", "--out", out], &["--threads = 0"]);
+    rejected(
+        &["--config", "/nonexistent/x.toml", "--out", out],
+        &["--config = /nonexistent/x.toml", "cannot read"],
+    );
+    // An output folder that cannot be created (a file is in the way).
+    let file = write("file", "");
+    rejected(
+        &["--runs", "1", "--out", &format!("{file}/sub")],
+        &["--out =", "cannot create"],
+    );
+    rejected(
+        &[
+            "--resume",
+            "--out",
+            d.path().join("empty").to_str().unwrap(),
+        ],
+        &["holds no campaign"],
+    );
+    let o = mc(&["--bogus"]);
+    assert_eq!(o.status.code(), Some(2));
+}
