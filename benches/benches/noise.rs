@@ -3,10 +3,11 @@
 //! Read the ratios, not the absolute times: `stream/<colour>` over `stream/gaussian`
 //! is the cost of one streaming sample in raw draws (target ≤ 3 for pink and blue);
 //! `batch/<colour>` over `batch/gaussian` the same for the FFT generators; `oadev/octave`
-//! over `oadev/gaussian_1e6` the Allan deviation of 10⁶ samples in units of drawing them.
+//! over `oadev/gaussian_1e6` the Allan deviation of 10⁶ samples in units of drawing them
+//! (with and without the noise identification and edf of the error bars).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_noise::allan::{DataType, Taus, oadev};
+use gyroalign_noise::allan::{DataType, Statistic, Taus, deviations, oadev};
 use gyroalign_noise::batch::{self, Method};
 use gyroalign_noise::stream::Term;
 use gyroalign_noise::{Color, GaussMarkov, PowerLaw};
@@ -31,7 +32,10 @@ fn stream(c: &mut Criterion) {
             b.iter(|| black_box(t.next(&mut rng)))
         });
     }
-    let gm = GaussMarkov { sigma: 1.0, correlation_time: 10.0 };
+    let gm = GaussMarkov {
+        sigma: 1.0,
+        correlation_time: 10.0,
+    };
     let mut t = Term::gauss_markov(&gm, FS, &mut rng).unwrap();
     g.bench_function("gauss_markov", |b| b.iter(|| black_box(t.next(&mut rng))));
     g.finish();
@@ -77,6 +81,11 @@ fn allan(c: &mut Criterion) {
     });
     g.bench_function("octave_1e6", |b| {
         b.iter(|| black_box(oadev(&x, FS, DataType::Rate, &Taus::Octave).unwrap()))
+    });
+    g.bench_function("octave_1e6_without_edf", |b| {
+        b.iter(|| {
+            black_box(deviations(Statistic::Oadev, &x, FS, DataType::Rate, &Taus::Octave).unwrap())
+        })
     });
     g.finish();
 }

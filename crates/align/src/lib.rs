@@ -26,6 +26,7 @@ mod caged;
 pub mod campaign;
 pub mod cg;
 mod error;
+pub mod imu_log;
 pub mod kalman;
 pub mod metrics;
 pub mod optimization;

@@ -343,6 +343,26 @@ mod tests {
     }
 
     #[test]
+    fn the_readme_example_is_a_valid_scenario() {
+        let readme = include_str!("../../../README.md");
+        let start = readme
+            .find("```toml\nname = \"my_sensors\"")
+            .expect("the README example")
+            + 8;
+        let end = start + readme[start..].find("```").unwrap();
+        let s = Scenario::from_toml(&readme[start..end]).unwrap();
+        assert_eq!(
+            (
+                s.runs,
+                s.trace_runs,
+                s.noise_cases.len(),
+                s.algorithms.len()
+            ),
+            (500, 2, 1, 2)
+        );
+    }
+
+    #[test]
     fn paper_levels_are_allan_deviations_at_one_second() {
         let s = paper();
         let fs = 1.0 / s.plant.dt_s;

@@ -296,60 +296,49 @@ impl Summary {
     /// every other algorithm, ours beside the paper's where it has a value.
     pub fn paper_tables(&self) -> String {
         let mut out = String::new();
-        let cases: Vec<&str> = {
-            let mut v: Vec<&str> = Vec::new();
-            for g in &self.groups {
-                if !v.contains(&g.case.as_str()) {
-                    v.push(&g.case);
-                }
+        let mut cases: Vec<&str> = Vec::new();
+        let mut algs: Vec<&str> = Vec::new();
+        for g in &self.groups {
+            if !cases.contains(&g.case.as_str()) {
+                cases.push(&g.case);
             }
-            v
-        };
-        let algs: Vec<&str> = {
-            let mut v: Vec<&str> = Vec::new();
-            for g in &self.groups {
-                if !v.contains(&g.algorithm.as_str()) {
-                    v.push(&g.algorithm);
-                }
+            if !algs.contains(&g.algorithm.as_str()) {
+                algs.push(&g.algorithm);
             }
-            v
+        }
+        let header = |out: &mut String, w: usize| {
+            let _ = write!(out, "  {:<8}", "noise");
+            for ch in ["pitch ν", "roll γ", "heading ψ"] {
+                let _ = write!(out, " | {ch:^w$}", w = w);
+            }
+            out.push('\n');
         };
         for alg in algs {
-            let (t_settle, t_std) = match alg {
-                "two_stage" => ("Table 2", "Table 3"),
-                "optimization" => ("Table 4", "Table 5"),
-                _ => ("(not in the paper)", "(not in the paper)"),
-            };
             let paper = crate::paper::tables(alg);
+            let (t_settle, t_std) = match alg {
+                "two_stage" => ("paper Table 2", "paper Table 3"),
+                "optimization" => ("paper Table 4", "paper Table 5"),
+                _ => ("not in the paper", "not in the paper"),
+            };
             let _ = writeln!(
                 out,
-                "\n{alg}: settle time, last exit from ±{}′ — ours (mean over settled runs) | paper {t_settle}",
+                "\n{alg} — settle time (last exit from ±{}′; none: mean, others: change of the mean), ours [{t_settle}]",
                 self.tolerance_arcmin
             );
-            let _ = writeln!(
-                out,
-                "  {:<8} {:>24} {:>24} {:>24}",
-                "noise", "pitch ν", "roll γ", "heading ψ"
-            );
+            header(&mut out, 26);
             for case in &cases {
                 let Some(g) = self.group(case, alg) else {
                     continue;
                 };
-                let mut row = format!("  {case:<8}");
+                let _ = write!(out, "  {case:<8}");
                 for (ch, c) in g.channels.iter().enumerate() {
-                    let ours = if *case == "none" {
-                        c.settle_time
-                            .mean
-                            .map_or("never".into(), |m| format!("{m:.1} s"))
-                    } else {
-                        match (c.settle_increase_pct, c.settle_time.mean) {
-                            (Some(p), _) => format!("{p:+.1} %"),
-                            (None, Some(m)) => format!("{m:.1} s"),
-                            (None, None) => "never".into(),
-                        }
+                    let ours = match (*case == "none", c.settle_increase_pct, c.settle_time.mean) {
+                        (false, Some(p), _) => format!("{p:+.1} %"),
+                        (_, _, Some(m)) => format!("{m:.1} s"),
+                        (_, _, None) => "never".into(),
                     };
                     let ours = if c.settled < g.runs {
-                        format!("{ours} ({}/{})", c.settled, g.runs)
+                        format!("{ours} ({} of {})", c.settled, g.runs)
                     } else {
                         ours
                     };
@@ -358,29 +347,25 @@ impl Summary {
                             .and_then(|p| p.settle(case, ch))
                             .map_or(String::new(), |v| {
                                 if *case == "none" {
-                                    format!("{v} s")
+                                    format!("[{v} s]")
                                 } else {
-                                    format!("+{v} %")
+                                    format!("[+{v} %]")
                                 }
                             });
-                    let _ = write!(row, " {:>24}", format!("{ours} | {theirs}"));
+                    let _ = write!(out, " | {ours:>15} {theirs:>10}");
                 }
-                let _ = writeln!(out, "{row}");
+                out.push('\n');
             }
             let _ = writeln!(
                 out,
-                "{alg}: steady state after settling, std / mean [deg] — ours (mean over runs) | paper {t_std}"
+                "{alg} — steady state (last third of the run), std / mean [deg], ours [{t_std}]"
             );
-            let _ = writeln!(
-                out,
-                "  {:<8} {:>30} {:>30} {:>30}",
-                "noise", "pitch ν", "roll γ", "heading ψ"
-            );
+            header(&mut out, 34);
             for case in &cases {
                 let Some(g) = self.group(case, alg) else {
                     continue;
                 };
-                let mut row = format!("  {case:<8}");
+                let _ = write!(out, "  {case:<8}");
                 for (ch, c) in g.channels.iter().enumerate() {
                     let deg =
                         |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4}", x / 60.0));
@@ -388,36 +373,35 @@ impl Summary {
                     let theirs = paper
                         .and_then(|p| p.steady(case, ch))
                         .map_or(String::new(), |(s, m)| {
-                            format!("{} / {m}", s.map_or("—".into(), |s| s.to_string()))
+                            format!("[{} / {m}]", s.map_or("—".into(), |s| s.to_string()))
                         });
-                    let _ = write!(row, " {:>30}", format!("{ours} | {theirs}"));
+                    let _ = write!(out, " | {ours:>17} {theirs:>16}");
                 }
-                let _ = writeln!(out, "{row}");
+                out.push('\n');
             }
             let _ = writeln!(
                 out,
-                "{alg}: accuracy at the end of the run across runs, RMS [arcmin] (× white-noise bound), within ±tol"
+                "{alg} — final error across runs: RMS [arcmin] (× white-noise bound), share within ±{}′",
+                self.tolerance_arcmin
             );
+            header(&mut out, 26);
             for case in &cases {
                 let Some(g) = self.group(case, alg) else {
                     continue;
                 };
-                let mut row = format!("  {case:<8}");
+                let _ = write!(out, "  {case:<8}");
                 for c in &g.channels {
                     let b = c
                         .rms_over_bound
                         .map_or(String::new(), |r| format!(" (×{r:.1})"));
+                    let rms = c.final_error.rms.map_or("—".into(), |r| format!("{r:.3}"));
                     let _ = write!(
-                        row,
-                        " {:>24}",
-                        format!(
-                            "{:.3}{b} {:.0}%",
-                            c.final_error.rms.unwrap_or(f64::NAN),
-                            100.0 * c.within_tolerance
-                        )
+                        out,
+                        " | {:>26}",
+                        format!("{rms}{b} {:.0} %", 100.0 * c.within_tolerance)
                     );
                 }
-                let _ = writeln!(out, "{row}");
+                out.push('\n');
             }
         }
         out

@@ -280,3 +280,105 @@ fn bad_input_exits_2_naming_field_value_and_range() {
     let o = mc(&["--bogus"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn an_imu_log_becomes_the_noise_case() {
+    use gyroalign_noise::{NoiseModel, batch};
+    use rand::SeedableRng;
+    use std::fmt::Write;
+    let d = tempfile::tempdir().unwrap();
+    // 30 min at 100 Hz of white noise: ARW 0.01 °/√h on the gyros (logged in deg/s), VRW
+    // 0.02 m/s/√h on the accelerometers (logged in g), no time column.
+    let (fs, n) = (100.0, 180_000);
+    let arw = 0.01f64.to_radians() / 60.0;
+    let vrw = 0.02 / 60.0;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+    let cols: Vec<Vec<f64>> = (0..6)
+        .map(|c| {
+            let m = NoiseModel::white(if c < 3 { arw } else { vrw });
+            batch::model(&m, n, fs, batch::Method::Spectral, &mut rng).unwrap()
+        })
+        .collect();
+    let mut text = String::new();
+    for i in 0..n {
+        let row: Vec<String> = cols
+            .iter()
+            .enumerate()
+            .map(|(c, col)| {
+                format!(
+                    "{}",
+                    if c < 3 {
+                        col[i].to_degrees()
+                    } else {
+                        col[i] / 9.80665
+                    }
+                )
+            })
+            .collect();
+        let _ = writeln!(text, "{}", row.join(","));
+    }
+    let log = d.path().join("imu.csv");
+    fs::write(&log, text).unwrap();
+    let log = log.to_str().unwrap();
+    let o = mc(&[
+        "--imu-log",
+        log,
+        "--imu-rate",
+        "100",
+        "--gyro-unit",
+        "deg/s",
+        "--accel-unit",
+        "g",
+        "--runs",
+        "2",
+        "--print-preset",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = gyroalign_align::scenario::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap())
+        .unwrap();
+    assert_eq!(s.noise_cases.len(), 1);
+    let c = &s.noise_cases[0];
+    assert_eq!(c.name, "imu_log");
+    // 30 min of data: the white-noise coefficient is identified to about 1 % per axis.
+    assert!(
+        (c.gyro.arw_deg_per_sqrt_h / 0.01 - 1.0).abs() < 0.05,
+        "{:?}",
+        c.gyro
+    );
+    assert!(
+        (c.accel.vrw_m_per_s_per_sqrt_h / 0.02 - 1.0).abs() < 0.05,
+        "{:?}",
+        c.accel
+    );
+    // And the campaign runs with it.
+    let out = d.path().join("out");
+    ok(&[
+        "--imu-log",
+        log,
+        "--imu-rate",
+        "100",
+        "--gyro-unit",
+        "deg/s",
+        "--accel-unit",
+        "g",
+        "--runs",
+        "2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(read(&out.join("summary.csv")).starts_with(b"case,algorithm"));
+    rejected(
+        &[
+            "--imu-log",
+            log,
+            "--gyro-unit",
+            "deg/s",
+            "--accel-unit",
+            "g",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["rate_hz = none"],
+    );
+}

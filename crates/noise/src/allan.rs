@@ -268,14 +268,100 @@ pub fn frequency_to_phase(y: &[f64], rate: f64) -> Vec<f64> {
     } else {
         y.iter().sum::<f64>() / y.len() as f64
     };
-    let mut x = Vec::with_capacity(y.len() + 1);
-    x.push(0.0);
+    let mut x = vec![0.0; y.len() + 1];
     let mut s = 0.0;
-    for &v in y {
+    for (xi, &v) in x[1..].iter_mut().zip(y) {
         s += v - mean;
-        x.push(s * dt);
+        *xi = s * dt;
     }
     x
+}
+
+/// Validates the input and returns the phase series (borrowed, or integrated from rate)
+/// and the averaging factors of `taus`.
+fn prepare<'a>(
+    stat: Statistic,
+    data: &'a [f64],
+    rate: f64,
+    data_type: DataType,
+    taus: &Taus,
+) -> Result<(std::borrow::Cow<'a, [f64]>, Vec<usize>)> {
+    positive("rate", rate)?;
+    let min_points = match data_type {
+        DataType::Phase => stat.min_phase_points(),
+        DataType::Rate => stat.min_phase_points() - 1,
+    };
+    if data.len() < min_points {
+        let kind = match data_type {
+            DataType::Phase => "phase points",
+            DataType::Rate => "rate samples",
+        };
+        return Err(NoiseError::TooShort {
+            name: "data",
+            len: data.len(),
+            allowed: format!("at least {min_points} {kind} needed for {stat}"),
+        });
+    }
+    finite_data("data", data, min_points)?;
+    let x: std::borrow::Cow<'a, [f64]> = match data_type {
+        DataType::Phase => data.into(),
+        DataType::Rate => frequency_to_phase(data, rate).into(),
+    };
+    let ms = averaging_factors(stat, x.len(), data.len(), rate, taus)?;
+    Ok((x, ms))
+}
+
+/// A deviation curve without error bars: AllanTools' `(taus, devs, errs, ns)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deviations {
+    /// Which statistic.
+    pub statistic: Statistic,
+    /// Averaging times `m/rate`, s, ascending.
+    pub taus: Vec<f64>,
+    /// Deviation, unit of the rate (TDEV: unit·s).
+    pub devs: Vec<f64>,
+    /// AllanTools' simple 1-σ error `dev/√n`.
+    pub errs: Vec<f64>,
+    /// Number of terms of each estimate.
+    pub ns: Vec<usize>,
+}
+
+/// The deviations of [`deviation`] without the noise identification, edf and confidence
+/// intervals: exactly AllanTools' outputs, at a fraction of the cost (the lag-1
+/// identification at every tau costs about as much as the deviation itself). Same
+/// arguments, conventions and errors as [`deviation`]; the same `devs` bit for bit.
+///
+/// ```
+/// use gyroalign_noise::allan::{deviations, deviation, DataType, Statistic, Taus};
+/// let y: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
+/// let fast = deviations(Statistic::Oadev, &y, 100.0, DataType::Rate, &Taus::Octave)?;
+/// let full = deviation(Statistic::Oadev, &y, 100.0, DataType::Rate, &Taus::Octave)?;
+/// assert_eq!(fast.devs, full.devs);
+/// # Ok::<(), gyroalign_noise::NoiseError>(())
+/// ```
+pub fn deviations(
+    stat: Statistic,
+    data: &[f64],
+    rate: f64,
+    data_type: DataType,
+    taus: &Taus,
+) -> Result<Deviations> {
+    let (x, ms) = prepare(stat, data, rate, data_type, taus)?;
+    let x = x.as_ref();
+    let points: Vec<(f64, usize)> = ms
+        .par_iter()
+        .map(|&m| {
+            let n = stat.n_terms(x.len(), m);
+            (deviation_at(stat, x, rate, m, n), n)
+        })
+        .collect();
+    Ok(Deviations {
+        statistic: stat,
+        taus: ms.iter().map(|&m| m as f64 / rate).collect(),
+        errs: points.iter().map(|&(d, n)| d / (n as f64).sqrt()).collect(),
+        devs: points.iter().map(|p| p.0).collect(),
+        ns: points.iter().map(|p| p.1).collect(),
+    })
 }
 
 /// Computes one statistic of `data` at the averaging times `taus`, with edf and 68.27 %
@@ -300,33 +386,8 @@ pub fn deviation(
     data_type: DataType,
     taus: &Taus,
 ) -> Result<AllanDeviation> {
-    positive("rate", rate)?;
-    let min_points = match data_type {
-        DataType::Phase => stat.min_phase_points(),
-        DataType::Rate => stat.min_phase_points() - 1,
-    };
-    if data.len() < min_points {
-        let kind = match data_type {
-            DataType::Phase => "phase points",
-            DataType::Rate => "rate samples",
-        };
-        return Err(NoiseError::TooShort {
-            name: "data",
-            len: data.len(),
-            allowed: format!("at least {min_points} {kind} needed for {stat}"),
-        });
-    }
-    finite_data("data", data, min_points)?;
-    let converted;
-    let x: &[f64] = match data_type {
-        DataType::Phase => data,
-        DataType::Rate => {
-            converted = frequency_to_phase(data, rate);
-            &converted
-        }
-    };
-    let ms = averaging_factors(stat, x.len(), data.len(), rate, taus)?;
-
+    let (x, ms) = prepare(stat, data, rate, data_type, taus)?;
+    let x = x.as_ref();
     let d = stat.difference_order();
     let points: Vec<(f64, usize, Option<i32>)> = ms
         .par_iter()
@@ -547,8 +608,23 @@ fn sum_sq(n: usize, f: impl Fn(usize) -> f64) -> f64 {
 /// `Σ_k (x_{i+2m} − 2x_{i+m} + x_i)²` over `i = k·stride`, `k < n`.
 fn sum_sq_second_differences(x: &[f64], m: usize, stride: usize, n: usize) -> f64 {
     if stride == 1 {
+        // The same four partial sums as `sum_sq`, over exact chunks: no bounds checks,
+        // so the loop vectorises.
         let (x0, x1, x2) = (&x[..n], &x[m..m + n], &x[2 * m..2 * m + n]);
-        sum_sq(n, |i| x2[i] - 2.0 * x1[i] + x0[i])
+        let mut acc = [0.0f64; 4];
+        let (c0, c1, c2) = (x0.chunks_exact(4), x1.chunks_exact(4), x2.chunks_exact(4));
+        let tail = c0.remainder().len();
+        for ((a, b), c) in c0.zip(c1).zip(c2) {
+            for j in 0..4 {
+                let d = c[j] - 2.0 * b[j] + a[j];
+                acc[j] += d * d;
+            }
+        }
+        for i in n - tail..n {
+            let d = x2[i] - 2.0 * x1[i] + x0[i];
+            acc[0] += d * d;
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     } else {
         let (x0, x1, x2) = (x, &x[m..], &x[2 * m..]);
         sum_sq(n, |k| {

@@ -26,17 +26,25 @@
 //! method for an exact continuous `h f^α` (what PyPI `colorednoise` produces).
 //!
 //! Gauss–Markov terms use their exact recursion started stationary, the ramp is `±R·kT`.
-//! Each call draws from the caller's RNG in a fixed order, so a seed pins the output.
+//!
+//! **Randomness and speed.** The Gaussian draws of a power law are made in parallel, in
+//! blocks of 2¹⁶, each block from its own Xoshiro256++ seeded by one `u64` the caller's RNG
+//! gives in block order: a seed pins the output whatever the thread count. FFT plans are
+//! made once per length and kept for the process (planning a 2·10⁷-point FFT costs more
+//! than running it).
 
 use crate::error::{Result, at_least, positive};
 use crate::model::NoiseModel;
 use crate::powerlaw::{Color, PowerLaw};
 use crate::stream::Term;
-use rand::{Rng, RngExt};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
 use realfft::RealFftPlanner;
 use realfft::num_complex::Complex;
 use std::f64::consts::PI;
+use std::sync::{Mutex, OnceLock};
 
 /// How a batch power law is synthesised (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -74,8 +82,33 @@ pub fn fast_len(n: usize) -> usize {
     best
 }
 
+/// Block length of the parallel Gaussian draws.
+const BLOCK: usize = 1 << 16;
+
+/// `n` standard normals, drawn in parallel blocks seeded in order from `rng` (module docs).
 fn gauss_vec<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Vec<f64> {
-    (0..n).map(|_| rng.sample(StandardNormal)).collect()
+    let seeds: Vec<u64> = (0..n.div_ceil(BLOCK)).map(|_| rng.next_u64()).collect();
+    let mut out = vec![0.0; n];
+    out.par_chunks_mut(BLOCK)
+        .zip(seeds)
+        .for_each(|(block, seed)| {
+            let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
+            for v in block {
+                *v = r.sample(StandardNormal);
+            }
+        });
+    out
+}
+
+/// The process-wide real FFT planner: plans are made once per length.
+fn planner() -> std::sync::MutexGuard<'static, RealFftPlanner<f64>> {
+    static PLANNER: OnceLock<Mutex<RealFftPlanner<f64>>> = OnceLock::new();
+    PLANNER
+        .get_or_init(|| Mutex::new(RealFftPlanner::new()))
+        .lock()
+        // A panic elsewhere cannot leave a planner half-updated in a way that matters:
+        // it only caches plans.
+        .unwrap_or_else(|e| e.into_inner())
 }
 
 /// `n` samples of power law `pl` at sample rate `fs` (Hz) by `method`.
@@ -113,25 +146,22 @@ fn spectral<R: Rng + ?Sized>(pl: &PowerLaw, n: usize, fs: f64, rng: &mut R) -> V
     let df = fs / m as f64;
     let half = m / 2;
     // x_t = Σ_k X_k e^{2πikt/M} (unnormalised inverse): a bin 0 < k < M/2 adds variance
-    // 4 s_k² when Re, Im ~ N(0, s_k²); want S₁(f_k) Δf.
-    let mut spec: Vec<Complex<f64>> = Vec::with_capacity(half + 1);
-    spec.push(Complex::new(0.0, 0.0));
-    for k in 1..=half {
-        let f = k as f64 * df;
-        let var = pl.psd_one_sided(f) * df;
-        if k == half && m.is_multiple_of(2) {
-            // The Nyquist bin is real and alone: variance S₁ Δf / 2.
-            let re: f64 = rng.sample(StandardNormal);
-            spec.push(Complex::new(re * (var / 2.0).sqrt(), 0.0));
+    // 4 s_k² when Re, Im ~ N(0, s_k²); want S₁(f_k) Δf. The Nyquist bin (even M) is real
+    // and alone: variance S₁ Δf / 2.
+    let w = gauss_vec(2 * half, rng);
+    let nyquist = m.is_multiple_of(2);
+    let mut spec: Vec<Complex<f64>> = vec![Complex::new(0.0, 0.0); half + 1];
+    spec[1..].par_iter_mut().enumerate().for_each(|(i, c)| {
+        let k = i + 1;
+        let var = pl.psd_one_sided(k as f64 * df) * df;
+        *c = if k == half && nyquist {
+            Complex::new(w[2 * i] * (var / 2.0).sqrt(), 0.0)
         } else {
             let s = var.sqrt() / 2.0;
-            let re: f64 = rng.sample(StandardNormal);
-            let im: f64 = rng.sample(StandardNormal);
-            spec.push(Complex::new(re * s, im * s));
-        }
-    }
-    let mut planner = RealFftPlanner::<f64>::new();
-    let ifft = planner.plan_fft_inverse(m);
+            Complex::new(w[2 * i] * s, w[2 * i + 1] * s)
+        };
+    });
+    let ifft = planner().plan_fft_inverse(m);
     let mut out = ifft.make_output_vec();
     ifft.process(&mut spec, &mut out)
         .expect("spectrum built with the plan's length and real DC/Nyquist bins");
@@ -186,9 +216,10 @@ fn fractional_difference<R: Rng + ?Sized>(
 fn convolve_prefix(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len();
     let m = fast_len(2 * n);
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(m);
-    let inv = planner.plan_fft_inverse(m);
+    let (fwd, inv) = {
+        let mut p = planner();
+        (p.plan_fft_forward(m), p.plan_fft_inverse(m))
+    };
     let spectrum = |x: &[f64]| {
         let mut buf = vec![0.0; m];
         buf[..n].copy_from_slice(x);
@@ -283,26 +314,57 @@ mod tests {
     }
 
     #[test]
-    fn fractional_difference_matches_the_streaming_recursions_exactly() {
-        // With the same draws, Kasdin's white/red are the streaming forms sample for
-        // sample (violet differs only in w_{−1}: 0 here, drawn in the stream).
-        let fs = 100.0;
-        for (pl, color) in [
-            (PowerLaw::random_walk(1e-3).unwrap(), Color::White),
-            (PowerLaw::rate_random_walk(1e-5).unwrap(), Color::Red),
-        ] {
+    fn fractional_difference_is_the_exact_integer_recursions() {
+        // The same draws (same seed) give white w, red Σw and violet w_k − w_{k−1}, each
+        // at its own scale c² = h fs^{α+1}/(2 (2π)^α) — the streaming recursions.
+        let (fs, n) = (100.0, 200_000);
+        let draw = |c: Color| {
+            let pl = PowerLaw::new(c, 1.0).unwrap();
             let x = power_law(
                 &pl,
-                1000,
+                n,
                 fs,
                 Method::FractionalDifference,
                 &mut Xoshiro256PlusPlus::seed_from_u64(9),
             )
             .unwrap();
-            let mut r = Xoshiro256PlusPlus::seed_from_u64(9);
-            let mut t = Term::power_law(&pl, fs, 1e-4, &mut r).unwrap();
-            let y: Vec<f64> = (0..1000).map(|_| t.next(&mut r)).collect();
-            assert_eq!(x, y, "{color}");
+            let alpha = f64::from(c.alpha());
+            let scale = (fs.powf(alpha + 1.0) / (2.0 * (2.0 * PI).powf(alpha))).sqrt();
+            x.into_iter().map(|v| v / scale).collect::<Vec<f64>>()
+        };
+        let w = draw(Color::White);
+        let red = draw(Color::Red);
+        let violet = draw(Color::Violet);
+        let mut acc = 0.0;
+        for k in 0..n {
+            acc += w[k];
+            assert!((red[k] - acc).abs() < 1e-9 * (1.0 + acc.abs()), "red {k}");
+            let prev = if k == 0 { 0.0 } else { w[k - 1] };
+            assert!((violet[k] - (w[k] - prev)).abs() < 1e-12, "violet {k}");
+        }
+    }
+
+    #[test]
+    fn draws_do_not_depend_on_the_thread_count() {
+        let pl = PowerLaw::new(Color::Pink, 1.0).unwrap();
+        let run = |threads: usize, method: Method| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    power_law(
+                        &pl,
+                        300_000,
+                        100.0,
+                        method,
+                        &mut Xoshiro256PlusPlus::seed_from_u64(4),
+                    )
+                    .unwrap()
+                })
+        };
+        for method in [Method::Spectral, Method::FractionalDifference] {
+            assert_eq!(run(1, method), run(3, method), "{method:?}");
         }
     }
 

@@ -1,1 +1,58 @@
-//! (in progress)
+//! `pyalign._pyalign`: the pyo3 layer of the Python package `pyalign`.
+//!
+//! A thin layer over `gyroalign_noise` and `gyroalign_align`: each function copies its
+//! arguments out of Python (numpy arrays in), releases the GIL around the Rust work
+//! (`Python::detach`), and converts the result back (numpy arrays, dicts, frozen classes).
+//! No algorithm lives here.
+//!
+//! Errors: bad arguments raise `ValueError` naming the parameter, its value and what is
+//! allowed (the Rust crates' messages); domain failures (gimbal lock) raise
+//! `pyalign.AlignmentError`. The Python package (`python/pyalign`) re-exports everything
+//! and adds plotting; its `_pyalign.pyi` stubs are checked against this module by
+//! `python -m mypy.stubtest pyalign._pyalign`.
+
+mod allan;
+mod args;
+mod error;
+mod noise;
+mod sim;
+
+/// Native core of pyalign: noise generation, Allan deviations, PSD, identification,
+/// alignment runs and Monte Carlo campaigns (see the pyalign package for the documented
+/// API).
+#[pyo3::pymodule]
+mod _pyalign {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::error::AlignmentError;
+
+    #[pymodule_export]
+    use crate::allan::{AllanDeviation, adev, allan_deviation, hdev, mdev, oadev, ohdev, tdev};
+
+    #[pymodule_export]
+    use crate::noise::{
+        NoiseFit, NoiseModel, colored_noise, identify, identify_from_rate, log_bin, noise,
+        slope_readoff, welch,
+    };
+
+    #[pymodule_export]
+    use crate::sim::{Scenario, Trajectory, montecarlo, simulate};
+
+    /// Names of the built-in scenarios (Scenario.preset).
+    #[pymodule_export]
+    const PRESETS: [&str; 2] = gyroalign_align::scenario::PRESETS;
+
+    /// Plant steps per sample of the trajectories a campaign keeps (montecarlo "traces").
+    #[pymodule_export]
+    const TRACE_EVERY: usize = gyroalign_align::campaign::TRACE_EVERY;
+
+    /// Arcminutes per radian.
+    #[pymodule_export]
+    const ARCMIN_PER_RAD: f64 = gyroalign_align::run::ARCMIN_PER_RAD;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}

@@ -3,8 +3,9 @@
 
 use clap::Parser;
 use gyroalign_align::campaign::{Campaign, RunRecord, shard_range};
+use gyroalign_align::imu_log::identify_log;
 use gyroalign_align::output::{append_journal, read_journal, write_atomic, write_traces};
-use gyroalign_align::scenario::{self, Scenario};
+use gyroalign_align::scenario::{self, NoiseCase, Scenario};
 use gyroalign_align::summary::{runs_csv, summarize};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -53,6 +54,30 @@ struct Cli {
     /// Finish the interrupted campaign in --out, keeping every run already done.
     #[arg(long, requires = "out", conflicts_with_all = ["config", "preset", "runs", "seed", "shard"])]
     resume: bool,
+    /// Static log of your own IMU (CSV: t, gx, gy, gz, ax, ay, az, or the six sensor
+    /// columns with --imu-rate): its noise is identified (Allan deviation, five-term IEEE
+    /// fit) and replaces the scenario's noise cases by one case, "imu_log".
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "merge"])]
+    imu_log: Option<PathBuf>,
+    /// Sample rate of an --imu-log without a time column, Hz.
+    #[arg(long, value_name = "HZ", requires = "imu_log")]
+    imu_rate: Option<f64>,
+    /// Unit of the --imu-log gyro columns: rad/s, deg/s or deg/h.
+    #[arg(
+        long,
+        value_name = "UNIT",
+        default_value = "rad/s",
+        requires = "imu_log"
+    )]
+    gyro_unit: String,
+    /// Unit of the --imu-log accelerometer columns: m/s2 or g.
+    #[arg(
+        long,
+        value_name = "UNIT",
+        default_value = "m/s2",
+        requires = "imu_log"
+    )]
+    accel_unit: String,
     /// Runs per journal flush: a kill loses at most this many runs' work (default 256).
     #[arg(long, value_name = "N", default_value_t = 256)]
     chunk: usize,
@@ -179,6 +204,36 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
         scenario::preset(cli.preset.as_deref().unwrap_or("paper"))
             .map_err(|e| bad(format!("--{e}")))?
     };
+    if let Some(p) = &cli.imu_log {
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| bad(format!("--imu-log = {}: cannot read: {e}", p.display())))?;
+        let gyro = cli.gyro_unit.parse().map_err(|e| bad(format!("--{e}")))?;
+        let accel = cli.accel_unit.parse().map_err(|e| bad(format!("--{e}")))?;
+        let id = identify_log(&text, cli.imu_rate, gyro, accel)
+            .map_err(|e| bad(format!("{}: {e}", p.display())))?;
+        if !cli.quiet {
+            eprintln!(
+                "montecarlo: {}: {} samples at {} Hz identified:",
+                p.display(),
+                id.samples,
+                id.rate_hz
+            );
+            eprintln!(
+                "  gyro  N {:.3e} °/√h  B {:.3e} °/h  K {:.3e} °/h/√h   accel  N {:.3e} m/s/√h  B {:.3e} µg  K {:.3e} µg/√h",
+                id.gyro.arw_deg_per_sqrt_h,
+                id.gyro.bias_instability_deg_per_h,
+                id.gyro.rrw_deg_per_h_per_sqrt_h,
+                id.accel.vrw_m_per_s_per_sqrt_h,
+                id.accel.bias_instability_ug,
+                id.accel.accel_random_walk_ug_per_sqrt_h
+            );
+        }
+        s.noise_cases = vec![NoiseCase {
+            name: "imu_log".into(),
+            gyro: id.gyro,
+            accel: id.accel,
+        }];
+    }
     if let Some(r) = cli.runs {
         s.runs = r;
     }

@@ -1,0 +1,236 @@
+//! The Allan deviation family, in AllanTools' calling convention.
+
+use crate::args;
+use crate::error::Result;
+use gyroalign_noise::allan::{self, Statistic};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+/// One deviation curve with its error bars, as `allan_deviation` returns it.
+///
+/// Every array has one entry per averaging time. Units: `taus` in s; `devs`, `errs`,
+/// `dev_low`, `dev_high` in the unit of the rate data (rad/s for a gyro; TDEV in unit·s).
+#[pyclass(frozen, module = "pyalign._pyalign")]
+#[derive(Debug, Clone)]
+pub struct AllanDeviation {
+    pub(crate) inner: allan::AllanDeviation,
+}
+
+fn f64s<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+fn ns<'py>(py: Python<'py>, v: &[usize]) -> Bound<'py, PyArray1<i64>> {
+    // Term counts are at most the data length, far below i64::MAX.
+    PyArray1::from_vec(py, v.iter().map(|&n| n as i64).collect())
+}
+
+#[pymethods]
+impl AllanDeviation {
+    /// The statistic: "adev", "oadev", "mdev", "tdev", "hdev" or "ohdev".
+    #[getter]
+    fn statistic(&self) -> &'static str {
+        self.inner.statistic.name()
+    }
+
+    /// Averaging times m/rate [s], ascending (float64).
+    #[getter]
+    fn taus<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.taus)
+    }
+
+    /// Deviations [unit of the rate; TDEV: unit·s] (float64).
+    #[getter]
+    fn devs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.devs)
+    }
+
+    /// AllanTools' simple 1-σ errors dev/√n [unit of devs] (float64).
+    #[getter]
+    fn errs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.errs)
+    }
+
+    /// Number of terms of each estimate, as AllanTools counts them (int64).
+    #[getter]
+    fn ns<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        ns(py, &self.inner.ns)
+    }
+
+    /// Equivalent chi-squared degrees of freedom (Greenhall) (float64).
+    #[getter]
+    fn edf<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.edf)
+    }
+
+    /// Lower end of the 68.27 % chi-squared interval [unit of devs] (float64).
+    #[getter]
+    fn dev_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.dev_low)
+    }
+
+    /// Upper end of the 68.27 % chi-squared interval [unit of devs] (float64).
+    #[getter]
+    fn dev_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64s(py, &self.inner.dev_high)
+    }
+
+    /// Power-law exponent α of S(f) ∝ f^α identified at each tau, used for edf (int32).
+    #[getter]
+    fn alpha<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i32>> {
+        PyArray1::from_slice(py, &self.inner.alpha)
+    }
+
+    /// `(taus, devs, errs, ns)`, as AllanTools returns them.
+    fn as_tuple<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyTuple>> {
+        let d = &self.inner;
+        allantools_tuple(py, &d.taus, &d.devs, &d.errs, &d.ns)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.taus.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "AllanDeviation(statistic={:?}, {} taus from {} s to {} s)",
+            self.inner.statistic.name(),
+            self.inner.taus.len(),
+            self.inner.taus.first().copied().unwrap_or(f64::NAN),
+            self.inner.taus.last().copied().unwrap_or(f64::NAN),
+        )
+    }
+}
+
+fn allantools_tuple<'py>(
+    py: Python<'py>,
+    taus: &[f64],
+    devs: &[f64],
+    errs: &[f64],
+    n: &[usize],
+) -> Result<Bound<'py, PyTuple>> {
+    args::tuple(
+        py,
+        [
+            f64s(py, taus).into_any(),
+            f64s(py, devs).into_any(),
+            f64s(py, errs).into_any(),
+            ns(py, n).into_any(),
+        ],
+    )
+}
+
+/// Copies the arguments out of Python, then computes with the GIL released: the full
+/// curve with error bars (`with_edf`) or only AllanTools' outputs.
+fn compute<T: Send>(
+    py: Python<'_>,
+    data: &Bound<'_, PyAny>,
+    data_type: &str,
+    taus: Option<&Bound<'_, PyAny>>,
+    f: impl FnOnce(&[f64], allan::DataType, &allan::Taus) -> gyroalign_noise::Result<T> + Send,
+) -> Result<T> {
+    let x = args::float_vec(data, "data")?;
+    let dt = args::data_type(data_type)?;
+    let taus = args::taus(taus)?;
+    Ok(py.detach(|| f(&x, dt, &taus))?)
+}
+
+fn statistic(name: &str) -> Result<Statistic> {
+    let names: Vec<&str> = Statistic::ALL.iter().map(|s| s.name()).collect();
+    let n = args::choice(name, "statistic", &names)?;
+    Ok(Statistic::ALL
+        .into_iter()
+        .find(|s| s.name() == n)
+        .unwrap_or(Statistic::Oadev))
+}
+
+/// One statistic of the Allan family with its error bars (edf, 68.27 % chi-squared
+/// interval, identified noise type), as an `AllanDeviation`.
+///
+/// data: rate samples (data_type="freq"; e.g. rad/s) or their integral, the phase/angle
+///     (data_type="phase"; e.g. rad); 1-D, finite, at least 3 rate samples (4 for the
+///     Hadamard pair).
+/// rate: sample rate [Hz], finite and > 0.
+/// taus: "octave", "decade", "all", None (octave) or a sequence of averaging times [s].
+/// statistic: "adev", "oadev", "mdev", "tdev", "hdev" or "ohdev".
+///
+/// Deviations are in the unit of the rate (TDEV: unit·s); taus in s.
+#[pyfunction]
+#[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None, statistic="oadev"))]
+pub fn allan_deviation(
+    py: Python<'_>,
+    data: &Bound<'_, PyAny>,
+    rate: f64,
+    data_type: &str,
+    taus: Option<&Bound<'_, PyAny>>,
+    statistic: &str,
+) -> Result<AllanDeviation> {
+    let stat = self::statistic(statistic)?;
+    let inner = compute(py, data, data_type, taus, |x, dt, t| {
+        allan::deviation(stat, x, rate, dt, t)
+    })?;
+    Ok(AllanDeviation { inner })
+}
+
+macro_rules! allantools_fn {
+    ($name:ident, $stat:expr, $doc:literal) => {
+        #[doc = concat!(
+            $doc,
+            "\n\nAllanTools' calling convention: returns (taus, devs, errs, ns), taus in s, \
+             devs and errs (= dev/sqrt(n)) in the unit of the rate, ns the number of terms \
+             (int64).\n\n\
+             data: rate samples (data_type=\"freq\", e.g. rad/s) or phase/angle \
+             (data_type=\"phase\", e.g. rad); 1-D and finite.\n\
+             rate: sample rate [Hz], finite and > 0.\n\
+             taus: \"octave\", \"decade\", \"all\", None (octave) or a sequence of averaging \
+             times [s]; a listed tau too long for the data is a ValueError (AllanTools drops it)."
+        )]
+        #[pyfunction]
+        #[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None))]
+        pub fn $name<'py>(
+            py: Python<'py>,
+            data: &Bound<'py, PyAny>,
+            rate: f64,
+            data_type: &str,
+            taus: Option<&Bound<'py, PyAny>>,
+        ) -> Result<Bound<'py, PyTuple>> {
+            // Without the edf and noise identification AllanTools does not return either.
+            let d = compute(py, data, data_type, taus, |x, dt, t| {
+                allan::deviations($stat, x, rate, dt, t)
+            })?;
+            allantools_tuple(py, &d.taus, &d.devs, &d.errs, &d.ns)
+        }
+    };
+}
+
+allantools_fn!(
+    adev,
+    Statistic::Adev,
+    "Allan deviation (non-overlapping), NIST SP 1065 eq. (6)-(7)."
+);
+allantools_fn!(
+    oadev,
+    Statistic::Oadev,
+    "Overlapping Allan deviation, NIST SP 1065 eq. (11)."
+);
+allantools_fn!(
+    mdev,
+    Statistic::Mdev,
+    "Modified Allan deviation, NIST SP 1065 eq. (14)."
+);
+allantools_fn!(
+    tdev,
+    Statistic::Tdev,
+    "Time deviation tau*MDEV/sqrt(3) [unit·s], NIST SP 1065 eq. (15)."
+);
+allantools_fn!(
+    hdev,
+    Statistic::Hdev,
+    "Hadamard deviation (non-overlapping, as AllanTools' hdev), NIST SP 1065 eq. (17)-(18)."
+);
+allantools_fn!(
+    ohdev,
+    Statistic::Ohdev,
+    "Overlapping Hadamard deviation, NIST SP 1065 eq. (20)."
+);

@@ -1,0 +1,467 @@
+//! Noise models, batch generation, Welch PSD and noise identification.
+
+use crate::allan::AllanDeviation;
+use crate::args;
+use crate::error::Result;
+use gyroalign_noise::identify as ident;
+use gyroalign_noise::psd::{self, Psd};
+use gyroalign_noise::{GaussMarkov, PowerLaw, batch};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+/// The noise of one sensor channel as a sum of IEEE Std 952 terms, in SI.
+///
+/// "unit" is the channel's: rad/s for a gyro, m/s² for an accelerometer. The coefficients
+/// are IEEE Std 952's (defined on the two-sided PSD); zero switches a term off.
+///
+/// quantization: Q [unit·s] (violet; Allan variance 3Q²/τ²).
+/// random_walk: N [unit·√s] (white; N²/τ).
+/// bias_instability: B [unit] (pink; (2 ln 2/π) B²).
+/// rate_random_walk: K [unit/√s] (red; K²τ/3).
+/// rate_ramp: R [unit/s] (a trend ±R·t; R²τ²/2).
+/// flicker_angle: h₁ of S₁(f) = h₁ f [unit²/Hz²] (blue).
+/// gauss_markov: (sigma [unit], correlation_time [s]) pairs, first-order Gauss–Markov terms.
+/// flicker_low_hz: lower edge of the flicker power laws [Hz]; their PSD is flat below it.
+#[pyclass(frozen, eq, module = "pyalign._pyalign")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoiseModel {
+    pub(crate) inner: gyroalign_noise::NoiseModel,
+}
+
+/// A `(value, sigma)` pair of an identified coefficient.
+type Estimate = (f64, f64);
+
+fn estimate(e: &ident::Estimate) -> Estimate {
+    (e.value, e.sigma)
+}
+
+/// Evaluates `f` at every point of the array-like `x` (named `name`).
+fn map_array<'py>(
+    x: &Bound<'py, PyAny>,
+    name: &str,
+    f: impl Fn(f64) -> f64,
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let v = args::float_vec(x, name)?;
+    Ok(PyArray1::from_vec(
+        x.py(),
+        v.into_iter().map(f).collect::<Vec<f64>>(),
+    ))
+}
+
+#[pymethods]
+impl NoiseModel {
+    #[new]
+    #[pyo3(signature = (*, quantization=0.0, random_walk=0.0, bias_instability=0.0, rate_random_walk=0.0, rate_ramp=0.0, flicker_angle=0.0, gauss_markov=None, flicker_low_hz=1e-4))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        quantization: f64,
+        random_walk: f64,
+        bias_instability: f64,
+        rate_random_walk: f64,
+        rate_ramp: f64,
+        flicker_angle: f64,
+        gauss_markov: Option<Vec<(f64, f64)>>,
+        flicker_low_hz: f64,
+    ) -> Result<Self> {
+        let inner = gyroalign_noise::NoiseModel {
+            quantization,
+            random_walk,
+            bias_instability,
+            rate_random_walk,
+            rate_ramp,
+            flicker_angle,
+            gauss_markov: gauss_markov
+                .unwrap_or_default()
+                .into_iter()
+                .map(|(sigma, correlation_time)| GaussMarkov {
+                    sigma,
+                    correlation_time,
+                })
+                .collect(),
+            flicker_low_hz,
+        };
+        inner.validate()?;
+        Ok(Self { inner })
+    }
+
+    /// One colour at one-sided PSD level h (S₁(f) = h f^α, unit²/Hz^(1+α)) for data
+    /// sampled at fs [Hz].
+    #[staticmethod]
+    fn from_color(color: &str, h: f64, fs: f64) -> Result<Self> {
+        let c = args::color(color)?;
+        Ok(Self {
+            inner: gyroalign_noise::NoiseModel::color(c, h, fs)?,
+        })
+    }
+
+    /// One colour at the level where its (asymptotic, IEEE Std 952) Allan deviation at tau
+    /// [s] is sigma [unit], for data sampled at fs [Hz].
+    #[staticmethod]
+    fn color_with_allan_deviation(color: &str, sigma: f64, tau: f64, fs: f64) -> Result<Self> {
+        let c = args::color(color)?;
+        Ok(Self {
+            inner: gyroalign_noise::NoiseModel::color_with_allan_deviation(c, sigma, tau, fs)?,
+        })
+    }
+
+    /// Quantization Q [unit·s].
+    #[getter]
+    fn quantization(&self) -> f64 {
+        self.inner.quantization
+    }
+
+    /// Angle/velocity random walk N [unit·√s].
+    #[getter]
+    fn random_walk(&self) -> f64 {
+        self.inner.random_walk
+    }
+
+    /// Bias instability B [unit].
+    #[getter]
+    fn bias_instability(&self) -> f64 {
+        self.inner.bias_instability
+    }
+
+    /// Rate/acceleration random walk K [unit/√s].
+    #[getter]
+    fn rate_random_walk(&self) -> f64 {
+        self.inner.rate_random_walk
+    }
+
+    /// Rate ramp R [unit/s].
+    #[getter]
+    fn rate_ramp(&self) -> f64 {
+        self.inner.rate_ramp
+    }
+
+    /// Blue (flicker angle) noise h₁ [unit²/Hz²].
+    #[getter]
+    fn flicker_angle(&self) -> f64 {
+        self.inner.flicker_angle
+    }
+
+    /// Gauss–Markov terms as (sigma [unit], correlation_time [s]) pairs.
+    #[getter]
+    fn gauss_markov(&self) -> Vec<(f64, f64)> {
+        self.inner
+            .gauss_markov
+            .iter()
+            .map(|g| (g.sigma, g.correlation_time))
+            .collect()
+    }
+
+    /// Lower edge of the flicker power laws [Hz].
+    #[getter]
+    fn flicker_low_hz(&self) -> f64 {
+        self.inner.flicker_low_hz
+    }
+
+    /// Model Allan variance [unit²] at each tau [s] for data sampled at fs [Hz]: the sum
+    /// of the terms' asymptotic IEEE Std 952 forms.
+    fn allan_variance<'py>(
+        &self,
+        taus: &Bound<'py, PyAny>,
+        fs: f64,
+    ) -> Result<Bound<'py, PyArray1<f64>>> {
+        map_array(taus, "taus", |t| self.inner.allan_variance(t, fs))
+    }
+
+    /// Model one-sided PSD S₁ [unit²/Hz] of the random terms at each frequency [Hz], for
+    /// data sampled at fs [Hz].
+    fn psd_one_sided<'py>(
+        &self,
+        freqs: &Bound<'py, PyAny>,
+        fs: f64,
+    ) -> Result<Bound<'py, PyArray1<f64>>> {
+        map_array(freqs, "freqs", |f| self.inner.psd_one_sided(f, fs))
+    }
+
+    /// True when every term is zero.
+    fn is_zero(&self) -> bool {
+        self.inner.is_zero()
+    }
+
+    /// A copy with every coefficient multiplied by k ≥ 0 (PSD levels by k²).
+    fn scaled(&self, k: f64) -> Result<Self> {
+        Ok(Self {
+            inner: self.inner.scaled(k)?,
+        })
+    }
+
+    /// The fields as a dict (the keyword arguments of the constructor).
+    fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let m = &self.inner;
+        d.set_item("quantization", m.quantization)?;
+        d.set_item("random_walk", m.random_walk)?;
+        d.set_item("bias_instability", m.bias_instability)?;
+        d.set_item("rate_random_walk", m.rate_random_walk)?;
+        d.set_item("rate_ramp", m.rate_ramp)?;
+        d.set_item("flicker_angle", m.flicker_angle)?;
+        d.set_item("gauss_markov", self.gauss_markov())?;
+        d.set_item("flicker_low_hz", m.flicker_low_hz)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.inner;
+        format!(
+            "NoiseModel(quantization={:e}, random_walk={:e}, bias_instability={:e}, rate_random_walk={:e}, rate_ramp={:e}, flicker_angle={:e}, gauss_markov={:?}, flicker_low_hz={:e})",
+            m.quantization,
+            m.random_walk,
+            m.bias_instability,
+            m.rate_random_walk,
+            m.rate_ramp,
+            m.flicker_angle,
+            self.gauss_markov(),
+            m.flicker_low_hz
+        )
+    }
+}
+
+/// n samples of one colour of power-law noise, S₁(f) = h f^α (one-sided), at fs [Hz].
+///
+/// color: "violet" (α = +2), "blue" (+1), "white" (0), "pink" (−1), "red" or "brown" (−2).
+/// n: number of samples, ≥ 1.
+/// h: one-sided level [unit²/Hz^(1+α)], ≥ 0; the output is in unit.
+/// fs: sample rate [Hz], > 0.
+/// method: "spectral" (Timmer & König: the continuous h f^α exactly on the FFT grid, not
+///     periodic; what colorednoise produces) or "fractional_difference" (Kasdin & Walter:
+///     the discrete law, from rest; red is exactly a random walk).
+/// seed: an int in [0, 2**64) for a reproducible series, None for fresh entropy.
+#[pyfunction]
+#[pyo3(signature = (color, n, *, h=1.0, fs=1.0, method="spectral", seed=None))]
+pub fn colored_noise<'py>(
+    py: Python<'py>,
+    color: &str,
+    n: &Bound<'py, PyAny>,
+    h: f64,
+    fs: f64,
+    method: &str,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let pl = PowerLaw::new(args::color(color)?, h)?;
+    let n = args::samples(n)?;
+    let method = args::method(method)?;
+    let mut rng = args::rng(seed)?;
+    let x = py.detach(|| batch::power_law(&pl, n, fs, method, &mut rng))?;
+    Ok(PyArray1::from_vec(py, x))
+}
+
+/// n samples of a whole NoiseModel at fs [Hz] (in the model's unit): the sum of its terms,
+/// power laws by method ("spectral" or "fractional_difference", see colored_noise), the
+/// rate ramp and Gauss–Markov terms by their exact recursions.
+///
+/// The fractional difference reproduces the IEEE quantization coefficient exactly
+/// (σ²(τ) = 3Q²/τ²); use it to simulate a sensor from its IEEE coefficients.
+/// seed: an int in [0, 2**64) for a reproducible series, None for fresh entropy.
+#[pyfunction]
+#[pyo3(signature = (model, n, *, fs=1.0, method="spectral", seed=None))]
+pub fn noise<'py>(
+    py: Python<'py>,
+    model: &NoiseModel,
+    n: &Bound<'py, PyAny>,
+    fs: f64,
+    method: &str,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let m = model.inner.clone();
+    let n = args::samples(n)?;
+    let method = args::method(method)?;
+    let mut rng = args::rng(seed)?;
+    let x = py.detach(|| batch::model(&m, n, fs, method, &mut rng))?;
+    Ok(PyArray1::from_vec(py, x))
+}
+
+fn psd_tuple<'py>(py: Python<'py>, p: Psd) -> Result<Bound<'py, PyTuple>> {
+    args::tuple(
+        py,
+        [
+            PyArray1::from_vec(py, p.freqs).into_any(),
+            PyArray1::from_vec(py, p.psd).into_any(),
+        ],
+    )
+}
+
+/// One-sided PSD by Welch's method → (freqs [Hz], psd [unit²/Hz]).
+///
+/// Reproduces scipy.signal.welch(data, fs, window="hann", nperseg=nperseg,
+/// noverlap=nperseg//2, detrend="constant", scaling="density") bin for bin.
+/// data: 1-D, finite, ≥ 2 points [unit]. fs: sample rate [Hz].
+/// nperseg: segment length in [2, len(data)]; None: the largest power of two ≤ len/8 (at
+///     least 16), for the resolution low-frequency sensor noise needs.
+#[pyfunction]
+#[pyo3(signature = (data, fs=1.0, nperseg=None))]
+pub fn welch<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    fs: f64,
+    nperseg: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyTuple>> {
+    let x = args::float_vec(data, "data")?;
+    let nperseg = nperseg
+        .filter(|o| !o.is_none())
+        .map(|o| {
+            args::usize_arg(
+                o,
+                "nperseg",
+                0,
+                usize::MAX >> 1,
+                "must be >= 2 and <= the number of data points",
+            )
+        })
+        .transpose()?;
+    let p = py.detach(|| psd::welch(&x, fs, nperseg))?;
+    psd_tuple(py, p)
+}
+
+fn bins_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    Ok(args::usize_arg(
+        obj,
+        "bins_per_decade",
+        1,
+        1 << 20,
+        "must be an int in [1, 2**20]",
+    )?)
+}
+
+/// Averages a PSD in logarithmic frequency bins (edges at 10^(j/bins_per_decade) Hz, the
+/// arithmetic mean of the densities at the geometric mean of the frequencies; f = 0 and
+/// empty bins skipped) → (freqs [Hz], psd [unit²/Hz]), for plotting.
+#[pyfunction]
+#[pyo3(signature = (freqs, psd, bins_per_decade=10))]
+pub fn log_bin<'py>(
+    py: Python<'py>,
+    freqs: &Bound<'py, PyAny>,
+    psd: &Bound<'py, PyAny>,
+    #[pyo3(from_py_with = bins_arg)] bins_per_decade: usize,
+) -> Result<Bound<'py, PyTuple>> {
+    let p = Psd {
+        freqs: args::float_vec(freqs, "freqs")?,
+        psd: args::float_vec(psd, "psd")?,
+    };
+    let out = py.detach(|| psd::log_bin(&p, bins_per_decade))?;
+    psd_tuple(py, out)
+}
+
+/// The result of identify: the five IEEE Std 952 coefficients with 1-σ uncertainties.
+///
+/// Each of q, n, b, k, r is (value, sigma) in SI, the unit of the matching NoiseModel field
+/// (Q unit·s, N unit·√s, B unit, K unit/√s, R unit/s). A coefficient pinned at zero has
+/// value 0 and, as sigma, a one-sided 1-σ upper bound (inf when the curve is too short).
+#[pyclass(frozen, module = "pyalign._pyalign")]
+#[derive(Debug, Clone)]
+pub struct NoiseFit {
+    inner: ident::Fit,
+}
+
+#[pymethods]
+impl NoiseFit {
+    /// The fitted NoiseModel (the five IEEE fields set).
+    #[getter]
+    fn model(&self) -> NoiseModel {
+        NoiseModel {
+            inner: self.inner.model.clone(),
+        }
+    }
+
+    /// Quantization Q (value, sigma) [unit·s].
+    #[getter]
+    fn q(&self) -> Estimate {
+        estimate(&self.inner.q)
+    }
+
+    /// Angle/velocity random walk N (value, sigma) [unit·√s].
+    #[getter]
+    fn n(&self) -> Estimate {
+        estimate(&self.inner.n)
+    }
+
+    /// Bias instability B (value, sigma) [unit].
+    #[getter]
+    fn b(&self) -> Estimate {
+        estimate(&self.inner.b)
+    }
+
+    /// Rate/acceleration random walk K (value, sigma) [unit/√s].
+    #[getter]
+    fn k(&self) -> Estimate {
+        estimate(&self.inner.k)
+    }
+
+    /// Rate ramp R (value, sigma) [unit/s].
+    #[getter]
+    fn r(&self) -> Estimate {
+        estimate(&self.inner.r)
+    }
+
+    /// Number of weighted least-squares fits done.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    /// Number of taus fitted.
+    #[getter]
+    fn taus_used(&self) -> usize {
+        self.inner.taus_used
+    }
+
+    /// Weighted residual sum of squares of the last fit (≈ taus_used − free terms when the
+    /// five-term model fits).
+    #[getter]
+    fn chi2(&self) -> f64 {
+        self.inner.chi2
+    }
+
+    fn __repr__(&self) -> String {
+        let f = &self.inner;
+        format!(
+            "NoiseFit(q={:?}, n={:?}, b={:?}, k={:?}, r={:?}, chi2={}, taus_used={})",
+            estimate(&f.q),
+            estimate(&f.n),
+            estimate(&f.b),
+            estimate(&f.k),
+            estimate(&f.r),
+            f.chi2,
+            f.taus_used
+        )
+    }
+}
+
+/// Fits the five IEEE Std 952 terms (Q, N, B, K, R) to an ADEV or OADEV curve: weighted
+/// (by each point's edf), non-negative, iteratively re-weighted least squares.
+#[pyfunction]
+pub fn identify(py: Python<'_>, curve: &AllanDeviation) -> Result<NoiseFit> {
+    let c = curve.inner.clone();
+    Ok(NoiseFit {
+        inner: py.detach(|| ident::fit(&c))?,
+    })
+}
+
+/// Identifies the IEEE terms of a rate record (a sensor log): the overlapping Allan
+/// deviation at octave taus, then identify.
+///
+/// data: rate samples [unit, e.g. rad/s], 1-D, finite, ≥ 3. fs: sample rate [Hz].
+#[pyfunction]
+#[pyo3(signature = (data, fs=1.0))]
+pub fn identify_from_rate(py: Python<'_>, data: &Bound<'_, PyAny>, fs: f64) -> Result<NoiseFit> {
+    let x = args::float_vec(data, "data")?;
+    Ok(NoiseFit {
+        inner: py.detach(|| ident::from_rate_data(&x, fs))?,
+    })
+}
+
+/// The classic IEEE Std 952 graphical read-off of an ADEV/OADEV curve → dict with
+/// "n" = σ(1 s) [unit·√s], "k" = σ(3 s) [unit/√s], "b" = min σ / 0.6643 [unit]; each None
+/// when outside the curve (b: when the curve has no interior minimum).
+#[pyfunction]
+pub fn slope_readoff<'py>(py: Python<'py>, curve: &AllanDeviation) -> Result<Bound<'py, PyDict>> {
+    let r = ident::slope_readoff(&curve.inner)?;
+    let d = PyDict::new(py);
+    d.set_item("n", r.n)?;
+    d.set_item("k", r.k)?;
+    d.set_item("b", r.b)?;
+    Ok(d)
+}

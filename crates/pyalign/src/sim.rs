@@ -1,0 +1,692 @@
+//! Scenarios, single runs and Monte Carlo campaigns.
+
+use crate::args;
+use crate::error::{Error, Result, invalid};
+use gyroalign_align::campaign::Campaign;
+use gyroalign_align::metrics::{CHANNELS, RunMetrics};
+use gyroalign_align::run::{Trace, run as run_alignment};
+use gyroalign_align::scenario::{self, MAX_RUNS};
+use gyroalign_align::summary::summarize;
+use gyroalign_align::{AlignError, Site};
+use gyroalign_platform::Plant;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+
+/// A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
+/// run length and tolerance (a preset, or a TOML file as the montecarlo CLI reads).
+///
+/// Immutable: replace() returns a modified copy. Every constructor validates the scenario
+/// (unknown TOML keys and out-of-range values raise ValueError naming the key by its path).
+#[pyclass(frozen, eq, module = "pyalign._pyalign")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub(crate) inner: scenario::Scenario,
+}
+
+fn validated(s: scenario::Scenario) -> Result<Scenario> {
+    s.validate()?;
+    Ok(Scenario { inner: s })
+}
+
+fn u64_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
+    let v = args::int_arg(
+        obj,
+        name,
+        0,
+        u64::MAX as i128,
+        "must be an int in [0, 2**64)",
+    )?;
+    // In range by the check above.
+    Ok(v as u64)
+}
+
+/// Selects items of `all` (whose names are `names`) by index or name, in the order given.
+fn select<T: Clone>(
+    picks: &[Bound<'_, PyAny>],
+    what: &str,
+    names: &[String],
+    all: &[T],
+) -> Result<Vec<T>> {
+    if picks.is_empty() {
+        return Err(invalid(what, "[]", "must select at least one"));
+    }
+    picks
+        .iter()
+        .map(|p| args::index_or_name(p, what, names).map(|i| all[i].clone()))
+        .collect()
+}
+
+#[pymethods]
+impl Scenario {
+    /// A built-in scenario: "paper" (the paper's experiment: 52° N, six noise cases none,
+    /// white, pink, red, blue, violet, four algorithms, 100 runs of 600 s at 100 Hz) or
+    /// "navigation_grade" (every sensor error at once, one case).
+    #[staticmethod]
+    #[pyo3(signature = (name="paper"))]
+    fn preset(name: &str) -> Result<Self> {
+        validated(scenario::preset(name)?)
+    }
+
+    /// A scenario from TOML text (the montecarlo CLI's --config format).
+    #[staticmethod]
+    fn from_toml(text: &str) -> Result<Self> {
+        Ok(Self {
+            inner: scenario::Scenario::from_toml(text)?,
+        })
+    }
+
+    /// A scenario from a TOML file (str or os.PathLike). A missing or unreadable file
+    /// raises the matching OSError.
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> Result<Self> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            PyErr::from(std::io::Error::new(
+                e.kind(),
+                format!("path = {}: cannot read: {e}", path.display()),
+            ))
+        })?;
+        scenario::Scenario::from_toml(&text)
+            .map(|inner| Self { inner })
+            .map_err(|e| match e {
+                AlignError::Config(m) => AlignError::Config(format!("{}: {m}", path.display())),
+                other => other,
+            })
+            .map_err(Error::from)
+    }
+
+    /// The scenario as TOML (reads back to an equal scenario).
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    /// A validated copy with the given fields replaced.
+    ///
+    /// cases / algorithms: the noise cases / algorithms to keep, each by index or name,
+    /// in the order given. Other arguments: as the TOML keys of the same name
+    /// (duration_s [s], tolerance_arcmin [arcmin]).
+    #[pyo3(signature = (*, name=None, seed=None, runs=None, duration_s=None, tolerance_arcmin=None, trace_runs=None, cases=None, algorithms=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn replace(
+        &self,
+        name: Option<String>,
+        seed: Option<&Bound<'_, PyAny>>,
+        runs: Option<&Bound<'_, PyAny>>,
+        duration_s: Option<f64>,
+        tolerance_arcmin: Option<f64>,
+        trace_runs: Option<&Bound<'_, PyAny>>,
+        cases: Option<Vec<Bound<'_, PyAny>>>,
+        algorithms: Option<Vec<Bound<'_, PyAny>>>,
+    ) -> Result<Self> {
+        let mut s = self.inner.clone();
+        if let Some(n) = name {
+            s.name = n;
+        }
+        if let Some(v) = seed {
+            s.seed = u64_arg(v, "seed")?;
+        }
+        let allowed_runs = format!("must be an int in [1, {MAX_RUNS}]");
+        if let Some(v) = runs {
+            s.runs = args::usize_arg(v, "runs", 1, MAX_RUNS, &allowed_runs)?;
+        }
+        if let Some(v) = duration_s {
+            s.duration_s = v;
+        }
+        if let Some(v) = tolerance_arcmin {
+            s.tolerance_arcmin = v;
+        }
+        if let Some(v) = trace_runs {
+            s.trace_runs =
+                args::usize_arg(v, "trace_runs", 0, MAX_RUNS, "must be an int in [0, runs]")?;
+        }
+        if let Some(picks) = cases {
+            let names = s.case_names();
+            if s.noise_cases.is_empty() {
+                // The one implicit case ("plant"): only it can be chosen.
+                select(&picks, "cases", &names, &names)?;
+            } else {
+                s.noise_cases = select(&picks, "cases", &names, &s.noise_cases)?;
+            }
+        }
+        if let Some(picks) = algorithms {
+            let names: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+            s.algorithms = select(&picks, "algorithms", &names, &s.algorithms)?;
+        }
+        validated(s)
+    }
+
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Campaign seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed
+    }
+
+    /// Runs per noise case and algorithm.
+    #[getter]
+    fn runs(&self) -> usize {
+        self.inner.runs
+    }
+
+    /// Length of each run [s].
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.inner.duration_s
+    }
+
+    /// Settling band ± [arcmin].
+    #[getter]
+    fn tolerance_arcmin(&self) -> f64 {
+        self.inner.tolerance_arcmin
+    }
+
+    /// Whole trajectories are kept for the first this many runs of each case and algorithm.
+    #[getter]
+    fn trace_runs(&self) -> usize {
+        self.inner.trace_runs
+    }
+
+    /// Plant time step [s].
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.inner.plant.dt_s
+    }
+
+    /// Steps per run (duration_s / dt_s).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.steps()
+    }
+
+    /// Noise case names, in order ("plant" alone when the scenario lists none).
+    #[getter]
+    fn case_names(&self) -> Vec<String> {
+        self.inner.case_names()
+    }
+
+    /// Algorithm names, in order ("two_stage", "optimization", "analytic", "kalman").
+    #[getter]
+    fn algorithm_names(&self) -> Vec<&'static str> {
+        self.inner.algorithms.iter().map(|a| a.name()).collect()
+    }
+
+    /// Number of jobs: cases × algorithms × runs.
+    #[getter]
+    fn jobs(&self) -> usize {
+        self.inner.case_names().len() * self.inner.algorithms.len() * self.inner.runs
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, seed={}, runs={}, duration_s={}, cases={:?}, algorithms={:?})",
+            self.inner.name,
+            self.inner.seed,
+            self.inner.runs,
+            self.inner.duration_s,
+            self.inner.case_names(),
+            self.algorithm_names()
+        )
+    }
+}
+
+/// Names of the per-run metric columns, as in the CLI's runs.csv.
+fn metric_columns(
+    metrics: Option<&RunMetrics>,
+    aligned_at: Option<f64>,
+    reported: Option<[f64; 3]>,
+) -> Vec<(String, Option<f64>)> {
+    let mut out = vec![("aligned_at_s".to_string(), aligned_at)];
+    for (i, ch) in CHANNELS.iter().enumerate() {
+        let c = metrics.map(|m| m.channels[i]);
+        out.push((format!("{ch}_settle_s"), c.and_then(|c| c.settle_time)));
+        out.push((
+            format!("{ch}_steady_mean_arcmin"),
+            c.and_then(|c| c.steady.map(|s| s.mean)),
+        ));
+        out.push((
+            format!("{ch}_steady_std_arcmin"),
+            c.and_then(|c| c.steady.map(|s| s.std)),
+        ));
+        out.push((format!("{ch}_final_arcmin"), c.map(|c| c.final_error)));
+        out.push((
+            format!("{ch}_reported_sigma_arcmin"),
+            reported.map(|r| r[i]),
+        ));
+    }
+    out
+}
+
+/// The time series of one alignment run, sampled every `every` plant steps (and at t = 0).
+///
+/// Arrays are read-only numpy arrays, one row per sample; (N, 3) arrays have the columns
+/// x, y, z of the platform frame (error_arcmin: pitch, roll, heading; gimbal: outer,
+/// middle, inner).
+#[pyclass(frozen, module = "pyalign._pyalign")]
+pub struct Trajectory {
+    t: Py<PyArray1<f64>>,
+    error_arcmin: Py<PyArray2<f64>>,
+    pitch_arcmin: Py<PyArray1<f64>>,
+    roll_arcmin: Py<PyArray1<f64>>,
+    heading_arcmin: Py<PyArray1<f64>>,
+    gyro: Py<PyArray2<f64>>,
+    accel: Py<PyArray2<f64>>,
+    gimbal: Py<PyArray2<f64>>,
+    command: Py<PyArray2<f64>>,
+    servo: Py<PyArray1<bool>>,
+    stage: Py<PyArray1<u8>>,
+    iteration: Py<PyArray1<u32>>,
+    stage_names: Vec<String>,
+    case: String,
+    algorithm: String,
+    run: usize,
+    every: usize,
+    metrics: Vec<(String, Option<f64>)>,
+}
+
+fn read_only<'py, T>(a: Bound<'py, T>) -> Result<Py<T>> {
+    a.as_any().getattr("flags")?.setattr("writeable", false)?;
+    Ok(a.unbind())
+}
+
+fn rows3<'py>(py: Python<'py>, v: &[[f64; 3]]) -> Result<Py<PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flatten().copied().collect();
+    read_only(PyArray1::from_vec(py, flat).reshape([v.len(), 3])?)
+}
+
+fn column<'py>(py: Python<'py>, v: &[[f64; 3]], i: usize) -> Result<Py<PyArray1<f64>>> {
+    read_only(PyArray1::from_vec(py, v.iter().map(|r| r[i]).collect()))
+}
+
+struct Labels {
+    stage_names: Vec<String>,
+    case: String,
+    algorithm: String,
+    run: usize,
+    metrics: Vec<(String, Option<f64>)>,
+}
+
+fn trajectory(py: Python<'_>, tr: Trace, labels: Labels) -> Result<Trajectory> {
+    Ok(Trajectory {
+        t: read_only(PyArray1::from_vec(py, tr.t))?,
+        error_arcmin: rows3(py, &tr.error_arcmin)?,
+        pitch_arcmin: column(py, &tr.error_arcmin, 0)?,
+        roll_arcmin: column(py, &tr.error_arcmin, 1)?,
+        heading_arcmin: column(py, &tr.error_arcmin, 2)?,
+        gyro: rows3(py, &tr.gyro)?,
+        accel: rows3(py, &tr.accel)?,
+        gimbal: rows3(py, &tr.gimbal)?,
+        command: rows3(py, &tr.command)?,
+        servo: read_only(PyArray1::from_vec(py, tr.servo))?,
+        stage: read_only(PyArray1::from_vec(py, tr.stage))?,
+        iteration: read_only(PyArray1::from_vec(py, tr.iteration))?,
+        stage_names: labels.stage_names,
+        case: labels.case,
+        algorithm: labels.algorithm,
+        run: labels.run,
+        every: tr.every,
+        metrics: labels.metrics,
+    })
+}
+
+#[pymethods]
+impl Trajectory {
+    /// Time [s] (float64, shape (N,)).
+    #[getter]
+    fn t(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.t.clone_ref(py)
+    }
+
+    /// True misalignment (pitch, roll, heading) [arcmin] (float64, shape (N, 3)).
+    #[getter]
+    fn error_arcmin(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.error_arcmin.clone_ref(py)
+    }
+
+    /// Pitch error φ_E [arcmin] (float64, shape (N,)).
+    #[getter]
+    fn pitch_arcmin(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.pitch_arcmin.clone_ref(py)
+    }
+
+    /// Roll error φ_N [arcmin] (float64, shape (N,)).
+    #[getter]
+    fn roll_arcmin(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.roll_arcmin.clone_ref(py)
+    }
+
+    /// Heading error φ_U [arcmin] (float64, shape (N,)).
+    #[getter]
+    fn heading_arcmin(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.heading_arcmin.clone_ref(py)
+    }
+
+    /// Gyro outputs [rad/s] (float64, shape (N, 3); NaN at t = 0).
+    #[getter]
+    fn gyro(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.gyro.clone_ref(py)
+    }
+
+    /// Accelerometer outputs [m/s²] (float64, shape (N, 3); NaN at t = 0).
+    #[getter]
+    fn accel(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.accel.clone_ref(py)
+    }
+
+    /// Gimbal angle readings outer, middle, inner [rad] (float64, shape (N, 3); NaN at
+    /// t = 0).
+    #[getter]
+    fn gimbal(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.gimbal.clone_ref(py)
+    }
+
+    /// The command sent after each sample: a platform rate [rad/s] where servo is False,
+    /// gimbal angles [rad] where it is True (float64, shape (N, 3)).
+    #[getter]
+    fn command(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.command.clone_ref(py)
+    }
+
+    /// True where the command is a servo (gimbal angle) command (bool, shape (N,)).
+    #[getter]
+    fn servo(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.servo.clone_ref(py)
+    }
+
+    /// The algorithm's stage index, into stage_names (uint8, shape (N,)).
+    #[getter]
+    fn stage(&self, py: Python<'_>) -> Py<PyArray1<u8>> {
+        self.stage.clone_ref(py)
+    }
+
+    /// The algorithm's iteration (optimization, analytic) or filter update (kalman)
+    /// counter (uint32, shape (N,)).
+    #[getter]
+    fn iteration(&self, py: Python<'_>) -> Py<PyArray1<u32>> {
+        self.iteration.clone_ref(py)
+    }
+
+    /// The algorithm's stage names, indexed by stage.
+    #[getter]
+    fn stage_names(&self) -> Vec<String> {
+        self.stage_names.clone()
+    }
+
+    /// Noise case name.
+    #[getter]
+    fn case(&self) -> &str {
+        &self.case
+    }
+
+    /// Algorithm name.
+    #[getter]
+    fn algorithm(&self) -> &str {
+        &self.algorithm
+    }
+
+    /// Run index.
+    #[getter]
+    fn run(&self) -> usize {
+        self.run
+    }
+
+    /// Plant steps per sample.
+    #[getter]
+    fn every(&self) -> usize {
+        self.every
+    }
+
+    /// The run's metrics, keyed as the columns of the CLI's runs.csv: aligned_at_s [s] and,
+    /// for each of pitch, roll, heading, {ch}_settle_s [s], {ch}_steady_mean_arcmin,
+    /// {ch}_steady_std_arcmin, {ch}_final_arcmin, {ch}_reported_sigma_arcmin [arcmin];
+    /// None where there is no value (never settled, no own estimate).
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in &self.metrics {
+            d.set_item(k, *v)?;
+        }
+        Ok(d)
+    }
+
+    /// The arrays by attribute name (t, error_arcmin, pitch_arcmin, roll_arcmin,
+    /// heading_arcmin, gyro, accel, gimbal, command, servo, stage, iteration).
+    fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("t", self.t(py))?;
+        d.set_item("error_arcmin", self.error_arcmin(py))?;
+        d.set_item("pitch_arcmin", self.pitch_arcmin(py))?;
+        d.set_item("roll_arcmin", self.roll_arcmin(py))?;
+        d.set_item("heading_arcmin", self.heading_arcmin(py))?;
+        d.set_item("gyro", self.gyro(py))?;
+        d.set_item("accel", self.accel(py))?;
+        d.set_item("gimbal", self.gimbal(py))?;
+        d.set_item("command", self.command(py))?;
+        d.set_item("servo", self.servo(py))?;
+        d.set_item("stage", self.stage(py))?;
+        d.set_item("iteration", self.iteration(py))?;
+        Ok(d)
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "Trajectory(case={:?}, algorithm={:?}, run={}, samples={}, every={})",
+            self.case,
+            self.algorithm,
+            self.run,
+            self.t.bind(py).len(),
+            self.every
+        )
+    }
+}
+
+fn every_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    Ok(args::usize_arg(
+        obj,
+        "every",
+        1,
+        usize::MAX >> 1,
+        "must be an int >= 1",
+    )?)
+}
+
+fn run_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    Ok(args::usize_arg(
+        obj,
+        "run",
+        0,
+        MAX_RUNS - 1,
+        "must be an int in [0, 2**32)",
+    )?)
+}
+
+/// One run of one algorithm on one noise case → its Trajectory.
+///
+/// Exactly job (case, algorithm, run) of the scenario's Monte Carlo campaign: the same
+/// random stream (seed, case, run), plant and algorithm, hence the same metrics as
+/// montecarlo() reports for it, whatever `every` (which only thins the recorded samples).
+///
+/// case, algorithm: index or name (see Scenario.case_names, Scenario.algorithm_names).
+/// run: run index in [0, 2**32) (run r is the same whatever the scenario's runs).
+/// every: record every this many plant steps (1: every step; the CLI's traces use 10).
+/// A domain failure (gimbal lock) raises AlignmentError.
+#[pyfunction]
+#[pyo3(signature = (scenario, case, algorithm, run=0, every=1))]
+pub fn simulate(
+    py: Python<'_>,
+    scenario: &Scenario,
+    case: &Bound<'_, PyAny>,
+    algorithm: &Bound<'_, PyAny>,
+    #[pyo3(from_py_with = run_arg)] run: usize,
+    #[pyo3(from_py_with = every_arg)] every: usize,
+) -> Result<Trajectory> {
+    let s = scenario.inner.clone();
+    let cases = s.case_names();
+    let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+    let c = args::index_or_name(case, "case", &cases)?;
+    let a = args::index_or_name(algorithm, "algorithm", &algs)?;
+    let (trace, labels) = py.detach(move || -> Result<(Trace, Labels)> {
+        let campaign = Campaign::new(s)?;
+        let s = campaign.scenario();
+        let pc = s.plant_for_case(c);
+        let mut rng = campaign.rng(c, run);
+        let mut plant = Plant::new(&pc, &mut rng).map_err(AlignError::from)?;
+        let mut alg = s.algorithms[a].build(&Site::from_plant(&pc))?;
+        let mut trace = Trace::every(every);
+        let o = run_alignment(
+            &mut plant,
+            alg.as_mut(),
+            s.steps(),
+            s.tolerance_arcmin,
+            &mut rng,
+            Some(&mut trace),
+        )?;
+        let labels = Labels {
+            stage_names: alg.stages().iter().map(|n| n.to_string()).collect(),
+            case: cases[c].clone(),
+            algorithm: algs[a].clone(),
+            run,
+            metrics: metric_columns(Some(&o.metrics), o.aligned_at, o.reported_sigma_arcmin),
+        };
+        Ok((trace, labels))
+    })?;
+    trajectory(py, trace, labels)
+}
+
+/// A numpy array of str (dtype "<U…") from Rust strings.
+fn str_array<'py>(py: Python<'py>, v: Vec<String>) -> Result<Bound<'py, PyAny>> {
+    let list = PyList::new(py, v)?;
+    Ok(py.import("numpy")?.call_method1("array", (list, "str"))?)
+}
+
+/// Runs a whole Monte Carlo campaign (every job of the scenario, in parallel, with the GIL
+/// released) → dict:
+///
+/// "summary": the campaign summary (the CLI's summary.json as a dict: per case and
+///     algorithm, per channel settle-time, steady-state and final-error statistics;
+///     times in s, angles in arcmin).
+/// "tables": the text the CLI prints (the paper's Tables 2–5 beside ours).
+/// "runs": the CLI's runs.csv as columns of numpy arrays, one entry per job in job order:
+///     job, case_index, algorithm_index, run (int64), case, algorithm, failure (str; "" when
+///     the run did not fail), aligned_at_s and per channel {ch}_settle_s [s],
+///     {ch}_steady_mean_arcmin, {ch}_steady_std_arcmin, {ch}_final_arcmin,
+///     {ch}_reported_sigma_arcmin [arcmin] (float64, NaN where there is no value).
+/// "traces": the trajectories of the first scenario.trace_runs runs of each case and
+///     algorithm (sampled every TRACE_EVERY steps), keyed "case-algorithm-run" like the
+///     CLI's traces/ files.
+///
+/// threads: worker threads (None: one per core). The result does not depend on it.
+#[pyfunction]
+#[pyo3(signature = (scenario, threads=None))]
+pub fn montecarlo<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    threads: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyDict>> {
+    let threads = threads
+        .filter(|t| !t.is_none())
+        .map(|t| args::usize_arg(t, "threads", 1, 4096, "must be None or an int in [1, 4096]"))
+        .transpose()?;
+    let s = scenario.inner.clone();
+    let (campaign, mut records, json, tables) = py.detach(move || -> Result<_> {
+        let campaign = Campaign::new(s)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| {
+                Error::from(PyRuntimeError::new_err(format!(
+                    "cannot start the worker threads: {e}"
+                )))
+            })?;
+        let records = pool.install(|| campaign.run_all());
+        let summary = summarize(campaign.scenario(), &records);
+        let (json, tables) = (summary.to_json(), summary.paper_tables());
+        Ok((campaign, records, json, tables))
+    })?;
+    let s = campaign.scenario();
+    let cases = s.case_names();
+    let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+
+    let out = PyDict::new(py);
+    out.set_item(
+        "summary",
+        py.import("json")?.call_method1("loads", (json,))?,
+    )?;
+    out.set_item("tables", tables)?;
+
+    let runs = PyDict::new(py);
+    let ints = |f: &dyn Fn(&gyroalign_align::campaign::RunRecord) -> i64| {
+        PyArray1::from_vec(py, records.iter().map(f).collect::<Vec<i64>>())
+    };
+    // Job indices and counts are far below i64::MAX.
+    runs.set_item("job", ints(&|r| r.job as i64))?;
+    runs.set_item("case_index", ints(&|r| r.case as i64))?;
+    runs.set_item("algorithm_index", ints(&|r| r.algorithm as i64))?;
+    runs.set_item("run", ints(&|r| r.run as i64))?;
+    runs.set_item(
+        "case",
+        str_array(py, records.iter().map(|r| cases[r.case].clone()).collect())?,
+    )?;
+    runs.set_item(
+        "algorithm",
+        str_array(
+            py,
+            records.iter().map(|r| algs[r.algorithm].clone()).collect(),
+        )?,
+    )?;
+    runs.set_item(
+        "failure",
+        str_array(
+            py,
+            records
+                .iter()
+                .map(|r| r.failure.clone().unwrap_or_default())
+                .collect(),
+        )?,
+    )?;
+    let table: Vec<Vec<(String, Option<f64>)>> = records
+        .iter()
+        .map(|r| metric_columns(r.metrics.as_ref(), r.aligned_at, r.reported_sigma_arcmin))
+        .collect();
+    let keys: Vec<String> = metric_columns(None, None, None)
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect();
+    for (j, key) in keys.iter().enumerate() {
+        let col: Vec<f64> = table
+            .iter()
+            .map(|row| row[j].1.unwrap_or(f64::NAN))
+            .collect();
+        runs.set_item(key, PyArray1::from_vec(py, col))?;
+    }
+    out.set_item("runs", runs)?;
+
+    let traces = PyDict::new(py);
+    for (rec, row) in records.iter_mut().zip(table) {
+        if let Some(tr) = rec.trace.take() {
+            let pc = s.plant_for_case(rec.case);
+            let alg = s.algorithms[rec.algorithm].build(&Site::from_plant(&pc))?;
+            let key = format!("{}-{}-{}", cases[rec.case], algs[rec.algorithm], rec.run);
+            let labels = Labels {
+                stage_names: alg.stages().iter().map(|n| n.to_string()).collect(),
+                case: cases[rec.case].clone(),
+                algorithm: algs[rec.algorithm].clone(),
+                run: rec.run,
+                metrics: row,
+            };
+            traces.set_item(key, trajectory(py, tr, labels)?)?;
+        }
+    }
+    out.set_item("traces", traces)?;
+    Ok(out)
+}

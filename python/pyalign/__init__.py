@@ -1,0 +1,78 @@
+"""pyalign: Monte Carlo simulation of the autonomous initial alignment of a gimbaled
+inertial platform under the noises of its gyros and accelerometers.
+
+The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
+
+* Allan family, AllanTools' calling convention: :func:`adev`, :func:`oadev`,
+  :func:`mdev`, :func:`tdev`, :func:`hdev` (non-overlapping Hadamard, as AllanTools'),
+  :func:`ohdev` → ``(taus, devs, errs, ns)``; :func:`allan_deviation` → an
+  :class:`AllanDeviation` with edf and 68.27 % confidence intervals.
+* Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
+  :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
+  :func:`identify_from_rate`, :func:`slope_readoff`.
+* Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
+  :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
+
+Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). Bad arguments raise
+``ValueError`` naming the parameter; domain failures (gimbal lock) raise
+:class:`AlignmentError`. Plots of the paper's figures are in :mod:`pyalign.plot`
+(needs matplotlib); ``python -m pyalign.figures OUTDIR`` renders them all.
+"""
+
+from ._pyalign import (
+    ARCMIN_PER_RAD,
+    PRESETS,
+    TRACE_EVERY,
+    AlignmentError,
+    AllanDeviation,
+    NoiseFit,
+    NoiseModel,
+    Scenario,
+    Trajectory,
+    __version__,
+    adev,
+    allan_deviation,
+    colored_noise,
+    hdev,
+    identify,
+    identify_from_rate,
+    log_bin,
+    mdev,
+    montecarlo,
+    noise,
+    oadev,
+    ohdev,
+    simulate,
+    slope_readoff,
+    tdev,
+    welch,
+)
+
+__all__ = [
+    "ARCMIN_PER_RAD",
+    "PRESETS",
+    "TRACE_EVERY",
+    "AlignmentError",
+    "AllanDeviation",
+    "NoiseFit",
+    "NoiseModel",
+    "Scenario",
+    "Trajectory",
+    "__version__",
+    "adev",
+    "allan_deviation",
+    "colored_noise",
+    "hdev",
+    "identify",
+    "identify_from_rate",
+    "log_bin",
+    "mdev",
+    "montecarlo",
+    "noise",
+    "oadev",
+    "ohdev",
+    "simulate",
+    "slope_readoff",
+    "tdev",
+    "welch",
+]

@@ -1,0 +1,357 @@
+"""Type stubs of the native core ``pyalign._pyalign`` (Rust, pyo3).
+
+Kept honest by ``python -m mypy.stubtest pyalign._pyalign``. Units are SI unless a name
+says otherwise; "unit" is the unit of the rate data (rad/s for a gyro, m/s² for an
+accelerometer).
+"""
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+
+import numpy as np
+import numpy.typing as npt
+
+_F64 = npt.NDArray[np.float64]
+_I64 = npt.NDArray[np.int64]
+_ArrayLike = npt.ArrayLike
+_Taus = Union[str, Sequence[float], npt.NDArray[Any], None]
+_Index = Union[int, str]
+_AllanTuple = Tuple[_F64, _F64, _F64, _I64]
+
+__all__ = [
+    "AlignmentError",
+    "AllanDeviation",
+    "adev",
+    "allan_deviation",
+    "hdev",
+    "mdev",
+    "oadev",
+    "ohdev",
+    "tdev",
+    "NoiseFit",
+    "NoiseModel",
+    "colored_noise",
+    "identify",
+    "identify_from_rate",
+    "log_bin",
+    "noise",
+    "slope_readoff",
+    "welch",
+    "Scenario",
+    "Trajectory",
+    "montecarlo",
+    "simulate",
+    "PRESETS",
+    "TRACE_EVERY",
+    "ARCMIN_PER_RAD",
+    "__version__",
+]
+
+__version__: str
+PRESETS: List[str]
+TRACE_EVERY: int
+ARCMIN_PER_RAD: float
+
+class AlignmentError(Exception):
+    """A domain failure of an alignment run (e.g. gimbal lock)."""
+
+# --- Allan family -------------------------------------------------------------------
+
+@final
+class AllanDeviation:
+    """One deviation curve with its error bars (arrays: one entry per tau)."""
+
+    @property
+    def statistic(self) -> str:
+        """"adev", "oadev", "mdev", "tdev", "hdev" or "ohdev"."""
+    @property
+    def taus(self) -> _F64:
+        """Averaging times [s]."""
+    @property
+    def devs(self) -> _F64:
+        """Deviations [unit; TDEV: unit·s]."""
+    @property
+    def errs(self) -> _F64:
+        """dev/√n [unit]."""
+    @property
+    def ns(self) -> _I64:
+        """Number of terms (AllanTools' count)."""
+    @property
+    def edf(self) -> _F64:
+        """Equivalent degrees of freedom (Greenhall)."""
+    @property
+    def dev_low(self) -> _F64:
+        """Lower end of the 68.27 % interval [unit]."""
+    @property
+    def dev_high(self) -> _F64:
+        """Upper end of the 68.27 % interval [unit]."""
+    @property
+    def alpha(self) -> npt.NDArray[np.int32]:
+        """Power-law exponent α identified at each tau."""
+    def as_tuple(self) -> _AllanTuple:
+        """(taus, devs, errs, ns), as AllanTools returns them."""
+    def __len__(self) -> int: ...
+
+def allan_deviation(
+    data: _ArrayLike,
+    rate: float = 1.0,
+    data_type: str = "freq",
+    taus: _Taus = None,
+    statistic: str = "oadev",
+) -> AllanDeviation:
+    """One Allan-family statistic with edf and 68.27 % confidence intervals."""
+
+def adev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Allan deviation (non-overlapping) → (taus [s], devs [unit], errs [unit], ns)."""
+
+def oadev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Overlapping Allan deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+def mdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Modified Allan deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+def tdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Time deviation → (taus [s], devs [unit·s], errs [unit·s], ns)."""
+
+def hdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Hadamard deviation (non-overlapping) → (taus [s], devs [unit], errs [unit], ns)."""
+
+def ohdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Overlapping Hadamard deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+# --- Noise ---------------------------------------------------------------------------
+
+@final
+class NoiseModel:
+    """The noise of one sensor channel as IEEE Std 952 terms, in SI."""
+
+    def __new__(
+        cls,
+        *,
+        quantization: float = 0.0,
+        random_walk: float = 0.0,
+        bias_instability: float = 0.0,
+        rate_random_walk: float = 0.0,
+        rate_ramp: float = 0.0,
+        flicker_angle: float = 0.0,
+        gauss_markov: Optional[Sequence[Tuple[float, float]]] = None,
+        flicker_low_hz: float = 1e-4,
+    ) -> "NoiseModel": ...
+    @staticmethod
+    def from_color(color: str, h: float, fs: float) -> "NoiseModel":
+        """One colour at one-sided level h, for data sampled at fs [Hz]."""
+    @staticmethod
+    def color_with_allan_deviation(color: str, sigma: float, tau: float, fs: float) -> "NoiseModel":
+        """One colour whose Allan deviation at tau [s] is sigma [unit]."""
+    @property
+    def quantization(self) -> float:
+        """Q [unit·s]."""
+    @property
+    def random_walk(self) -> float:
+        """N [unit·√s]."""
+    @property
+    def bias_instability(self) -> float:
+        """B [unit]."""
+    @property
+    def rate_random_walk(self) -> float:
+        """K [unit/√s]."""
+    @property
+    def rate_ramp(self) -> float:
+        """R [unit/s]."""
+    @property
+    def flicker_angle(self) -> float:
+        """h₁ [unit²/Hz²]."""
+    @property
+    def gauss_markov(self) -> List[Tuple[float, float]]:
+        """(sigma [unit], correlation_time [s]) pairs."""
+    @property
+    def flicker_low_hz(self) -> float:
+        """Lower edge of the flicker power laws [Hz]."""
+    def allan_variance(self, taus: _ArrayLike, fs: float) -> _F64:
+        """Model Allan variance [unit²] at each tau [s]."""
+    def psd_one_sided(self, freqs: _ArrayLike, fs: float) -> _F64:
+        """Model one-sided PSD [unit²/Hz] at each frequency [Hz]."""
+    def is_zero(self) -> bool: ...
+    def scaled(self, k: float) -> "NoiseModel": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+def colored_noise(
+    color: str,
+    n: int,
+    *,
+    h: float = 1.0,
+    fs: float = 1.0,
+    method: str = "spectral",
+    seed: Optional[int] = None,
+) -> _F64:
+    """n samples [unit] of power-law noise S₁(f) = h f^α at fs [Hz]."""
+
+def noise(
+    model: NoiseModel,
+    n: int,
+    *,
+    fs: float = 1.0,
+    method: str = "spectral",
+    seed: Optional[int] = None,
+) -> _F64:
+    """n samples [unit] of a NoiseModel at fs [Hz]."""
+
+def welch(data: _ArrayLike, fs: float = 1.0, nperseg: Optional[int] = None) -> Tuple[_F64, _F64]:
+    """One-sided PSD → (freqs [Hz], psd [unit²/Hz]), as scipy.signal.welch."""
+
+def log_bin(freqs: _ArrayLike, psd: _ArrayLike, bins_per_decade: int = 10) -> Tuple[_F64, _F64]:
+    """PSD averaged in logarithmic bins → (freqs [Hz], psd [unit²/Hz])."""
+
+@final
+class NoiseFit:
+    """The five IEEE Std 952 coefficients, each (value, sigma) in SI."""
+
+    @property
+    def model(self) -> NoiseModel: ...
+    @property
+    def q(self) -> Tuple[float, float]:
+        """Q [unit·s]."""
+    @property
+    def n(self) -> Tuple[float, float]:
+        """N [unit·√s]."""
+    @property
+    def b(self) -> Tuple[float, float]:
+        """B [unit]."""
+    @property
+    def k(self) -> Tuple[float, float]:
+        """K [unit/√s]."""
+    @property
+    def r(self) -> Tuple[float, float]:
+        """R [unit/s]."""
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def taus_used(self) -> int: ...
+    @property
+    def chi2(self) -> float: ...
+
+def identify(curve: AllanDeviation) -> NoiseFit:
+    """Fits Q, N, B, K, R to an ADEV/OADEV curve."""
+
+def identify_from_rate(data: _ArrayLike, fs: float = 1.0) -> NoiseFit:
+    """Identifies Q, N, B, K, R from rate samples [unit] at fs [Hz]."""
+
+def slope_readoff(curve: AllanDeviation) -> Dict[str, Optional[float]]:
+    """IEEE Std 952 graphical read-off: "n", "k", "b" (None where not on the curve)."""
+
+# --- Alignment -----------------------------------------------------------------------
+
+@final
+class Scenario:
+    """A Monte Carlo scenario (immutable; replace() returns a modified copy)."""
+
+    @staticmethod
+    def preset(name: str = "paper") -> "Scenario": ...
+    @staticmethod
+    def from_toml(text: str) -> "Scenario": ...
+    @staticmethod
+    def from_file(path: Union[str, "os.PathLike[str]"]) -> "Scenario": ...
+    def to_toml(self) -> str: ...
+    def replace(
+        self,
+        *,
+        name: Optional[str] = None,
+        seed: Optional[int] = None,
+        runs: Optional[int] = None,
+        duration_s: Optional[float] = None,
+        tolerance_arcmin: Optional[float] = None,
+        trace_runs: Optional[int] = None,
+        cases: Optional[Sequence[_Index]] = None,
+        algorithms: Optional[Sequence[_Index]] = None,
+    ) -> "Scenario": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def runs(self) -> int: ...
+    @property
+    def duration_s(self) -> float:
+        """Run length [s]."""
+    @property
+    def tolerance_arcmin(self) -> float:
+        """Settling band ± [arcmin]."""
+    @property
+    def trace_runs(self) -> int: ...
+    @property
+    def dt_s(self) -> float:
+        """Plant time step [s]."""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def case_names(self) -> List[str]: ...
+    @property
+    def algorithm_names(self) -> List[str]: ...
+    @property
+    def jobs(self) -> int: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Trajectory:
+    """The time series of one alignment run (read-only arrays, one row per sample)."""
+
+    @property
+    def t(self) -> _F64:
+        """Time [s], shape (N,)."""
+    @property
+    def error_arcmin(self) -> _F64:
+        """(pitch, roll, heading) [arcmin], shape (N, 3)."""
+    @property
+    def pitch_arcmin(self) -> _F64: ...
+    @property
+    def roll_arcmin(self) -> _F64: ...
+    @property
+    def heading_arcmin(self) -> _F64: ...
+    @property
+    def gyro(self) -> _F64:
+        """Gyro outputs [rad/s], shape (N, 3)."""
+    @property
+    def accel(self) -> _F64:
+        """Accelerometer outputs [m/s²], shape (N, 3)."""
+    @property
+    def gimbal(self) -> _F64:
+        """Gimbal angles outer, middle, inner [rad], shape (N, 3)."""
+    @property
+    def command(self) -> _F64:
+        """Rate [rad/s] (servo False) or gimbal angles [rad] (servo True), shape (N, 3)."""
+    @property
+    def servo(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def stage(self) -> npt.NDArray[np.uint8]: ...
+    @property
+    def iteration(self) -> npt.NDArray[np.uint32]: ...
+    @property
+    def stage_names(self) -> List[str]: ...
+    @property
+    def case(self) -> str: ...
+    @property
+    def algorithm(self) -> str: ...
+    @property
+    def run(self) -> int: ...
+    @property
+    def every(self) -> int: ...
+    @property
+    def metrics(self) -> Dict[str, Optional[float]]:
+        """The run's metrics keyed as runs.csv's columns (s, arcmin)."""
+    def to_dict(self) -> Dict[str, npt.NDArray[Any]]: ...
+    def __len__(self) -> int: ...
+
+def simulate(
+    scenario: Scenario,
+    case: _Index,
+    algorithm: _Index,
+    run: int = 0,
+    every: int = 1,
+) -> Trajectory:
+    """One run of one algorithm: job (case, algorithm, run) of the campaign."""
+
+def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, Any]:
+    """A whole campaign → {"summary", "tables", "runs", "traces"}."""

@@ -1,0 +1,419 @@
+"""Plots of the paper's figures and of pyalign's results (matplotlib).
+
+* :func:`noises_time` — the five noises in the time domain, stacked (paper Fig. 3);
+* :func:`noises_psd` — their power spectral densities (paper Fig. 4);
+* :func:`alignment` — pitch, roll and heading errors of one run against time with the
+  ±tolerance band (paper Figs. 8–9; :func:`paper_alignment` computes the noiseless runs);
+* :func:`allan` — Allan deviations with their confidence intervals and slope guides;
+* :func:`montecarlo_histograms` — settle times and final errors of a campaign.
+
+Every function takes data (or computes it through the pyalign API from a seed) and an
+optional matplotlib ``Axes`` (``ax``) or ``Figure`` (``fig``) to draw into, and returns the
+``Figure``. Figures are made with :class:`matplotlib.figure.Figure` (no pyplot state), so
+they render with any backend, e.g. ``fig.savefig("fig3.png")`` with Agg.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from . import _pyalign as _core
+
+__all__ = [
+    "COLORS",
+    "PLOT_COLORS",
+    "alignment",
+    "allan",
+    "montecarlo_histograms",
+    "noises_psd",
+    "noises_time",
+    "paper_alignment",
+    "paper_noises",
+]
+
+#: The five noises, top to bottom as in the paper's Fig. 3, with the PSD exponent α of
+#: S(f) ∝ f^α.
+COLORS: Tuple[Tuple[str, int], ...] = (
+    ("white", 0),
+    ("pink", -1),
+    ("red", -2),
+    ("blue", 1),
+    ("violet", 2),
+)
+
+#: The matplotlib colour each noise is drawn in (white noise in grey).
+PLOT_COLORS: Mapping[str, str] = {
+    "white": "0.35",
+    "pink": "hotpink",
+    "red": "red",
+    "blue": "royalblue",
+    "violet": "darkviolet",
+}
+
+CHANNELS = ("pitch", "roll", "heading")
+
+_AllanLike = Union[
+    _core.AllanDeviation,
+    Tuple[npt.ArrayLike, npt.ArrayLike, npt.ArrayLike, npt.ArrayLike],
+]
+
+
+def _figure(fig: Optional[Figure], size: Tuple[float, float]) -> Figure:
+    return fig if fig is not None else Figure(figsize=size, layout="constrained")
+
+
+def _axes(ax: Optional[Axes], size: Tuple[float, float]) -> Tuple[Figure, Axes]:
+    if ax is not None:
+        f = ax.get_figure()
+        if not isinstance(f, Figure):
+            raise ValueError("ax: must belong to a matplotlib Figure")
+        return f, ax
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+def paper_noises(
+    n: int = 6000, fs: float = 100.0, sigma: float = 1.0, tau: float = 1.0, seed: int = 0
+) -> dict[str, npt.NDArray[np.float64]]:
+    """The five noises of the paper, each scaled to the Allan deviation ``sigma`` [unit]
+    at ``tau`` [s] (IEEE Std 952 asymptotic forms), ``n`` samples at ``fs`` [Hz].
+
+    Drawn with :func:`pyalign.noise` by the spectral method, one seed per colour
+    (``seed``, ``seed + 1``, …), so the result is reproducible. Units: those of ``sigma``.
+    """
+    out = {}
+    for i, (color, _) in enumerate(COLORS):
+        model = _core.NoiseModel.color_with_allan_deviation(color, sigma, tau, fs)
+        out[color] = _core.noise(model, n, fs=fs, seed=seed + i)
+    return out
+
+
+def noises_time(
+    noises: Optional[Mapping[str, npt.ArrayLike]] = None,
+    *,
+    fs: float = 100.0,
+    unit: str = "σ(1 s)",
+    fig: Optional[Figure] = None,
+    seed: int = 0,
+) -> Figure:
+    """Paper Fig. 3: the noises in the time domain, stacked top to bottom white, pink, red,
+    blue, violet.
+
+    noises: colour → samples at ``fs`` [Hz] (any subset of the five, drawn in the paper's
+        order); None: :func:`paper_noises` (60 s at ``fs``, Allan deviation 1 at 1 s).
+    unit: the samples' unit, for the y labels.
+    """
+    data: dict[str, npt.ArrayLike] = (
+        dict(noises) if noises is not None else dict(paper_noises(fs=fs, seed=seed))
+    )
+    names = [c for c, _ in COLORS if c in data] + [c for c in data if c not in PLOT_COLORS]
+    if not names:
+        raise ValueError("noises: must hold at least one series")
+    fig = _figure(fig, (8.0, 1.6 * len(names) + 0.6))
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, name in zip(axes, names):
+        y = np.asarray(data[name], dtype=float)
+        t = np.arange(y.size) / fs
+        ax.plot(t, y, lw=0.6, color=PLOT_COLORS.get(name, "k"))
+        ax.set_ylabel(f"{name}\n[{unit}]" if unit else name)
+        ax.margins(x=0)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Noises in the time domain (paper Fig. 3)")
+    return fig
+
+
+def noises_psd(
+    noises: Optional[Mapping[str, npt.ArrayLike]] = None,
+    *,
+    fs: float = 100.0,
+    unit: str = "σ(1 s)",
+    bins_per_decade: int = 10,
+    models: Optional[Mapping[str, _core.NoiseModel]] = None,
+    ax: Optional[Axes] = None,
+    seed: int = 0,
+) -> Figure:
+    """Paper Fig. 4: one-sided PSDs (Welch, log-binned) of the noises, log-log.
+
+    noises: colour → samples at ``fs`` [Hz]; None: :func:`paper_noises` of 2¹⁸ samples.
+    models: colour → :class:`pyalign.NoiseModel` whose PSD is drawn dashed beside the
+        estimate (None with ``noises=None``: the generating models).
+    Units: frequency in Hz, PSD in unit²/Hz.
+    """
+    data: dict[str, npt.ArrayLike]
+    if noises is None:
+        data = dict(paper_noises(n=1 << 18, fs=fs, seed=seed))
+        if models is None:
+            models = {
+                c: _core.NoiseModel.color_with_allan_deviation(c, 1.0, 1.0, fs) for c, _ in COLORS
+            }
+    else:
+        data = dict(noises)
+    fig, ax = _axes(ax, (7.0, 5.0))
+    names = [c for c, _ in COLORS if c in data] + [c for c in data if c not in PLOT_COLORS]
+    for name in names:
+        f, p = _core.welch(data[name], fs)
+        fb, pb = _core.log_bin(f, p, bins_per_decade)
+        color = PLOT_COLORS.get(name, "k")
+        ax.loglog(fb, pb, color=color, lw=1.4, label=name)
+        if models is not None and name in models:
+            ax.loglog(fb, models[name].psd_one_sided(fb, fs), color=color, lw=0.8, ls="--")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"one-sided PSD [{unit}²/Hz]" if unit else "one-sided PSD [unit²/Hz]")
+    ax.set_title("Noise PSDs, Welch (paper Fig. 4); dashed: model")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def alignment(
+    trajectory: _core.Trajectory,
+    *,
+    tolerance_arcmin: float = 3.0,
+    yscale: str = "symlog",
+    fig: Optional[Figure] = None,
+    title: Optional[str] = None,
+) -> Figure:
+    """Paper Figs. 8–9: pitch, roll and heading errors [arcmin] of one run against time
+    [s], one panel each, with the ±``tolerance_arcmin`` band shaded.
+
+    yscale: "symlog" (linear within the band, logarithmic outside: the initial degrees and
+        the final arcseconds on one plot) or "linear".
+    """
+    if yscale not in ("symlog", "linear"):
+        raise ValueError(f'yscale = {yscale!r}: must be "symlog" or "linear"')
+    if not (np.isfinite(tolerance_arcmin) and tolerance_arcmin > 0):
+        raise ValueError(f"tolerance_arcmin = {tolerance_arcmin}: must be finite and > 0")
+    fig = _figure(fig, (8.0, 7.0))
+    axes = fig.subplots(3, 1, sharex=True)
+    t = trajectory.t
+    err = trajectory.error_arcmin
+    for i, (ax, ch) in enumerate(zip(axes, CHANNELS)):
+        ax.axhspan(-tolerance_arcmin, tolerance_arcmin, color="tab:green", alpha=0.15, lw=0)
+        ax.axhline(tolerance_arcmin, color="tab:green", lw=0.8, ls="--")
+        ax.axhline(-tolerance_arcmin, color="tab:green", lw=0.8, ls="--")
+        ax.plot(t, err[:, i], color="k", lw=1.0)
+        if yscale == "symlog":
+            ax.set_yscale("symlog", linthresh=tolerance_arcmin)
+        ax.set_ylabel(f"{ch} [arcmin]")
+        ax.grid(True, alpha=0.3)
+        ax.margins(x=0)
+        settle = trajectory.metrics.get(f"{ch}_settle_s")
+        if settle is not None:
+            ax.axvline(settle, color="tab:blue", lw=0.8, ls=":")
+            ax.annotate(
+                f"settled {settle:.1f} s",
+                (settle, 0.92),
+                xycoords=("data", "axes fraction"),
+                xytext=(4, 0),
+                textcoords="offset points",
+                fontsize=8,
+                color="tab:blue",
+                va="top",
+            )
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(
+        title
+        if title is not None
+        else f"Alignment errors: {trajectory.algorithm}, noise case {trajectory.case}, "
+        f"run {trajectory.run} (±{tolerance_arcmin:g}′ band)"
+    )
+    return fig
+
+
+def paper_alignment(
+    algorithm: str = "two_stage",
+    scenario: Optional[_core.Scenario] = None,
+    *,
+    every: int = 10,
+    fig: Optional[Figure] = None,
+) -> Figure:
+    """Paper Fig. 8 (``algorithm="two_stage"``) or Fig. 9 (``"optimization"``): the
+    noiseless run (case "none", run 0) of the paper preset (or ``scenario``), sampled every
+    ``every`` plant steps."""
+    s = scenario if scenario is not None else _core.Scenario.preset("paper")
+    case = "none" if "none" in s.case_names else 0
+    traj = _core.simulate(s, case, algorithm, 0, every)
+    number = {"two_stage": "8", "optimization": "9"}.get(algorithm)
+    title = (
+        f"{algorithm}, noise case {traj.case}: pitch, roll, heading errors"
+        + (f" (paper Fig. {number})" if number else "")
+    )
+    return alignment(traj, tolerance_arcmin=s.tolerance_arcmin, fig=fig, title=title)
+
+
+_SLOPE_LABELS = {-1.0: "−1", -0.5: "−1/2", 0.0: "0", 0.5: "+1/2", 1.0: "+1"}
+
+
+def _curve(c: _AllanLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str]:
+    """(taus, devs, lower, upper error, statistic) of a curve or an AllanTools tuple."""
+    if isinstance(c, _core.AllanDeviation):
+        d = c.devs
+        return c.taus, d, d - c.dev_low, c.dev_high - d, c.statistic
+    if isinstance(c, tuple) and len(c) == 4:
+        taus, devs, errs, _ = (np.asarray(v, dtype=float) for v in c)
+        return taus, devs, errs, errs, "dev"
+    raise ValueError(
+        "curves: each must be an AllanDeviation or a (taus, devs, errs, ns) tuple, "
+        f"not {type(c).__name__}"
+    )
+
+
+def _slope_guides(
+    ax: Axes, curves: Sequence[Tuple[np.ndarray, np.ndarray]], slopes: Sequence[float]
+) -> None:
+    """Dotted guides τ^μ, one decade either side of their anchor: the point of any curve
+    whose local log-log slope is nearest μ (within 0.25), else the middle of the first."""
+    local = [np.gradient(np.log10(d), np.log10(t)) for t, d in curves]
+    lo = min(t[0] for t, _ in curves)
+    hi = max(t[-1] for t, _ in curves)
+    for mu in slopes:
+        best = min(
+            ((abs(sl[k] - mu), i, k) for i, sl in enumerate(local) for k in range(len(sl))),
+            default=None,
+        )
+        if best is not None and best[0] <= 0.25:
+            _, i, k = best
+            t0, d0 = curves[i][0][k], curves[i][1][k]
+        else:
+            t, d = curves[0]
+            t0 = float(np.sqrt(t[0] * t[-1]))
+            d0 = float(np.exp(np.interp(np.log(t0), np.log(t), np.log(d))))
+        span = np.array([max(lo, t0 / 10), min(hi, t0 * 10)])
+        d0 = d0 / 2  # just below the curve, so that both stay visible
+        ax.plot(span, d0 * (span / t0) ** mu, color="0.45", lw=0.9, ls=":")
+        ax.annotate(
+            _SLOPE_LABELS.get(float(mu), f"{mu:+g}"),
+            (span[-1], d0 * (span[-1] / t0) ** mu),
+            xytext=(3, 0),
+            textcoords="offset points",
+            fontsize=8,
+            color="0.35",
+            va="center",
+        )
+
+
+def allan(
+    curves: Union[_AllanLike, Sequence[_AllanLike], Mapping[str, _AllanLike]],
+    *,
+    slopes: Sequence[float] = (-1.0, -0.5, 0.0, 0.5, 1.0),
+    unit: str = "",
+    ax: Optional[Axes] = None,
+    title: Optional[str] = None,
+) -> Figure:
+    """Allan-family deviations against τ, log-log, with error bars and slope guides.
+
+    curves: an :class:`pyalign.AllanDeviation` (error bars: its 68.27 % chi-squared
+        interval ``dev_low..dev_high``), an AllanTools-style ``(taus, devs, errs, ns)``
+        tuple (error bars ±errs), a sequence of them, or a mapping label → curve.
+    slopes: the slope guides τ^μ drawn (dotted grey), each through the point of a curve
+        where its local log-log slope is nearest μ.
+    unit: the deviations' unit, for the y label. τ in s.
+    """
+    if isinstance(curves, Mapping):
+        items = list(curves.items())
+    elif isinstance(curves, (_core.AllanDeviation, tuple)):
+        items = [("", curves)]
+    else:
+        items = [("", c) for c in curves]
+    if not items:
+        raise ValueError("curves: must hold at least one curve")
+    fig, ax = _axes(ax, (7.0, 5.0))
+    drawn = []
+    for label, c in items:
+        taus, devs, lo, hi, stat = _curve(c)
+        color = PLOT_COLORS.get(label) if label else None
+        ax.errorbar(
+            taus,
+            devs,
+            yerr=np.vstack([lo, hi]),
+            fmt="o-",
+            ms=3,
+            lw=1.0,
+            capsize=2,
+            color=color,
+            label=label or stat,
+        )
+        ok = np.isfinite(devs) & (devs > 0) & np.isfinite(taus) & (taus > 0)
+        if ok.sum() >= 2:
+            drawn.append((taus[ok], devs[ok]))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    if drawn:
+        _slope_guides(ax, drawn, slopes)
+        every = np.concatenate([d for _, d in drawn])
+        ax.set_ylim(every.min() / 3, every.max() * 3)
+    ax.set_xlabel("τ [s]")
+    ax.set_ylabel(f"deviation [{unit}]" if unit else "deviation")
+    ax.set_title(title if title is not None else "Allan deviation (slope guides dotted)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def _bins(x: np.ndarray, bins: int) -> Union[int, np.ndarray]:
+    """Common bin edges of the finite values of x (so that groups compare)."""
+    x = x[np.isfinite(x)]
+    return np.histogram_bin_edges(x, bins=bins) if x.size else bins
+
+
+def montecarlo_histograms(
+    result: Mapping[str, Any],
+    *,
+    bins: int = 30,
+    fig: Optional[Figure] = None,
+) -> Figure:
+    """Histograms of a campaign's settle times [s] (top row) and final errors [arcmin]
+    (bottom row), one column per channel (pitch, roll, heading), one colour per noise case
+    and algorithm.
+
+    result: what :func:`pyalign.montecarlo` returns (its ``"runs"`` columns are used).
+    Runs that never settled are left out of the settle-time panels (their count is in
+    the legend).
+    """
+    try:
+        runs = result["runs"]
+        case = np.asarray(runs["case"])
+        alg = np.asarray(runs["algorithm"])
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"result: must be what pyalign.montecarlo returns ({e!r} missing)") from e
+    if bins < 1:
+        raise ValueError(f"bins = {bins}: must be >= 1")
+    fig = _figure(fig, (11.0, 6.0))
+    axes = fig.subplots(2, 3, squeeze=False)
+    groups = list(dict.fromkeys(zip(case.tolist(), alg.tolist())))
+    for j, ch in enumerate(CHANNELS):
+        settle = np.asarray(runs[f"{ch}_settle_s"], dtype=float)
+        final = np.asarray(runs[f"{ch}_final_arcmin"], dtype=float)
+        settle_bins = _bins(settle, bins)
+        final_bins = _bins(final, bins)
+        for g, (c, a) in enumerate(groups):
+            sel = (case == c) & (alg == a)
+            s = settle[sel]
+            ok = np.isfinite(s)
+            color = f"C{g % 10}"
+            label = f"{c} / {a}" + (f" ({(~ok).sum()} never)" if (~ok).any() else "")
+            if ok.any():
+                axes[0, j].hist(
+                    s[ok], bins=settle_bins, histtype="step", color=color, label=label
+                )
+            fin = final[sel]
+            fin = fin[np.isfinite(fin)]
+            if fin.size:
+                axes[1, j].hist(fin, bins=final_bins, histtype="step", color=color)
+        axes[0, j].set_title(ch)
+        axes[0, j].set_xlabel("settle time [s]")
+        axes[1, j].set_xlabel("final error [arcmin]")
+        for ax in axes[:, j]:
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].set_ylabel("runs")
+    axes[1, 0].set_ylabel("runs")
+    if groups:
+        axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Monte Carlo: settle time and final error per channel")
+    return fig

@@ -1,0 +1,82 @@
+"""pyalign against the montecarlo CLI: the same runs.csv and traces/ for the same scenario.
+
+Needs the release binary (``cargo build --release``; ./scripts/test.sh builds it before
+pytest); skipped when it is missing or older than the Rust sources.
+"""
+
+import csv
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyalign
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("GYROALIGN_MONTECARLO", ROOT / "target" / "release" / "montecarlo"))
+
+
+def _binary():
+    if not BIN.exists():
+        pytest.skip(f"{BIN} not built (cargo build --release)")
+    newest = max(
+        p.stat().st_mtime
+        for crate in ("noise", "platform", "align")
+        for p in (ROOT / "crates" / crate / "src").rglob("*.rs")
+    )
+    if BIN.stat().st_mtime < newest:
+        pytest.skip(f"{BIN} is older than the Rust sources (cargo build --release)")
+    return BIN
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _num(s):
+    return float(s) if s != "" else np.nan
+
+
+def test_runs_and_traces_equal_the_cli(small, tmp_path):
+    exe = _binary()
+    s = small.replace(trace_runs=1)
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text(s.to_toml())
+    out = tmp_path / "out"
+    subprocess.run(
+        [str(exe), "--config", str(cfg), "--out", str(out), "--quiet"],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    rows = _read_csv(out / "runs.csv")
+    ours = pyalign.montecarlo(s)
+    runs = ours["runs"]
+    assert len(rows) == s.jobs
+    for g, row in enumerate(rows):
+        assert int(row["job"]) == runs["job"][g]
+        assert row["case"] == runs["case"][g] and row["algorithm"] == runs["algorithm"][g]
+        assert row["failure"] == runs["failure"][g]
+        for key in runs:
+            if key.endswith(("_s", "_arcmin")):
+                np.testing.assert_equal(_num(row[key]), runs[key][g], err_msg=f"{g} {key}")
+    # A trajectory file, column by column, against simulate() sampled as the CLI does.
+    t = pyalign.simulate(s, "white", "optimization", every=pyalign.TRACE_EVERY)
+    rows = _read_csv(out / "traces" / "white-optimization-0.csv")
+    assert len(rows) == len(t)
+    col = lambda k: np.array([_num(r[k]) for r in rows])  # noqa: E731
+    np.testing.assert_array_equal(col("t_s"), t.t)
+    for i, ch in enumerate(("pitch", "roll", "heading")):
+        np.testing.assert_array_equal(col(f"{ch}_arcmin"), t.error_arcmin[:, i])
+    for i, ax in enumerate("xyz"):
+        np.testing.assert_array_equal(col(f"gyro_{ax}"), t.gyro[:, i])
+        np.testing.assert_array_equal(col(f"accel_{ax}"), t.accel[:, i])
+        np.testing.assert_array_equal(col(f"command_{ax}"), t.command[:, i])
+    for i, g in enumerate(("outer", "middle", "inner")):
+        np.testing.assert_array_equal(col(f"gimbal_{g}"), t.gimbal[:, i])
+    np.testing.assert_array_equal(col("servo").astype(bool), t.servo)
+    np.testing.assert_array_equal(col("stage"), t.stage)
+    np.testing.assert_array_equal(col("iteration"), t.iteration)

@@ -1,0 +1,272 @@
+"""Bad arguments raise ValueError naming the parameter (one test per kind of bad input);
+no Rust panic ever reaches Python."""
+
+import numpy as np
+import pytest
+
+import pyalign
+
+X = np.random.default_rng(0).standard_normal(500)
+
+
+def raises(match):
+    return pytest.raises(ValueError, match=match)
+
+
+# --- data ----------------------------------------------------------------------------
+
+
+def test_nan_in_data():
+    y = X.copy()
+    y[3] = np.nan
+    with raises(r"data\[3\] = NaN: data must be finite"):
+        pyalign.oadev(y)
+
+
+def test_infinity_in_data():
+    y = X.copy()
+    y[-1] = np.inf
+    with raises(r"data\[499\] = inf"):
+        pyalign.welch(y)
+
+
+def test_empty_data():
+    with raises("data has 0 points"):
+        pyalign.adev([])
+
+
+def test_too_short_data():
+    with raises("data has 3 points: at least 4 rate samples needed for hdev"):
+        pyalign.hdev([1.0, 2.0, 3.0])
+
+
+def test_two_dimensional_data():
+    with raises(r"data = an array of shape \(10, 2\): must be a 1-D array"):
+        pyalign.mdev(np.zeros((10, 2)))
+
+
+def test_scalar_data():
+    with raises("data = .*must be a 1-D array"):
+        pyalign.oadev(3.0)
+
+
+def test_non_numeric_data():
+    with raises("data = .*must be a 1-D array of numbers"):
+        pyalign.oadev(["a", "b", "c", "d"])
+
+
+# --- scalars and choices ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("rate", [0.0, -1.0, np.nan, np.inf])
+def test_bad_rate(rate):
+    with raises("rate = .*: must be finite and > 0"):
+        pyalign.oadev(X, rate=rate)
+
+
+def test_unknown_data_type():
+    with raises(r'data_type = "frequency": must be one of "freq", "phase"'):
+        pyalign.oadev(X, data_type="frequency")
+
+
+def test_unknown_taus_keyword():
+    with raises('taus = "log10": must be "octave", "decade", "all"'):
+        pyalign.oadev(X, taus="log10")
+
+
+def test_tau_too_long():
+    with raises("taus: tau = 1000 s .* is too long for 500 data points"):
+        pyalign.oadev(X, taus=[1.0, 1000.0])
+
+
+@pytest.mark.parametrize("tau", [0.0, -2.0, np.nan, 0.1])
+def test_tau_not_positive_or_below_one_sample(tau):
+    with raises("taus"):
+        pyalign.oadev(X, taus=[tau])
+
+
+def test_empty_tau_list():
+    with raises("taus"):
+        pyalign.adev(X, taus=[])
+
+
+def test_unknown_statistic():
+    with raises('statistic = "totdev": must be one of "adev", "oadev"'):
+        pyalign.allan_deviation(X, statistic="totdev")
+
+
+def test_unknown_color():
+    with raises("color = green: must be violet, blue, white, pink or red"):
+        pyalign.colored_noise("green", 10)
+
+
+def test_negative_level():
+    with raises("h = -1: must be finite and >= 0"):
+        pyalign.colored_noise("pink", 10, h=-1.0)
+
+
+@pytest.mark.parametrize("n", [0, -5, 2**40 + 1, 2**70])
+def test_bad_sample_count(n):
+    with raises(r"n = .*: must be an int in \[1, 2\*\*40\]"):
+        pyalign.colored_noise("white", n)
+
+
+def test_sample_count_of_the_wrong_type():
+    with pytest.raises(TypeError, match="n must be an int, not float"):
+        pyalign.colored_noise("white", 10.0)
+
+
+def test_unknown_method():
+    with raises('method = "fft": must be one of "spectral", "fractional_difference"'):
+        pyalign.colored_noise("red", 10, method="fft")
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64])
+def test_bad_seed(seed):
+    with raises(r"seed = .*: must be an int in \[0, 2\*\*64\)"):
+        pyalign.colored_noise("red", 10, seed=seed)
+
+
+@pytest.mark.parametrize("fs", [0.0, -3.0, np.nan])
+def test_bad_sample_rate(fs):
+    with raises("fs = .*: must be finite and > 0"):
+        pyalign.colored_noise("white", 10, fs=fs)
+
+
+def test_negative_noise_coefficient():
+    with raises("random_walk = -0.001: must be finite and >= 0"):
+        pyalign.NoiseModel(random_walk=-1e-3)
+
+
+def test_bad_gauss_markov_term():
+    with raises("gauss_markov.correlation_time = 0: must be finite and > 0"):
+        pyalign.NoiseModel(gauss_markov=[(1e-3, 0.0)])
+
+
+def test_bad_segment_length():
+    with raises(r"nperseg = 501 \(data has 500 points\)"):
+        pyalign.welch(X, nperseg=501)
+    with raises(r"nperseg = -1: must be >= 2"):
+        pyalign.welch(X, nperseg=-1)
+
+
+def test_bad_bins_per_decade():
+    with raises(r"bins_per_decade = 0: must be an int in \[1, 2\*\*20\]"):
+        pyalign.log_bin([1.0, 2.0], [1.0, 1.0], 0)
+
+
+def test_mismatched_psd_lengths():
+    with raises("psd.psd = 1 values for 2 frequencies"):
+        pyalign.log_bin([1.0, 2.0], [1.0])
+
+
+def test_identify_needs_an_allan_variance():
+    curve = pyalign.allan_deviation(X, statistic="mdev")
+    with raises("adev.statistic = mdev: must be adev or oadev"):
+        pyalign.identify(curve)
+
+
+# --- scenarios and runs ------------------------------------------------------------------
+
+
+def test_unknown_preset():
+    with raises("preset = moon: must be one of: paper, navigation_grade"):
+        pyalign.Scenario.preset("moon")
+
+
+def test_unknown_toml_key():
+    with raises("line 1, column 1: unknown field `runz`"):
+        pyalign.Scenario.from_toml("runz = 5")
+
+
+def test_malformed_toml():
+    with raises("line 1"):
+        pyalign.Scenario.from_toml("runs = = 5")
+
+
+def test_out_of_range_toml_value():
+    with raises(r"plant.site.latitude_deg = 95"):
+        pyalign.Scenario.from_toml("[plant.site]\nlatitude_deg = 95.0")
+
+
+def test_latitude_at_the_pole():
+    with raises(r"latitude_deg = 89: .*impossible this close to a pole"):
+        pyalign.Scenario.from_toml("[plant.site]\nlatitude_deg = 89.0")
+
+
+@pytest.mark.parametrize("runs", [0, -1, 2**33])
+def test_bad_runs(small, runs):
+    with raises(r"runs = .*: must be an int in \[1, "):
+        small.replace(runs=runs)
+
+
+def test_bad_duration(small):
+    with raises("duration_s = 0.005: must be a whole number"):
+        small.replace(duration_s=0.005)
+
+
+def test_unknown_case(small):
+    with raises('cases = "pink": must be an index in \\[0, 2\\) or one of "none", "white"'):
+        small.replace(cases=["pink"])
+
+
+def test_empty_selection(small):
+    with raises(r"algorithms = \[\]: must select at least one"):
+        small.replace(algorithms=[])
+
+
+def test_simulate_unknown_case(small):
+    with raises('case = "violet": must be an index in \\[0, 2\\)'):
+        pyalign.simulate(small, "violet", 0)
+
+
+def test_simulate_algorithm_index_out_of_range(small):
+    with raises("algorithm = 2: must be an index in \\[0, 2\\)"):
+        pyalign.simulate(small, 0, 2)
+
+
+def test_simulate_bad_run(small):
+    with raises(r"run = -1: must be an int in \[0, 2\*\*32\)"):
+        pyalign.simulate(small, 0, 0, run=-1)
+
+
+def test_simulate_bad_every(small):
+    with raises("every = 0: must be an int >= 1"):
+        pyalign.simulate(small, 0, 0, every=0)
+
+
+def test_montecarlo_bad_threads(small):
+    with raises(r"threads = 0: must be None or an int in \[1, 4096\]"):
+        pyalign.montecarlo(small, threads=0)
+
+
+# --- no panics ------------------------------------------------------------------------------
+
+EDGE_CALLS = [
+    lambda: pyalign.oadev(np.full(100, 1e308)),
+    lambda: pyalign.oadev(X, rate=1e-308),
+    lambda: pyalign.oadev(X, rate=1e308),
+    lambda: pyalign.oadev(np.zeros(100)),
+    lambda: pyalign.oadev(X, taus=[1e300]),
+    lambda: pyalign.mdev(X, taus="all"),
+    lambda: pyalign.allan_deviation(np.zeros(10), statistic="ohdev"),
+    lambda: pyalign.identify(pyalign.allan_deviation(np.zeros(100))),
+    lambda: pyalign.identify_from_rate(np.ones(50)),
+    lambda: pyalign.colored_noise("blue", 1, h=1e308, fs=1e308),
+    lambda: pyalign.colored_noise("pink", 2, h=0.0),
+    lambda: pyalign.noise(pyalign.NoiseModel(rate_ramp=1e300), 3, fs=1e-300),
+    lambda: pyalign.welch([1.0, 2.0]),
+    lambda: pyalign.log_bin([0.0], [1.0]),
+    lambda: pyalign.NoiseModel.color_with_allan_deviation("violet", 1.0, 1e-9, 1.0),
+    lambda: pyalign.Scenario.from_toml("duration_s = 1e308"),
+    lambda: pyalign.Scenario.from_toml("[plant]\ndt_s = 1e-300"),
+    lambda: pyalign.Scenario.preset().replace(tolerance_arcmin=float("nan")),
+]
+
+
+@pytest.mark.parametrize("call", EDGE_CALLS)
+def test_edge_cases_return_or_raise_value_error_never_panic(call):
+    try:
+        call()
+    except ValueError:
+        pass
