@@ -80,6 +80,9 @@ impl Default for Scenario {
 /// Largest number of runs per group accepted (the job index must fit comfortably).
 pub const MAX_RUNS: usize = 1 << 32;
 
+/// Largest number of plant steps per run accepted (10⁸: 11.6 days at 100 Hz).
+pub const MAX_STEPS: usize = 100_000_000;
+
 /// The preset names, for `--preset` and the error that lists them.
 pub const PRESETS: [&str; 2] = ["paper", "navigation_grade"];
 
@@ -270,6 +273,13 @@ impl Scenario {
         }
         self.plant.validate().map_err(|e| prefixed("plant.", e))?;
         let steps = self.duration_s / self.plant.dt_s;
+        if steps > MAX_STEPS as f64 {
+            return Err(AlignError::invalid(
+                "duration_s",
+                self.duration_s,
+                format!("must be at most {MAX_STEPS} plant steps of plant.dt_s = {} s", self.plant.dt_s),
+            ));
+        }
         if steps < 1.0 || (steps - steps.round()).abs() > 1e-6 {
             return Err(AlignError::invalid(
                 "duration_s",
@@ -320,7 +330,13 @@ impl Scenario {
                 } => AlignError::invalid(format!("algorithms[{i}].{field}"), value, allowed),
                 other => other,
             })?;
-            a.build(&site)?;
+            // The site check (gyrocompassing latitudes) names the plant's key.
+            a.build(&site).map_err(|e| match e {
+                AlignError::InvalidParameter { field, value, allowed } => {
+                    AlignError::invalid(format!("plant.{field}"), value, allowed)
+                }
+                other => other,
+            })?;
         }
         Ok(())
     }
@@ -381,7 +397,7 @@ mod tests {
 
     #[test]
     fn bad_values_are_named_by_their_path() {
-        let cases: [(&str, &str); 7] = [
+        let cases: [(&str, &str); 9] = [
             ("runs = 0", "runs = 0: must be in 1..="),
             (
                 "duration_s = -5.0",
@@ -398,6 +414,14 @@ mod tests {
             (
                 "[plant.site]\nlatitude_deg = 95.0",
                 "plant.site.latitude_deg = 95",
+            ),
+            (
+                "[plant.site]\nlatitude_deg = 85.0",
+                "plant.site.latitude_deg = 85: two_stage needs gyrocompassing",
+            ),
+            (
+                "duration_s = 1e12",
+                "duration_s = 1000000000000: must be at most 100000000 plant steps",
             ),
             (
                 "[[noise_cases]]\nname = \"w\"\ngyro = { arw_deg_per_sqrt_h = -1.0 }",
