@@ -3,7 +3,9 @@
 //! Read the ratios: `plant_step/stabilized_white` over `plant_step/six_gaussians` is one
 //! stabilized-mode step (six white-noise sensors, attitude update, gimbal angles) in units
 //! of the six raw draws it needs (target ≤ 2); `plant_step/servo_white` is the same in servo
-//! mode with the gimbals moving. Throughput is one element per iteration, so criterion
+//! mode with the gimbals moving; `plant_step/stabilized_perfect` and
+//! `plant_step/servo_perfect` are the same steps with perfect sensors (nothing to draw),
+//! the plant's own arithmetic. Throughput is one element per iteration, so criterion
 //! prints steps/s.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -58,6 +60,24 @@ fn plant_step(c: &mut Criterion) {
     // The inner gimbal follows a ramp (0.1 mrad/s), so the servo never comes to rest.
     let mut k = 0u64;
     g.bench_function("servo_white", |b| {
+        b.iter(|| {
+            k += 1;
+            let turn = Command::Servo {
+                gimbal: Vector3::new(0.01, -0.02, k as f64 * 1e-6),
+            };
+            black_box(plant.step(black_box(&turn), &mut rng))
+        })
+    });
+    // The same two steps with perfect sensors: no noise to draw, so these are the plant's
+    // own arithmetic (attitude, gimbal angles, sensor models) without the Gaussian draws.
+    let perfect = PlantConfig::default();
+    let mut plant = Plant::new(&perfect, &mut rng).unwrap();
+    g.bench_function("stabilized_perfect", |b| {
+        b.iter(|| black_box(plant.step(black_box(&hold), &mut rng)))
+    });
+    let mut plant = Plant::new(&perfect, &mut rng).unwrap();
+    let mut k = 0u64;
+    g.bench_function("servo_perfect", |b| {
         b.iter(|| {
             k += 1;
             let turn = Command::Servo {

@@ -437,8 +437,19 @@ impl NoiseStream {
     }
 
     /// Next sample: the sum of the terms.
-    #[inline]
+    #[inline(always)]
     pub fn next<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
+        // The common single white term inline (one normal and a product, no dispatch);
+        // everything else out of line, so that a caller with several streams stays small.
+        if let [Term::White { c }] = self.terms.as_slice() {
+            return *c * gauss(rng);
+        }
+        self.next_general(rng)
+    }
+
+    /// [`Self::next`] for any terms.
+    #[inline(never)]
+    fn next_general<R: Rng + ?Sized>(&mut self, rng: &mut R) -> f64 {
         match self.terms.as_mut_slice() {
             [] => 0.0,
             [t] => t.next(rng),

@@ -74,6 +74,7 @@
 //! — the psi-angle equation of a stationary platform (Titterton & Weston, 2nd ed., ch. 12,
 //! attitude error propagation), with the sign fixed by our `C_p^n = exp([φ×])`.
 
+use crate::lanes::Q2;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -246,9 +247,23 @@ pub fn rate_axes_xyz(a: &Vector3<f64>) -> Matrix3<f64> {
 /// cosines (three `sin_cos` instead of five).
 #[inline]
 pub(crate) fn rotation_and_axes_xyz(a: &Vector3<f64>) -> (UnitQuaternion<f64>, Matrix3<f64>) {
-    let (sx, cx) = (0.5 * a.x).sin_cos();
-    let (sy, cy) = (0.5 * a.y).sin_cos();
-    let (sz, cz) = (0.5 * a.z).sin_cos();
+    rotation_and_axes_of_halves(&half_sin_cos(a))
+}
+
+/// `(sin, cos)` of half of each angle of `a`.
+#[inline]
+fn half_sin_cos(a: &Vector3<f64>) -> [(f64, f64); 3] {
+    [
+        (0.5 * a.x).sin_cos(),
+        (0.5 * a.y).sin_cos(),
+        (0.5 * a.z).sin_cos(),
+    ]
+}
+
+/// [`rotation_and_axes_xyz`] from the `(sin, cos)` of the half angles.
+#[inline]
+fn rotation_and_axes_of_halves(h: &[(f64, f64); 3]) -> (UnitQuaternion<f64>, Matrix3<f64>) {
+    let [(sx, cx), (sy, cy), (sz, cz)] = *h;
     let q = UnitQuaternion::new_unchecked(Quaternion::new(
         cx * cy * cz - sx * sy * sz,
         sx * cy * cz + cx * sy * sz,
@@ -262,16 +277,68 @@ pub(crate) fn rotation_and_axes_xyz(a: &Vector3<f64>) -> (UnitQuaternion<f64>, M
     (q, j)
 }
 
+/// Steps between exact re-evaluations of [`HalfAngles`].
+const HALF_ANGLES_ANCHOR_EVERY: u32 = 256;
+/// Largest angle change per step that [`HalfAngles::advance`] rotates by series (half of
+/// it, δ ≤ 0.01: first neglected terms δ⁷/5040 < 2·10⁻¹⁸ and δ⁸/40320 < 3·10⁻²¹, so
+/// 1.1° per step, over 100 °/s at 100 Hz); larger changes are evaluated exactly.
+const HALF_ANGLES_MAX_STEP: f64 = 0.02;
+
+/// The `(sin, cos)` of the half angles of a slowly changing x–y–z sequence, for
+/// [`rotation_and_axes_xyz`] without three `sin_cos` per step: each step rotates each pair
+/// by half the angle change (its sine and cosine by their series) and renormalises it to
+/// first order; an exact `sin_cos` every [`HALF_ANGLES_ANCHOR_EVERY`] steps, or on a larger
+/// change, bounds the accumulated round-off to a few 10⁻¹⁵.
+#[derive(Debug, Clone)]
+pub(crate) struct HalfAngles {
+    sin_cos: [(f64, f64); 3],
+    since_anchor: u32,
+}
+
+impl HalfAngles {
+    /// Exactly at angles `a` \[rad\].
+    pub(crate) fn new(a: &Vector3<f64>) -> Self {
+        Self {
+            sin_cos: half_sin_cos(a),
+            since_anchor: 0,
+        }
+    }
+
+    /// Moves to the angles `a` \[rad\], which are the previous ones plus `d`.
+    #[inline]
+    pub(crate) fn advance(&mut self, a: &Vector3<f64>, d: &Vector3<f64>) {
+        self.since_anchor += 1;
+        if self.since_anchor >= HALF_ANGLES_ANCHOR_EVERY || d.amax() > HALF_ANGLES_MAX_STEP {
+            *self = Self::new(a);
+            return;
+        }
+        for (i, (s, c)) in self.sin_cos.iter_mut().enumerate() {
+            let h = 0.5 * d[i];
+            let h2 = h * h;
+            let sh = h * (1.0 - h2 * (1.0 / 6.0 - h2 * (1.0 / 120.0)));
+            let ch = 1.0 - h2 * (1.0 / 2.0 - h2 * (1.0 / 24.0 - h2 * (1.0 / 720.0)));
+            let (s1, c1) = (*s * ch + *c * sh, *c * ch - *s * sh);
+            let k = 0.5 * (3.0 - (s1 * s1 + c1 * c1));
+            (*s, *c) = (s1 * k, c1 * k);
+        }
+    }
+
+    /// [`rotation_and_axes_xyz`] of the current angles.
+    #[inline]
+    pub(crate) fn rotation_and_axes(&self) -> (UnitQuaternion<f64>, Matrix3<f64>) {
+        rotation_and_axes_of_halves(&self.sin_cos)
+    }
+}
+
 /// The rotation `R(a)ᵀ R(a + Δ)` of the x–y–z sequence over an angle increment Δ, from the
 /// axes `J(a)` of [`rate_axes_xyz`] at the start: exactly
 /// `exp(J₀Δ₀) ⊗ exp(J₁Δ₁) ⊗ exp(J₂Δ₂)` (since `R_x(a₀+Δ₀) = R_x(a₀)R_x(Δ₀)` and
 /// `Rᵀ R_a(Δ) R = exp([Rᵀe_a ×]Δ)`), computed from small quantities only, so a small
 /// increment keeps its full relative precision.
-#[inline]
+#[inline(always)]
 pub(crate) fn increment_xyz(axes: &Matrix3<f64>, d: &Vector3<f64>) -> UnitQuaternion<f64> {
-    exp_rotation_vector(&(axes.column(0) * d.x))
-        * exp_rotation_vector(&(axes.column(1) * d.y))
-        * exp_rotation_vector(&(axes.column(2) * d.z))
+    let q = |i: usize, di: f64| Q2::from_unit(&exp_rotation_vector(&(axes.column(i) * di)));
+    q(0, d.x).mul(q(1, d.y)).mul(q(2, d.z)).to_unit()
 }
 
 #[cfg(test)]
@@ -333,6 +400,36 @@ mod tests {
         let e = euler(&attitude_from_misalignment(&small));
         // Second-order difference: |φ|² scale.
         assert!((e.to_vector() - small).norm() < 1e-9);
+    }
+
+    #[test]
+    fn stepped_half_angles_stay_exact_to_round_off() {
+        // A servo-like sweep: steps of up to 0.02 rad (series), a jump (exact), pauses.
+        let mut a = Vector3::new(0.3, -0.7, 2.0);
+        let mut h = HalfAngles::new(&a);
+        let mut worst: f64 = 0.0;
+        for k in 0..5000 {
+            let d = if k == 2500 {
+                Vector3::new(0.2, 0.0, -0.1)
+            } else if k % 700 < 50 {
+                Vector3::zeros()
+            } else {
+                let scale = if k < 2500 { 1e-3 } else { 0.02 };
+                Vector3::new(1.0, -0.3, 0.7) * (scale * (0.001 * k as f64).cos())
+            };
+            // As the plant does: the change is the difference of the angles.
+            let next = a + d;
+            let d = next - a;
+            a = next;
+            h.advance(&a, &d);
+            let (q, j) = h.rotation_and_axes();
+            let (q0, j0) = rotation_and_axes_xyz(&a);
+            worst = worst
+                .max(angle_between(&q, &q0))
+                .max((j - j0).amax())
+                .max((q.quaternion().norm() - 1.0).abs());
+        }
+        assert!(worst < 1e-14, "{worst}");
     }
 
     #[test]

@@ -30,6 +30,7 @@
 
 use crate::error::{PlatformError, Result, finite3, non_negative};
 use crate::frames;
+use crate::lanes::{F2, Q2, wrap_near_scalar};
 use crate::servo::ServoConfig;
 use crate::units::{ARCSEC, DEG};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -96,8 +97,21 @@ fn exact(p: &[(f64, f64); 3]) -> Vector3<f64> {
 /// `a` \[rad\] wrapped to (−π, π].
 #[inline]
 pub(crate) fn wrap(a: f64) -> f64 {
-    let w = a - TAU * (a * (1.0 / TAU)).round();
+    let w = a - TAU * round(a * (1.0 / TAU));
     if w <= -PI { w + TAU } else { w }
+}
+
+/// Exactly [`f64::round`] (half away from zero), without the library call that x86-64
+/// makes for it when SSE4.1 is not enabled: below 2⁵², `x ± (½ − 2⁻⁵⁴)` truncated (the
+/// sum rounds up to the next integer exactly when the fraction is at least ½), the sign
+/// kept for −0; from 2⁵² on every `f64` is an integer.
+#[inline]
+pub(crate) fn round(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        ((x + 0.499_999_999_999_999_94_f64.copysign(x)) as i64 as f64).copysign(x)
+    } else {
+        x
+    }
 }
 
 /// `a` wrapped to (−π, π], for `a` within one turn of that range.
@@ -118,46 +132,134 @@ const ANCHOR_EVERY: u32 = 1024;
 /// `u⁶/7 < 2·10⁻¹⁹`); larger changes (over 0.057° per step) fall back to `atan2`.
 const TRACK_MAX_TAN: f64 = 1e-3;
 
+/// The pairs of [`pairs`] of a quaternion held as lanes: the x and y of outer and inner
+/// as two lanes each, and the middle pair, with the arithmetic of [`pairs`].
+#[inline(always)]
+fn pair_lanes(q: Q2) -> (F2, F2, (f64, f64)) {
+    let (xy, zw) = (q.xy, q.zw);
+    let two = F2::splat(2.0);
+    let yz = xy.hi_lo(zw);
+    // (C₂₂, C₀₀) = 1 − 2 ((x², y²) + (y², z²)).
+    let c22_c00 = F2::splat(1.0) - two * (xy * xy + yz * yz);
+    // (C₁₂, C₀₁) = 2 ((y, x)(z, y) − w (x, z)).
+    let c12_c01 = two * (xy.swap() * yz.swap() - zw.splat_hi() * xy.lo_lo(zw));
+    let (x, y, z, w) = (xy.lo(), xy.hi(), zw.lo(), zw.hi());
+    let c02 = 2.0 * (x * z + w * y);
+    let (c00, c01) = (c22_c00.hi(), c12_c01.hi());
+    (
+        c22_c00,
+        c12_c01.neg(),
+        ((c00 * c00 + c01 * c01).sqrt(), c02),
+    )
+}
+
 /// The gimbal angles of a slowly changing `C_p^b`, without an `atan2` per step.
 ///
 /// Each step adds to the previous angle the exact angle between the previous and the new
 /// `(x, y)` pair of [`pairs`], `atan(cross/dot)` by its series; the sum telescopes to the
 /// new pair's angle, with only round-off accumulating, and an exact `atan2` every
 /// [`ANCHOR_EVERY`] steps bounds that to below 10⁻¹² rad.
+///
+/// Outer and inner are held as the two lanes of [`F2`] and updated together, the middle
+/// beside them, with one test for all three in the usual case; each lane does exactly the
+/// scalar operations of [`track`].
 #[derive(Debug, Clone)]
 pub(crate) struct AngleTracker {
-    angles: Vector3<f64>,
-    prev: [(f64, f64); 3],
+    /// Outer and inner angles.
+    angles: F2,
+    middle: f64,
+    /// Outer and inner pairs of the previous step.
+    prev_x: F2,
+    prev_y: F2,
+    prev_middle: (f64, f64),
     since_anchor: u32,
 }
 
 impl AngleTracker {
     pub(crate) fn new(attitude_pb: &UnitQuaternion<f64>) -> Self {
-        let prev = pairs(attitude_pb);
-        Self {
-            angles: exact(&prev),
-            prev,
+        let (x, y, m) = pair_lanes(Q2::from_unit(attitude_pb));
+        let mut me = Self {
+            angles: x,
+            middle: 0.0,
+            prev_x: x,
+            prev_y: y,
+            prev_middle: m,
             since_anchor: 0,
-        }
+        };
+        (me.angles, me.middle) = me.exact(x, y, m);
+        me
     }
 
-    /// The gimbal angles of the new `C_p^b`; the middle one is valid for any attitude, the
-    /// others only away from gimbal lock (which the caller checks on the middle angle).
-    #[inline]
+    /// [`Self::update_lanes`] of a quaternion (for tests).
+    #[cfg(test)]
     pub(crate) fn update(&mut self, attitude_pb: &UnitQuaternion<f64>) -> Vector3<f64> {
-        let p = pairs(attitude_pb);
+        self.update_lanes(Q2::from_unit(attitude_pb))
+    }
+
+    /// The gimbal angles of the new `C_p^b` (held as lanes); the middle one is valid for
+    /// any attitude, the others only away from gimbal lock (which the caller checks on the
+    /// middle angle).
+    #[inline(always)]
+    pub(crate) fn update_lanes(&mut self, attitude_pb: Q2) -> Vector3<f64> {
+        let (x, y, m) = pair_lanes(attitude_pb);
+        let (x0, y0, (mx0, my0)) = (self.prev_x, self.prev_y, self.prev_middle);
+        let cross = y * x0 - x * y0;
+        let dot = x * x0 + y * y0;
+        let m_cross = m.1 * mx0 - m.0 * my0;
+        let m_dot = m.0 * mx0 + m.1 * my0;
+        // `|cross| < tol·dot` (which implies `dot > 0`) as `|cross| − tol·dot < 0`, exact
+        // in floating point.
+        let small = (cross.abs() - F2::splat(TRACK_MAX_TAN) * dot).both_negative()
+            & (m_cross.abs() - TRACK_MAX_TAN * m_dot < 0.0);
         self.since_anchor += 1;
-        if self.since_anchor >= ANCHOR_EVERY {
-            self.angles = exact(&p);
-            self.since_anchor = 0;
+        let (angles, middle) = if small && self.since_anchor < ANCHOR_EVERY {
+            let u = cross / dot;
+            let u2 = u * u;
+            let series = F2::splat(1.0) - u2 * (F2::splat(1.0 / 3.0) - u2 * F2::splat(1.0 / 5.0));
+            let m_u = m_cross / m_dot;
+            let m_u2 = m_u * m_u;
+            (
+                (self.angles + u * series).wrap_near(),
+                wrap_near_scalar(
+                    self.middle + m_u * (1.0 - m_u2 * (1.0 / 3.0 - m_u2 * (1.0 / 5.0))),
+                ),
+            )
         } else {
-            let a = &mut self.angles;
-            a.x = track(a.x, self.prev[0], p[0]);
-            a.y = track(a.y, self.prev[1], p[1]);
-            a.z = track(a.z, self.prev[2], p[2]);
+            self.update_slow(x, y, m)
+        };
+        self.angles = angles;
+        self.middle = middle;
+        self.prev_x = x;
+        self.prev_y = y;
+        self.prev_middle = m;
+        Vector3::new(angles.lo(), middle, angles.hi())
+    }
+
+    /// [`Self::update_lanes`] on an anchor step (exact `atan2`), or when some axis moved
+    /// too far for the series ([`track`] per axis).
+    #[cold]
+    #[inline(never)]
+    fn update_slow(&mut self, x: F2, y: F2, m: (f64, f64)) -> (F2, f64) {
+        if self.since_anchor >= ANCHOR_EVERY {
+            self.since_anchor = 0;
+            return self.exact(x, y, m);
         }
-        self.prev = p;
-        self.angles
+        let (x0, y0) = (self.prev_x, self.prev_y);
+        (
+            F2::new(
+                track(self.angles.lo(), (x0.lo(), y0.lo()), (x.lo(), y.lo())),
+                track(self.angles.hi(), (x0.hi(), y0.hi()), (x.hi(), y.hi())),
+            ),
+            track(self.middle, self.prev_middle, m),
+        )
+    }
+
+    /// The angles `atan2(y, x)` of the pairs.
+    fn exact(&self, x: F2, y: F2, m: (f64, f64)) -> (F2, f64) {
+        (
+            F2::new(y.lo().atan2(x.lo()), y.hi().atan2(x.hi())),
+            m.1.atan2(m.0),
+        )
     }
 }
 
@@ -254,17 +356,24 @@ impl AngleSensor {
     }
 
     /// The readings \[rad\] of true angles `a` \[rad\], in (−π, π] (so are `a`).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn read<R: Rng + ?Sized>(&self, a: &Vector3<f64>, rng: &mut R) -> Vector3<f64> {
         if self.ideal {
-            return *a;
+            *a
+        } else {
+            self.read_real(a, rng)
         }
+    }
+
+    /// [`Self::read`] of sensors with errors.
+    #[inline(never)]
+    fn read_real<R: Rng + ?Sized>(&self, a: &Vector3<f64>, rng: &mut R) -> Vector3<f64> {
         let mut r = a + self.bias;
         if self.sigma > 0.0 {
             r += Vector3::from_fn(|_, _| self.sigma * rng.sample::<f64, _>(StandardNormal));
         }
         if self.lsb > 0.0 {
-            r = r.map(|v| (v * self.inv_lsb).round() * self.lsb);
+            r = r.map(|v| round(v * self.inv_lsb) * self.lsb);
         }
         r.map(wrap)
     }
@@ -299,6 +408,39 @@ mod tests {
         let a = Vector3::new(1.0, -0.5, -2.0);
         let got = t.update(&attitude(&a));
         assert!((got - a).norm() < 1e-14);
+    }
+
+    #[test]
+    fn round_is_the_library_round() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            0.499_999_999_999_999_94,
+            -0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            2_251_799_813_685_247.5,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ];
+        let mut x = 1e-3;
+        while x < 1e17 {
+            for d in [-2.0, -1.0, 0.0, 1.0, 2.0] {
+                let v = x + d * x * f64::EPSILON;
+                cases.extend([v, -v, v + 0.5, -(v + 0.5), v.floor() + 0.5]);
+            }
+            x *= 1.37;
+        }
+        for v in cases {
+            assert_eq!(round(v).to_bits(), v.round().to_bits(), "{v:e}");
+        }
+        assert!(round(f64::NAN).is_nan());
     }
 
     #[test]

@@ -32,6 +32,7 @@ pub mod earth;
 mod error;
 pub mod frames;
 pub mod gimbal;
+mod lanes;
 pub mod plant;
 pub mod sensor;
 pub mod servo;

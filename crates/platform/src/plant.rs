@@ -53,10 +53,11 @@
 use crate::earth::SiteConfig;
 use crate::error::{PlatformError, Result, finite, non_negative, positive};
 use crate::frames::{
-    self, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
+    self, HalfAngles, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
     rotation_and_axes_xyz, rotation_vector, rotation_xyz,
 };
 use crate::gimbal::{self, AngleSensor, AngleTracker, GimbalConfig, check_lock};
+use crate::lanes::{Left, Q2, Right};
 use crate::sensor::{AccelConfig, GyroConfig, Triad};
 use crate::servo::Servo;
 use crate::sway::{Sway, SwayConfig};
@@ -225,6 +226,16 @@ impl Truth {
     }
 }
 
+/// What a step on a moving base keeps of the state at its start.
+struct SwayBefore {
+    /// Sway angles at t.
+    angles: Vector3<f64>,
+    /// `J` of the sway angles at t.
+    axes: Matrix3<f64>,
+    /// `C_n^b(t)`.
+    base_inv: UnitQuaternion<f64>,
+}
+
 /// The gimbaled platform on its base, with one run's sensors.
 ///
 /// ```
@@ -252,14 +263,18 @@ pub struct Plant {
     earth_rate: Vector3<f64>,
     /// g [m/s²].
     gravity: f64,
-    /// exp(−[Ω^n×]dt).
-    earth_step: UnitQuaternion<f64>,
+    /// exp(−[Ω^n×]dt), as the left factor of a product.
+    earth_step: Left,
     /// C_b0^n, the base without sway.
     base_nominal: UnitQuaternion<f64>,
     /// C_b^n(t).
     base: UnitQuaternion<f64>,
+    /// `base` as the left factor of a product.
+    base_left: Left,
     /// C_n^b(t).
     base_inv: UnitQuaternion<f64>,
+    /// `base_inv` as the left factor of a product.
+    base_inv_left: Left,
     /// C_p^n(t).
     attitude: UnitQuaternion<f64>,
     mode: Mode,
@@ -275,6 +290,8 @@ pub struct Plant {
     /// `C_p^b` and `J` of the servo angles at t (servo mode).
     servo_attitude: UnitQuaternion<f64>,
     servo_axes: Matrix3<f64>,
+    /// The half-angle sines and cosines they are made of.
+    servo_halves: HalfAngles,
     sway: Sway,
     /// `J` of the sway angles at t.
     sway_axes: Matrix3<f64>,
@@ -325,10 +342,12 @@ impl Plant {
             steps: 0,
             earth_rate,
             gravity,
-            earth_step: exp_rotation_vector(&(-earth_rate * dt)),
+            earth_step: Left::of_unit(&exp_rotation_vector(&(-earth_rate * dt))),
             base_nominal,
             base,
+            base_left: Left::of_unit(&base),
             base_inv: base.inverse(),
+            base_inv_left: Left::of_unit(&base.inverse()),
             attitude,
             mode: Mode::Stabilized,
             rate: attitude.inverse_transform_vector(&earth_rate),
@@ -338,6 +357,7 @@ impl Plant {
             servo: Servo::new(&config.gimbal.servo, dt, gimbal),
             servo_attitude: attitude_pb,
             servo_axes: gimbal::rate_axes(&gimbal),
+            servo_halves: HalfAngles::new(&gimbal),
             sway_axes: rate_axes_xyz(&sway.angles()),
             sway,
             tracker: AngleTracker::new(&attitude_pb),
@@ -354,36 +374,30 @@ impl Plant {
     ///
     /// Errors: a non-finite command (naming it), or gimbal lock at the end of the step
     /// (the step is still taken; the run should be treated as failed).
-    #[inline]
+    #[inline(always)]
     pub fn step<R: Rng + ?Sized>(&mut self, cmd: &Command, rng: &mut R) -> Result<Measurement> {
         check_command(cmd)?;
         let noise_gyro = self.gyro.draw_noise(rng);
         let noise_accel = self.accel.draw_noise(rng);
-        let sway_before = self.sway.angles();
-        let sway_axes_before = self.sway_axes;
-        let base_inv_before = self.base_inv;
-        if !self.sway.is_static() {
-            let s = self.sway.advance((self.steps + 1) as f64 * self.dt, rng);
-            let (q, j) = rotation_and_axes_xyz(&s);
-            self.base = self.base_nominal * q;
-            self.base_inv = self.base.inverse();
-            self.sway_axes = j;
-        }
+        // The state at t that a moving base needs after the sway has advanced (none for a
+        // static base, which is the usual case: nothing to copy).
+        let before = if self.sway.is_static() {
+            None
+        } else {
+            Some(self.advance_sway(rng))
+        };
         let gyro = match cmd {
             Command::Stabilized { rate } => {
                 if self.mode == Mode::Servo {
-                    self.mode = Mode::Stabilized;
-                    self.tracker = AngleTracker::new(&(base_inv_before * self.attitude));
+                    self.free(before.as_ref().map_or(self.base_inv, |b| b.base_inv));
                 }
                 self.step_stabilized(rate, &noise_gyro)
             }
             Command::Servo { gimbal } => {
                 if self.mode == Mode::Stabilized {
-                    self.mode = Mode::Servo;
-                    self.servo.cage(self.gimbal);
-                    (self.servo_attitude, self.servo_axes) = rotation_and_axes_xyz(&self.gimbal);
+                    self.cage();
                 }
-                let rate = self.step_servo(gimbal, &sway_before, &sway_axes_before);
+                let rate = self.step_servo(gimbal, before.as_ref());
                 self.gyro.output(&rate, &noise_gyro)
             }
         };
@@ -400,6 +414,45 @@ impl Plant {
         })
     }
 
+    /// Moves the base sway to the end of the step; returns the state at its start.
+    #[inline]
+    fn advance_sway<R: Rng + ?Sized>(&mut self, rng: &mut R) -> SwayBefore {
+        let before = SwayBefore {
+            angles: self.sway.angles(),
+            axes: self.sway_axes,
+            base_inv: self.base_inv,
+        };
+        let s = self
+            .sway
+            .advance((self.steps + 1) as i64 as f64 * self.dt, rng);
+        let (q, j) = rotation_and_axes_xyz(&s);
+        self.base = self.base_nominal * q;
+        self.base_left = Left::of_unit(&self.base);
+        self.base_inv = self.base.inverse();
+        self.base_inv_left = Left::of_unit(&self.base_inv);
+        self.sway_axes = j;
+        before
+    }
+
+    /// Servo → stabilized: the loops take over at the current attitude (`base_inv`: `C_n^b`
+    /// at the start of the step).
+    #[cold]
+    #[inline(never)]
+    fn free(&mut self, base_inv: UnitQuaternion<f64>) {
+        self.mode = Mode::Stabilized;
+        self.tracker = AngleTracker::new(&(base_inv * self.attitude));
+    }
+
+    /// Stabilized → servo: the servo engages at the current gimbal angles, at rest.
+    #[cold]
+    #[inline(never)]
+    fn cage(&mut self) {
+        self.mode = Mode::Servo;
+        self.servo.cage(self.gimbal);
+        self.servo_halves = HalfAngles::new(&self.gimbal);
+        (self.servo_attitude, self.servo_axes) = self.servo_halves.rotation_and_axes();
+    }
+
     /// `f^p = C_n^p (0, 0, g)`: g times the third row of `C_p^n`, from the quaternion.
     #[inline]
     fn specific_force(&self) -> Vector3<f64> {
@@ -414,7 +467,7 @@ impl Plant {
     }
 
     /// Stabilized step; returns the gyro output.
-    #[inline]
+    #[inline(always)]
     fn step_stabilized(&mut self, cmd: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
         let target = self.gyro.input(cmd, noise);
         let (mean, gyro) = if self.lagged {
@@ -426,32 +479,40 @@ impl Plant {
             self.rate = target;
             (target, self.gyro.quantize(cmd))
         };
-        self.attitude = self.earth_step * self.attitude * exp_rotation_vector(&(mean * self.dt));
-        self.attitude.renormalize_fast();
-        self.gimbal = self.tracker.update(&(self.base_inv * self.attitude));
+        // Everything that does not depend on this step's rate is formed from the attitude
+        // at t while the rate is still being computed, so that only one product follows
+        // it on the way to the new attitude and to the gimbal angles:
+        // `C_p^n(t+dt) = [k · exp(−[Ω^n×]dt) C_p^n(t)] · exp([ω×]dt)` and
+        // `C_p^b(t+dt) = [C_n^b (k · exp(−[Ω^n×]dt) C_p^n(t))] · exp([ω×]dt)`, where
+        // `k = (3 − |q|²)/2` is the first-order renormalisation with the norm at t: it
+        // removes the norm error carried in, to second order, and the products add only
+        // their own round-off, so |q| stays within a few ε of 1.
+        let q = Q2::from_unit(&self.attitude);
+        let renorm = 0.5 * (3.0 - q.norm_squared());
+        let earth_turned = self.earth_step.mul(q).scale(renorm);
+        let in_base = self.base_inv_left.mul(earth_turned);
+        let turn = Right::of(Q2::from_unit(&exp_rotation_vector(&(mean * self.dt))));
+        self.attitude = turn.mul_left(earth_turned).to_unit();
+        self.gimbal = self.tracker.update_lanes(turn.mul_left(in_base));
         gyro
     }
 
     /// Servo step; returns the platform's mean inertial rate over it.
-    fn step_servo(
-        &mut self,
-        cmd: &Vector3<f64>,
-        sway_before: &Vector3<f64>,
-        sway_axes_before: &Matrix3<f64>,
-    ) -> Vector3<f64> {
+    fn step_servo(&mut self, cmd: &Vector3<f64>, sway: Option<&SwayBefore>) -> Vector3<f64> {
         let before = self.servo.angle();
         self.servo.step(cmd);
         let after = self.servo.angle();
         // The platform's rotation over the step relative to n, in platform axes at t:
         // C_n^p(t) C_p^n(t+dt) = [C_b^p (sway increment) C_p^b] · (gimbal increment).
         let moved = after != before;
+        let change = after - before;
         let mut relative = if moved {
-            increment_xyz(&self.servo_axes, &(after - before))
+            increment_xyz(&self.servo_axes, &change)
         } else {
             UnitQuaternion::identity()
         };
-        if !self.sway.is_static() {
-            let d = increment_xyz(sway_axes_before, &(self.sway.angles() - sway_before));
+        if let Some(b) = sway {
+            let d = increment_xyz(&b.axes, &(self.sway.angles() - b.angles));
             let in_p = self.servo_attitude.inverse_transform_vector(&d.imag());
             relative = UnitQuaternion::new_unchecked(Quaternion::from_parts(d.w, in_p)) * relative;
         }
@@ -459,11 +520,16 @@ impl Plant {
         let earth = exp_rotation_vector(
             &(self.attitude.inverse_transform_vector(&self.earth_rate) * self.dt),
         );
-        let mean = rotation_vector(&(earth * relative)) / self.dt;
+        let inertial = Q2::from_unit(&earth).mul(Q2::from_unit(&relative));
+        let mean = rotation_vector(&inertial.to_unit()) / self.dt;
         if moved {
-            (self.servo_attitude, self.servo_axes) = rotation_and_axes_xyz(&after);
+            self.servo_halves.advance(&after, &change);
+            (self.servo_attitude, self.servo_axes) = self.servo_halves.rotation_and_axes();
         }
-        self.attitude = self.base * self.servo_attitude;
+        self.attitude = self
+            .base_left
+            .mul(Q2::from_unit(&self.servo_attitude))
+            .to_unit();
         self.rate = mean;
         self.gimbal = after.map(gimbal::wrap);
         mean
@@ -498,7 +564,9 @@ impl Plant {
 
     /// Time \[s\]: steps taken × dt.
     pub fn time(&self) -> f64 {
-        self.steps as f64 * self.dt
+        // Through i64: one conversion instruction instead of u64's several, and the same
+        // value for any count below 2⁶³.
+        self.steps as i64 as f64 * self.dt
     }
 
     /// The current drive mode.
@@ -510,15 +578,29 @@ impl Plant {
 /// A command must be finite.
 #[inline]
 fn check_command(cmd: &Command) -> Result<()> {
+    let v = match cmd {
+        Command::Stabilized { rate } => rate,
+        Command::Servo { gimbal } => gimbal,
+    };
+    // One test on the sum in the usual case: it is finite if every element is (it can
+    // also overflow for huge finite elements, which the search in `command_error` then
+    // clears).
+    if (v.x + v.y + v.z).is_finite() {
+        Ok(())
+    } else {
+        command_error(cmd)
+    }
+}
+
+/// [`check_command`] when the sum of the elements is not finite: names the first
+/// non-finite element, if any.
+#[cold]
+#[inline(never)]
+fn command_error(cmd: &Command) -> Result<()> {
     let (name, v) = match cmd {
         Command::Stabilized { rate } => ("command.rate", rate),
         Command::Servo { gimbal } => ("command.gimbal", gimbal),
     };
-    // One test on the sum in the usual case: it is finite if every element is (it can
-    // also overflow for huge finite elements, which the search below then clears).
-    if (v.x + v.y + v.z).is_finite() {
-        return Ok(());
-    }
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(i) => Err(PlatformError::invalid(

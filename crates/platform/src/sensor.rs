@@ -33,12 +33,13 @@
 //! runs.
 
 use crate::error::{PlatformError, Result, finite3, non_negative, positive, within};
+use crate::gimbal::round;
 use crate::units::{
     ARCSEC, DEG_PER_H, DEG_PER_H_PER_HZ, DEG_PER_H_PER_SQRT_H, DEG_PER_H2, DEG_PER_SQRT_H,
     M_PER_S_PER_SQRT_H, PPM, UG, UG_PER_H, UG_PER_HZ, UG_PER_SQRT_H,
 };
-use gyroalign_noise::stream::NoiseStream;
-use gyroalign_noise::{GaussMarkov, NoiseModel};
+use gyroalign_noise::stream::{NoiseStream, Term};
+use gyroalign_noise::{Color, GaussMarkov, NoiseModel};
 use nalgebra::{Matrix3, Vector3};
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
@@ -505,8 +506,30 @@ pub struct Triad {
     bias: Vector3<f64>,
     noise: [NoiseStream; 3],
     noisy: bool,
+    /// `Some(c)` when each stream is the single white term `c w_k` (the usual case), drawn
+    /// inline by [`Self::draw_noise`].
+    white: Option<f64>,
     lsb: f64,
     inv_lsb: f64,
+}
+
+/// The scale `c` of the streams [`NoiseStream::new`] builds for `model` at `fs` when they
+/// are one white term `c w_k` (stateless: drawing `c` times a standard normal is the
+/// stream), else `None`. The term is built by the noise crate itself, so `c` is its.
+fn single_white_scale<R: Rng + ?Sized>(model: &NoiseModel, fs: f64, rng: &mut R) -> Option<f64> {
+    if model.rate_ramp > 0.0 || model.gauss_markov.iter().any(|g| g.sigma > 0.0) {
+        return None;
+    }
+    match model.power_laws(fs).as_slice() {
+        // A white term draws nothing when built.
+        [pl] if pl.color() == Color::White => {
+            match Term::power_law(pl, fs, model.flicker_low_hz, rng) {
+                Ok(Term::White { c }) => Some(c),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
 }
 
 impl Triad {
@@ -541,6 +564,7 @@ impl Triad {
         };
         let noise = [stream()?, stream()?, stream()?];
         let noisy = noise.iter().any(|s| !s.is_silent());
+        let white = single_white_scale(&e.noise, fs, rng);
         Ok(Self {
             k,
             k_inv,
@@ -548,6 +572,7 @@ impl Triad {
             bias,
             noise,
             noisy,
+            white,
             lsb: e.lsb,
             inv_lsb: if e.lsb > 0.0 { 1.0 / e.lsb } else { 0.0 },
         })
@@ -567,6 +592,14 @@ impl Triad {
     /// the noise model is empty.
     #[inline(always)]
     pub fn draw_noise<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Vector3<f64> {
+        if let Some(c) = self.white {
+            let w: Vector3<f64> = Vector3::new(
+                rng.sample(StandardNormal),
+                rng.sample(StandardNormal),
+                rng.sample(StandardNormal),
+            );
+            return w * c;
+        }
         if !self.noisy {
             return Vector3::zeros();
         }
@@ -589,7 +622,7 @@ impl Triad {
     #[inline]
     pub(crate) fn quantize(&self, m: &Vector3<f64>) -> Vector3<f64> {
         if self.lsb > 0.0 {
-            m.map(|v| (v * self.inv_lsb).round() * self.lsb)
+            m.map(|v| round(v * self.inv_lsb) * self.lsb)
         } else {
             *m
         }
@@ -662,6 +695,44 @@ mod tests {
             let _: f64 = b.sample(StandardNormal);
         }
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn inline_white_noise_is_the_noise_streams() {
+        // The inline draw of a white-only model against the noise crate's streams, and a
+        // model with more terms keeps the streams.
+        let fs = 100.0;
+        let cfg = GyroConfig {
+            noise: GyroNoiseConfig {
+                arw_deg_per_sqrt_h: 1e-3,
+                ..GyroNoiseConfig::default()
+            },
+            ..GyroConfig::default()
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut triad = cfg.build(fs, &mut rng).unwrap();
+        assert!(triad.white.is_some());
+        let model = cfg.noise.to_model();
+        let mut streams: [NoiseStream; 3] = std::array::from_fn(|_| {
+            NoiseStream::new(&model, fs, &mut Xoshiro256PlusPlus::seed_from_u64(0)).unwrap()
+        });
+        let mut other = rng.clone();
+        for _ in 0..1000 {
+            let n = triad.draw_noise(&mut rng);
+            for (i, s) in streams.iter_mut().enumerate() {
+                assert_eq!(n[i].to_bits(), s.next(&mut other).to_bits());
+            }
+        }
+        assert_eq!(rng, other);
+        let cfg = GyroConfig {
+            noise: GyroNoiseConfig {
+                arw_deg_per_sqrt_h: 1e-3,
+                rrw_deg_per_h_per_sqrt_h: 1e-3,
+                ..GyroNoiseConfig::default()
+            },
+            ..GyroConfig::default()
+        };
+        assert!(cfg.build(fs, &mut rng).unwrap().white.is_none());
     }
 
     #[test]

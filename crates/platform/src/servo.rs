@@ -137,11 +137,16 @@ impl Servo {
     /// One step towards the commanded angles `cmd` \[rad\].
     #[inline]
     pub(crate) fn step(&mut self, cmd: &Vector3<f64>) {
+        // In locals, stored whole (element-wise stores into the state followed by vector
+        // loads of it would stall store-to-load forwarding).
+        let (mut angle, mut rate) = (self.angle, self.rate);
         for i in 0..3 {
-            let (a, v) = self.axis_step(self.angle[i] - cmd[i], self.rate[i]);
-            self.angle[i] = cmd[i] + a;
-            self.rate[i] = v;
+            let (a, v) = self.axis_step(angle[i] - cmd[i], rate[i]);
+            angle[i] = cmd[i] + a;
+            rate[i] = v;
         }
+        self.angle = angle;
+        self.rate = rate;
     }
 
     /// One step of one axis from error `e = α − α_c` and rate `v`; returns the new pair.
@@ -155,6 +160,13 @@ impl Servo {
         {
             return (x.x, x.y);
         }
+        self.clamped_step(e, v)
+    }
+
+    /// [`Self::axis_step`] when a limit is active: sub-steps with clamping.
+    #[inline(never)]
+    fn clamped_step(&self, e: f64, v: f64) -> (f64, f64) {
+        let accel = |e: f64, v: f64| -self.w2 * e - self.two_zeta_w * v;
         let (mut e, mut v) = (e, v);
         for _ in 0..self.substeps {
             let a = accel(e, v).max(-self.accel_limit).min(self.accel_limit);

@@ -1,0 +1,333 @@
+//! Two-lane `f64` arithmetic and quaternions held as two lane pairs, for the plant's hot
+//! path ([`crate::plant::Plant::step`]).
+//!
+//! Every operation is the IEEE operation of each lane, so results are bit for bit those
+//! of the same scalar expressions; writing the quaternion products and the gimbal-angle
+//! tracker as pairs of lanes (with their different signs and permutations) keeps the
+//! paired arithmetic in one place. (An SSE2-intrinsics version of these lanes was measured
+//! and gave no gain beyond the noise of this machine, so the plain arrays stay.)
+
+use nalgebra::{Quaternion, UnitQuaternion};
+use std::ops::{Add, Div, Mul, Sub};
+
+mod imp {
+    /// Two `f64` lanes, `lo` and `hi`.
+    #[derive(Debug, Clone, Copy)]
+    pub(crate) struct F2(pub(super) [f64; 2]);
+
+    impl F2 {
+        #[inline(always)]
+        pub(crate) fn new(lo: f64, hi: f64) -> Self {
+            Self([lo, hi])
+        }
+
+        #[inline(always)]
+        pub(crate) fn splat(v: f64) -> Self {
+            Self([v, v])
+        }
+
+        #[inline(always)]
+        pub(crate) fn lo(self) -> f64 {
+            self.0[0]
+        }
+
+        #[inline(always)]
+        pub(crate) fn hi(self) -> f64 {
+            self.0[1]
+        }
+
+        /// `(lo, lo)`.
+        #[inline(always)]
+        pub(crate) fn splat_lo(self) -> Self {
+            Self([self.0[0], self.0[0]])
+        }
+
+        /// `(hi, hi)`.
+        #[inline(always)]
+        pub(crate) fn splat_hi(self) -> Self {
+            Self([self.0[1], self.0[1]])
+        }
+
+        /// `(hi, lo)`.
+        #[inline(always)]
+        pub(crate) fn swap(self) -> Self {
+            Self([self.0[1], self.0[0]])
+        }
+
+        /// `(self.hi, other.lo)`.
+        #[inline(always)]
+        pub(crate) fn hi_lo(self, other: Self) -> Self {
+            Self([self.0[1], other.0[0]])
+        }
+
+        /// `(self.lo, other.lo)`.
+        #[inline(always)]
+        pub(crate) fn lo_lo(self, other: Self) -> Self {
+            Self([self.0[0], other.0[0]])
+        }
+
+        /// `(lo, −hi)`.
+        #[inline(always)]
+        pub(crate) fn neg_hi(self) -> Self {
+            Self([self.0[0], -self.0[1]])
+        }
+
+        /// `(−lo, hi)`.
+        #[inline(always)]
+        pub(crate) fn neg_lo(self) -> Self {
+            Self([-self.0[0], self.0[1]])
+        }
+
+        /// `(−lo, −hi)`.
+        #[inline(always)]
+        pub(crate) fn neg(self) -> Self {
+            Self([-self.0[0], -self.0[1]])
+        }
+
+        #[inline(always)]
+        pub(crate) fn abs(self) -> Self {
+            Self([self.0[0].abs(), self.0[1].abs()])
+        }
+
+        /// Both lanes `< 0` (false for NaN).
+        #[inline(always)]
+        pub(crate) fn both_negative(self) -> bool {
+            (self.0[0] < 0.0) & (self.0[1] < 0.0)
+        }
+
+        /// Each lane wrapped once towards (−π, π] ([`crate::gimbal`]'s `wrap_near`).
+        #[inline(always)]
+        pub(crate) fn wrap_near(self) -> Self {
+            Self(self.0.map(super::wrap_near_scalar))
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn add(a: F2, b: F2) -> F2 {
+        F2([a.0[0] + b.0[0], a.0[1] + b.0[1]])
+    }
+
+    #[inline(always)]
+    pub(super) fn sub(a: F2, b: F2) -> F2 {
+        F2([a.0[0] - b.0[0], a.0[1] - b.0[1]])
+    }
+
+    #[inline(always)]
+    pub(super) fn mul(a: F2, b: F2) -> F2 {
+        F2([a.0[0] * b.0[0], a.0[1] * b.0[1]])
+    }
+
+    #[inline(always)]
+    pub(super) fn div(a: F2, b: F2) -> F2 {
+        F2([a.0[0] / b.0[0], a.0[1] / b.0[1]])
+    }
+}
+
+pub(crate) use imp::F2;
+
+/// `a − τ` above π, `a + τ` at or below −π, else `a`: [`F2::wrap_near`] of one lane.
+#[inline(always)]
+pub(crate) fn wrap_near_scalar(a: f64) -> f64 {
+    let turn = if a > std::f64::consts::PI {
+        std::f64::consts::TAU
+    } else if a <= -std::f64::consts::PI {
+        -std::f64::consts::TAU
+    } else {
+        0.0
+    };
+    a - turn
+}
+
+impl Add for F2 {
+    type Output = F2;
+    #[inline(always)]
+    fn add(self, b: F2) -> F2 {
+        imp::add(self, b)
+    }
+}
+
+impl Sub for F2 {
+    type Output = F2;
+    #[inline(always)]
+    fn sub(self, b: F2) -> F2 {
+        imp::sub(self, b)
+    }
+}
+
+impl Mul for F2 {
+    type Output = F2;
+    #[inline(always)]
+    fn mul(self, b: F2) -> F2 {
+        imp::mul(self, b)
+    }
+}
+
+impl Div for F2 {
+    type Output = F2;
+    #[inline(always)]
+    fn div(self, b: F2) -> F2 {
+        imp::div(self, b)
+    }
+}
+
+/// A quaternion as the lane pairs `(x, y)` and `(z, w)` (nalgebra's storage order).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Q2 {
+    pub(crate) xy: F2,
+    pub(crate) zw: F2,
+}
+
+impl Q2 {
+    #[inline(always)]
+    pub(crate) fn from_unit(q: &UnitQuaternion<f64>) -> Self {
+        let c = &q.as_ref().coords;
+        Self {
+            xy: F2::new(c[0], c[1]),
+            zw: F2::new(c[2], c[3]),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn to_unit(self) -> UnitQuaternion<f64> {
+        UnitQuaternion::new_unchecked(Quaternion::new(
+            self.zw.hi(),
+            self.xy.lo(),
+            self.xy.hi(),
+            self.zw.lo(),
+        ))
+    }
+
+    /// `|q|²` as `(x² + z²) + (y² + w²)`.
+    #[inline(always)]
+    pub(crate) fn norm_squared(self) -> f64 {
+        let s = self.xy * self.xy + self.zw * self.zw;
+        s.lo() + s.hi()
+    }
+
+    /// `k q`.
+    #[inline(always)]
+    pub(crate) fn scale(self, k: f64) -> Self {
+        let k = F2::splat(k);
+        Self {
+            xy: self.xy * k,
+            zw: self.zw * k,
+        }
+    }
+
+    /// `self ⊗ b` (Hamilton), bit for bit nalgebra's `self * b`: [`Left::mul`].
+    #[inline(always)]
+    pub(crate) fn mul(self, b: Q2) -> Q2 {
+        Left::of(self).mul(b)
+    }
+}
+
+/// The right factor `b` of products `a ⊗ b` in the form they use: its components in the
+/// lane order and with the signs of each term ([`Left::mul`]), made once for several left
+/// factors.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Right {
+    /// `(b_x, b_y)`, `(b_z, b_w)`.
+    lo: F2,
+    hi: F2,
+    /// `(b_w, −b_z)`.
+    w_nz: F2,
+    /// `(−b_y, b_x)`.
+    ny_x: F2,
+    /// `(b_y, −b_x)`.
+    y_nx: F2,
+    /// `(−b_x, −b_y)`.
+    nx_ny: F2,
+}
+
+impl Right {
+    #[inline(always)]
+    pub(crate) fn of(b: Q2) -> Self {
+        let (lo, hi) = (b.xy, b.zw);
+        let (lo_swapped, hi_swapped) = (lo.swap(), hi.swap());
+        Self {
+            lo,
+            hi,
+            w_nz: hi_swapped.neg_hi(),
+            ny_x: lo_swapped.neg_lo(),
+            y_nx: lo_swapped.neg_hi(),
+            nx_ny: lo.neg(),
+        }
+    }
+
+    /// `a ⊗ b`, bit for bit [`Left::mul`]: the same products (`a_x (−b_z)` is
+    /// `(−a_x) b_z`) summed in the same order.
+    #[inline(always)]
+    pub(crate) fn mul_left(&self, a: Q2) -> Q2 {
+        let (w, x, y, z) = (
+            a.zw.splat_hi(),
+            a.xy.splat_lo(),
+            a.xy.splat_hi(),
+            a.zw.splat_lo(),
+        );
+        Q2 {
+            xy: w * self.lo + x * self.w_nz + y * self.hi + z * self.ny_x,
+            zw: w * self.hi + x * self.y_nx + y * self.nx_ny + z * self.w_nz,
+        }
+    }
+}
+
+/// The left factor `a` of a product `a ⊗ b` in the form the product uses: its components
+/// broadcast to both lanes with the signs they take in each lane. Precomputed for a
+/// constant left factor.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Left {
+    /// `(a_w, a_w)`.
+    w: F2,
+    /// `(a_x, −a_x)`.
+    x: F2,
+    /// `(a_y, a_y)`.
+    y: F2,
+    /// `(−a_z, a_z)`.
+    z: F2,
+    /// `(−a_y, −a_y)`.
+    neg_y: F2,
+    /// `(a_z, −a_z)`.
+    neg_z: F2,
+}
+
+impl Left {
+    #[inline(always)]
+    pub(crate) fn of(a: Q2) -> Self {
+        let (y, z) = (a.xy.splat_hi(), a.zw.splat_lo().neg_lo());
+        Self {
+            w: a.zw.splat_hi(),
+            x: a.xy.splat_lo().neg_hi(),
+            y,
+            z,
+            neg_y: y.neg(),
+            neg_z: z.neg(),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn of_unit(a: &UnitQuaternion<f64>) -> Self {
+        Self::of(Q2::from_unit(a))
+    }
+
+    /// `a ⊗ b`. nalgebra's components, in storage order:
+    ///
+    /// ```text
+    /// x = a_w b_x + a_x b_w + a_y b_z − a_z b_y
+    /// y = a_w b_y − a_x b_z + a_y b_w + a_z b_x
+    /// z = a_w b_z + a_x b_y − a_y b_x + a_z b_w
+    /// w = a_w b_w − a_x b_x − a_y b_y − a_z b_z
+    /// ```
+    ///
+    /// summed left to right; here lane by lane in the same order, each `− p·q` as
+    /// `+ (−p)·q` (identical rounding).
+    #[inline(always)]
+    pub(crate) fn mul(&self, b: Q2) -> Q2 {
+        let (lo, hi) = (b.xy, b.zw);
+        let (lo_swapped, hi_swapped) = (lo.swap(), hi.swap());
+        // (x, y): a_w (b_x, b_y) + (a_x, −a_x)(b_w, b_z) + a_y (b_z, b_w) + (−a_z, a_z)(b_y, b_x).
+        let xy = self.w * lo + self.x * hi_swapped + self.y * hi + self.z * lo_swapped;
+        // (z, w): a_w (b_z, b_w) + (a_x, −a_x)(b_y, b_x) + (−a_y)(b_x, b_y) + (a_z, −a_z)(b_w, b_z).
+        let zw = self.w * hi + self.x * lo_swapped + self.neg_y * lo + self.neg_z * hi_swapped;
+        Q2 { xy, zw }
+    }
+}
