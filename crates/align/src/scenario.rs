@@ -277,7 +277,10 @@ impl Scenario {
             return Err(AlignError::invalid(
                 "duration_s",
                 self.duration_s,
-                format!("must be at most {MAX_STEPS} plant steps of plant.dt_s = {} s", self.plant.dt_s),
+                format!(
+                    "must be at most {MAX_STEPS} plant steps of plant.dt_s = {} s",
+                    self.plant.dt_s
+                ),
             ));
         }
         if steps < 1.0 || (steps - steps.round()).abs() > 1e-6 {
@@ -332,9 +335,11 @@ impl Scenario {
             })?;
             // The site check (gyrocompassing latitudes) names the plant's key.
             a.build(&site).map_err(|e| match e {
-                AlignError::InvalidParameter { field, value, allowed } => {
-                    AlignError::invalid(format!("plant.{field}"), value, allowed)
-                }
+                AlignError::InvalidParameter {
+                    field,
+                    value,
+                    allowed,
+                } => AlignError::invalid(format!("plant.{field}"), value, allowed),
                 other => other,
             })?;
         }

@@ -32,13 +32,17 @@
 //! # Stage switching (documented rule)
 //!
 //! 1. **coarse leveling**, both channels with the paper's large-misalignment gains, until
-//!    the tilt seen by the accelerometers, `|f_h|/g` low-passed with time constant
-//!    `tilt_filter_s`, falls below `coarse_exit_tilt_arcmin`;
+//!    the tilt seen by the accelerometers — the horizontal specific force low-passed with
+//!    time constant `tilt_filter_s`, then `|f̄_h|/g` (filtering the components first, so
+//!    that noise does not rectify into a false tilt) — falls below
+//!    `coarse_exit_tilt_arcmin`;
 //! 2. **fine leveling**: the roll channel goes on with the paper's fine gains, the pitch
 //!    channel with the gyrocompass loop's (at first without the azimuth feedback), until the
-//!    heading read from the leveling signal is credible, `|ψ̂| < gyrocompass_start_heading_deg`
-//!    (while the pitch channel is still levelling, `ψ̂` holds its transient, `φ̇_E/(Ω cos L)`:
-//!    tens of degrees, and feeding it to the azimuth would slew the platform that far);
+//!    heading read from the leveling signal, low-passed with `heading_filter_s`, is credible,
+//!    `|ψ̄| < gyrocompass_start_heading_deg` (while the pitch channel is still levelling,
+//!    `ψ̂` holds its transient, `φ̇_E/(Ω cos L)`: tens of degrees, and feeding it to the
+//!    azimuth would slew the platform that far), or at the latest `gyrocompass_latest_s`
+//!    after the fine stage began (noise can keep `|ψ̄|` above the threshold);
 //! 3. **gyrocompassing**: the azimuth feedback `k_ψ` is switched on.
 //!
 //! At the first switch the roll velocity is rescaled by `k2_old/k2_new`, so that the
@@ -48,12 +52,12 @@
 //!
 //! Defaults: coarse `k1 = 0.15 1/s, k2 = 4500` (paper: 0.1–0.2, 4000–5000), exit at 6′;
 //! roll fine `k1 = 0.04, k2 = 280` (paper: 0.01–0.04, 100–300); pitch/gyrocompass loop
-//! `k1 = 0.15, k2 = 4500` (the coarse values kept), `k_ψ = 0.027 1/s`, switched on at
-//! `|ψ̂| < 3°`. Noiseless, at 52° N from the paper's 3°/2°/1°, they give pitch 57.9 s,
-//! roll 163.7 s, heading 257.2 s (test `paper_calibration`): roll and heading on the
-//! paper's 163 s and 257 s, with the heading overshoot of its Fig. 8 (k2 = 280 rather
-//! than 300 because the roll loop's speed also moves the heading through the `Ω_U φ_N`
-//! coupling). The pitch channel settles much sooner than
+//! `k1 = 0.15, k2 = 4500` (the coarse values kept), `k_ψ = 0.02 1/s`, switched on when
+//! the 10 s low-pass of `ψ̂` is below 3° (at 101.8 s; 120 s after the coarse exit at the
+//! latest). Noiseless, at 52° N from the paper's 3°/2°/1°, they give pitch 57.9 s, roll
+//! 163.6 s, heading 256.7 s (test `paper_calibration`): roll and heading on the paper's
+//! 163 s and 257 s, with the heading overshoot of its Fig. 8 (k2 = 280 rather than 300
+//! because the roll loop's speed also moves the heading through the `Ω_U φ_N` coupling). The pitch channel settles much sooner than
 //! the paper's 191 s, and no choice within the paper's ranges can fix that: in the
 //! third-order gyrocompass loop the heading converges no faster than the pitch channel's
 //! bandwidth allows, and with the fine gains (k1 ≤ 0.04, k2 ≤ 300) its fastest heading
@@ -105,8 +109,12 @@ pub struct TwoStageConfig {
     /// Gyrocompassing starts when the heading read from the leveling signal is below
     /// this \[deg\].
     pub gyrocompass_start_heading_deg: f64,
+    /// Gyrocompassing starts at the latest this long after the fine stage began \[s\].
+    pub gyrocompass_latest_s: f64,
     /// Time constant of the tilt low-pass used for switching \[s\].
     pub tilt_filter_s: f64,
+    /// Time constant of the heading-estimate low-pass used for switching \[s\].
+    pub heading_filter_s: f64,
 }
 
 impl Default for TwoStageConfig {
@@ -123,11 +131,13 @@ impl Default for TwoStageConfig {
             gyrocompass: GyrocompassGains {
                 k1_per_s: 0.15,
                 k2: 4500.0,
-                k_heading_per_s: 0.027,
+                k_heading_per_s: 0.02,
             },
             coarse_exit_tilt_arcmin: 6.0,
             gyrocompass_start_heading_deg: 3.0,
+            gyrocompass_latest_s: 120.0,
             tilt_filter_s: 1.0,
+            heading_filter_s: 10.0,
         }
     }
 }
@@ -161,7 +171,9 @@ impl TwoStageConfig {
             "two_stage.gyrocompass_start_heading_deg",
             self.gyrocompass_start_heading_deg,
         )?;
+        positive("two_stage.gyrocompass_latest_s", self.gyrocompass_latest_s)?;
         positive("two_stage.tilt_filter_s", self.tilt_filter_s)?;
+        positive("two_stage.heading_filter_s", self.heading_filter_s)?;
         Ok(())
     }
 }
@@ -183,9 +195,13 @@ pub struct TwoStage {
     k_e: (f64, f64),
     k_n: (f64, f64),
     k_heading: f64,
-    /// Low-passed tilt |f_h|/g \[rad\] and its filter weight per step.
-    tilt: f64,
+    /// Low-passed horizontal specific force \[m/s²\] (`None` before the first sample) and
+    /// its filter weight per step.
+    f_low: Option<[f64; 2]>,
     tilt_alpha: f64,
+    /// Low-passed heading estimate \[rad\] and its filter weight per step.
+    psi_low: f64,
+    psi_alpha: f64,
     stage: u8,
     t: f64,
     stage_start: [Option<f64>; 3],
@@ -208,8 +224,10 @@ impl TwoStage {
             k_e: (c.k1_per_s, c.k2),
             k_n: (c.k1_per_s, c.k2),
             k_heading: 0.0,
-            tilt: f64::INFINITY,
+            f_low: None,
             tilt_alpha: 1.0 - (-site.dt / cfg.tilt_filter_s).exp(),
+            psi_low: 0.0,
+            psi_alpha: 1.0 - (-site.dt / cfg.heading_filter_s).exp(),
             stage: 0,
             t: 0.0,
             stage_start: [Some(0.0), None, None],
@@ -254,26 +272,31 @@ impl Algorithm for TwoStage {
     fn step(&mut self, m: &Measurement) -> Command {
         self.t = m.t;
         let (fx, fy) = (m.accel.x, m.accel.y);
-        let tilt = fx.hypot(fy) / self.g;
-        self.tilt = if self.tilt.is_finite() {
-            self.tilt + self.tilt_alpha * (tilt - self.tilt)
-        } else {
-            tilt
-        };
+        let a = self.tilt_alpha;
+        let f = self
+            .f_low
+            .map_or([fx, fy], |[x, y]| [x + a * (fx - x), y + a * (fy - y)]);
+        self.f_low = Some(f);
+        // No overflow is possible at specific forces of a few g: a plain root, not hypot.
+        let tilt = (f[0] * f[0] + f[1] * f[1]).sqrt() / self.g;
         // Euler step of V̇ = f − k1 V (the accelerometer output is the mean over the step).
         self.v[0] += (fx - self.k_e.0 * self.v[0]) * self.dt;
         self.v[1] += (fy - self.k_n.0 * self.v[1]) * self.dt;
+        if self.stage == 1 {
+            self.psi_low += self.psi_alpha * (self.heading_estimate() - self.psi_low);
+        }
         match self.stage {
-            0 if self.tilt < self.cfg.coarse_exit_tilt_arcmin.to_radians() / 60.0 => {
+            0 if tilt < self.cfg.coarse_exit_tilt_arcmin.to_radians() / 60.0 => {
                 let (f, gc) = (&self.cfg.fine, &self.cfg.gyrocompass);
                 self.v[0] *= self.k_e.1 / f.k2;
                 self.v[1] *= self.k_n.1 / gc.k2;
                 self.k_e = (f.k1_per_s, f.k2);
                 self.k_n = (gc.k1_per_s, gc.k2);
+                self.psi_low = self.heading_estimate();
                 self.enter(1);
             }
-            1 if self.heading_estimate().abs()
-                < self.cfg.gyrocompass_start_heading_deg.to_radians() =>
+            1 if self.psi_low.abs() < self.cfg.gyrocompass_start_heading_deg.to_radians()
+                || self.t - self.stage_start[1].unwrap_or(0.0) >= self.cfg.gyrocompass_latest_s =>
             {
                 self.k_heading = self.cfg.gyrocompass.k_heading_per_s;
                 self.enter(2);

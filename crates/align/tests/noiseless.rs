@@ -44,7 +44,7 @@ fn every_algorithm_settles_and_stays_within_3_arcmin() {
 fn paper_calibration() {
     let pc = PlantConfig::default();
     let cases: [(&str, [f64; 3]); 2] = [
-        ("two_stage", [57.94, 163.67, 257.17]),
+        ("two_stage", [57.94, 163.62, 256.72]),
         ("optimization", [42.09, 42.13, 64.07]),
     ];
     for (cfg, (name, want)) in AlgorithmConfig::defaults().iter().zip(cases) {
