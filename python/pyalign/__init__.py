@@ -12,6 +12,10 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`identify_from_rate`, :func:`slope_readoff`.
 * Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
   :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
+* Shards of a campaign: :func:`run_shard` (a range of jobs → bytes, to run anywhere),
+  :func:`merge_shards` (every shard → exactly :func:`montecarlo`'s result),
+  :func:`shard_range` (the CLI's ``--shard k/n`` ranges); :mod:`pyalign.distributed` runs
+  campaigns and sweeps on a Dask cluster (``pip install 'pyalign[dask]'``).
 
 Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). Bad arguments raise
 ``ValueError`` naming the parameter; domain failures (gimbal lock) raise
@@ -38,10 +42,13 @@ from ._pyalign import (
     identify_from_rate,
     log_bin,
     mdev,
+    merge_shards,
     montecarlo,
     noise,
     oadev,
     ohdev,
+    run_shard,
+    shard_range,
     simulate,
     slope_readoff,
     tdev,
@@ -67,10 +74,13 @@ __all__ = [
     "identify_from_rate",
     "log_bin",
     "mdev",
+    "merge_shards",
     "montecarlo",
     "noise",
     "oadev",
     "ohdev",
+    "run_shard",
+    "shard_range",
     "simulate",
     "slope_readoff",
     "tdev",

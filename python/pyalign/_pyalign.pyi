@@ -6,7 +6,7 @@ accelerometer).
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -39,7 +39,10 @@ __all__ = [
     "welch",
     "Scenario",
     "Trajectory",
+    "merge_shards",
     "montecarlo",
+    "run_shard",
+    "shard_range",
     "simulate",
     "PRESETS",
     "TRACE_EVERY",
@@ -355,3 +358,12 @@ def simulate(
 
 def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, Any]:
     """A whole campaign → {"summary", "tables", "runs", "traces"}."""
+
+def run_shard(scenario: Scenario, start: int, stop: int, threads: Optional[int] = None) -> bytes:
+    """Jobs start..stop of the campaign → a shard (bytes: JSON lines, picklable)."""
+
+def merge_shards(scenario: Scenario, shards: Iterable[bytes]) -> Dict[str, Any]:
+    """Every shard of a campaign → exactly what montecarlo(scenario) returns."""
+
+def shard_range(jobs: int, k: int, n: int) -> Tuple[int, int]:
+    """(start, stop) of shard k of n (1-based k), as the CLI's --shard k/n."""

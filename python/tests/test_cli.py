@@ -80,3 +80,20 @@ def test_runs_and_traces_equal_the_cli(small, tmp_path):
     np.testing.assert_array_equal(col("servo").astype(bool), t.servo)
     np.testing.assert_array_equal(col("stage"), t.stage)
     np.testing.assert_array_equal(col("iteration"), t.iteration)
+
+
+def test_a_shard_holds_the_cli_journal_of_the_same_jobs(small, tmp_path):
+    exe = _binary()
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text(small.to_toml())
+    out = tmp_path / "shard2"
+    subprocess.run(
+        [str(exe), "--config", str(cfg), "--shard", "2/3", "--out", str(out), "--quiet"],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    lo, hi = pyalign.shard_range(small.jobs, 2, 3)
+    records = pyalign.run_shard(small, lo, hi).decode().splitlines()[1:]
+    assert len(records) == hi - lo
+    assert (out / "journal.jsonl").read_text().splitlines() == records

@@ -22,6 +22,12 @@ pub enum AlignError {
     /// wrong type): where, and the parser's message.
     #[error("{0}")]
     Config(String),
+    /// The run diverged: the attitude error became non-finite.
+    #[error("the run diverged: the misalignment is not finite at t = {t_s} s")]
+    Diverged {
+        /// When \[s\].
+        t_s: f64,
+    },
     /// The plant rejected its config or failed during the run (e.g. gimbal lock).
     #[error(transparent)]
     Platform(#[from] PlatformError),

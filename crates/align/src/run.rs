@@ -98,7 +98,9 @@ pub fn error_arcmin(plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
 ///
 /// The loop: the algorithm's first command; then each step the plant advances under the
 /// command and returns its measurement, the metrics take the true error, the algorithm
-/// answers with the next command. Errors: the plant's (gimbal lock, a non-finite command).
+/// answers with the next command. Errors: the plant's (gimbal lock, a non-finite command),
+/// and [`crate::AlignError::Diverged`] when the attitude error stops being finite (so
+/// that no run ever records a NaN metric).
 pub fn run<R: Rng + ?Sized>(
     plant: &mut Plant,
     alg: &mut dyn Algorithm,
@@ -119,6 +121,9 @@ pub fn run<R: Rng + ?Sized>(
     for k in 1..=steps {
         let m = plant.step(&cmd, rng)?;
         let e = error_arcmin(plant, alg.reference_azimuth());
+        if !e.iter().all(|v| v.is_finite()) {
+            return Err(crate::AlignError::Diverged { t_s: m.t });
+        }
         metrics.push(m.t, e);
         cmd = alg.step(&m);
         if let Some(tr) = trace.as_deref_mut()
@@ -130,12 +135,54 @@ pub fn run<R: Rng + ?Sized>(
     Ok(RunOutcome {
         metrics: metrics.finish(),
         aligned_at: alg.aligned_at(),
-        reported_sigma_arcmin: alg.reported_sigma().map(|s| {
-            [
-                s.x * ARCMIN_PER_RAD,
-                s.y * ARCMIN_PER_RAD,
-                s.z * ARCMIN_PER_RAD,
-            ]
-        }),
+        reported_sigma_arcmin: alg
+            .reported_sigma()
+            .filter(|s| s.iter().all(|v| v.is_finite()))
+            .map(|s| {
+                [
+                    s.x * ARCMIN_PER_RAD,
+                    s.y * ARCMIN_PER_RAD,
+                    s.z * ARCMIN_PER_RAD,
+                ]
+            }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Algorithm, Marker};
+    use gyroalign_platform::PlantConfig;
+    use rand::SeedableRng;
+
+    /// Torques the platform at an absurd rate: its attitude stops being finite.
+    struct Runaway;
+    impl Algorithm for Runaway {
+        fn stages(&self) -> &'static [&'static str] {
+            &["runaway"]
+        }
+        fn start(&mut self) -> Command {
+            Command::Stabilized {
+                rate: Vector3::new(1e300, 1e300, 1e300),
+            }
+        }
+        fn step(&mut self, _: &Measurement) -> Command {
+            self.start()
+        }
+        fn marker(&self) -> Marker {
+            Marker::default()
+        }
+    }
+
+    #[test]
+    fn a_diverging_run_is_an_error_not_a_nan_metric() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut plant = Plant::new(&PlantConfig::default(), &mut rng).unwrap();
+        let r = run(&mut plant, &mut Runaway, 100, 3.0, &mut rng, None);
+        match r {
+            Err(crate::AlignError::Diverged { t_s }) => assert!(t_s > 0.0),
+            Err(crate::AlignError::Platform(_)) => {}
+            other => panic!("a runaway run must fail, got {other:?}"),
+        }
+    }
 }

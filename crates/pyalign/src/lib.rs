@@ -15,10 +15,11 @@ mod allan;
 mod args;
 mod error;
 mod noise;
+mod shard;
 mod sim;
 
 /// Native core of pyalign: noise generation, Allan deviations, PSD, identification,
-/// alignment runs and Monte Carlo campaigns (see the pyalign package for the documented
+/// alignment runs, Monte Carlo campaigns and their shards (see the pyalign package for the documented
 /// API).
 #[pyo3::pymodule]
 mod _pyalign {
@@ -38,6 +39,9 @@ mod _pyalign {
 
     #[pymodule_export]
     use crate::sim::{Scenario, Trajectory, montecarlo, simulate};
+
+    #[pymodule_export]
+    use crate::shard::{merge_shards, run_shard, shard_range};
 
     /// Names of the built-in scenarios (Scenario.preset).
     #[pymodule_export]

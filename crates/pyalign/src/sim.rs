@@ -2,7 +2,7 @@
 
 use crate::args;
 use crate::error::{Error, Result, invalid};
-use gyroalign_align::campaign::Campaign;
+use gyroalign_align::campaign::{Campaign, RunRecord};
 use gyroalign_align::metrics::{CHANNELS, RunMetrics};
 use gyroalign_align::run::{Trace, run as run_alignment};
 use gyroalign_align::scenario::{self, MAX_RUNS};
@@ -569,6 +569,26 @@ fn str_array<'py>(py: Python<'py>, v: Vec<String>) -> Result<Bound<'py, PyAny>> 
     Ok(py.import("numpy")?.call_method1("array", (list, "str"))?)
 }
 
+/// The `threads` argument of the campaign functions: None, or a thread count.
+pub(crate) fn threads_arg(threads: Option<&Bound<'_, PyAny>>) -> Result<Option<usize>> {
+    threads
+        .filter(|t| !t.is_none())
+        .map(|t| args::usize_arg(t, "threads", 1, 4096, "must be None or an int in [1, 4096]"))
+        .transpose()
+}
+
+/// A rayon pool of `threads` workers (None: one per core).
+pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| {
+            Error::from(PyRuntimeError::new_err(format!(
+                "cannot start the worker threads: {e}"
+            )))
+        })
+}
+
 /// Runs a whole Monte Carlo campaign (every job of the scenario, in parallel, with the GIL
 /// released) → dict:
 ///
@@ -593,26 +613,27 @@ pub fn montecarlo<'py>(
     scenario: &Scenario,
     threads: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyDict>> {
-    let threads = threads
-        .filter(|t| !t.is_none())
-        .map(|t| args::usize_arg(t, "threads", 1, 4096, "must be None or an int in [1, 4096]"))
-        .transpose()?;
+    let threads = threads_arg(threads)?;
     let s = scenario.inner.clone();
-    let (campaign, mut records, json, tables) = py.detach(move || -> Result<_> {
+    let (campaign, records) = py.detach(move || -> Result<_> {
         let campaign = Campaign::new(s)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.unwrap_or(0))
-            .build()
-            .map_err(|e| {
-                Error::from(PyRuntimeError::new_err(format!(
-                    "cannot start the worker threads: {e}"
-                )))
-            })?;
-        let records = pool.install(|| campaign.run_all());
-        let summary = summarize(campaign.scenario(), &records);
-        let (json, tables) = (summary.to_json(), summary.paper_tables());
-        Ok((campaign, records, json, tables))
+        let records = thread_pool(threads)?.install(|| campaign.run_all());
+        Ok((campaign, records))
     })?;
+    campaign_result(py, &campaign, records)
+}
+
+/// The dict montecarlo() returns, from every record of `campaign` in job order (the
+/// summary is computed with the GIL released).
+pub(crate) fn campaign_result<'py>(
+    py: Python<'py>,
+    campaign: &Campaign,
+    mut records: Vec<RunRecord>,
+) -> Result<Bound<'py, PyDict>> {
+    let (json, tables) = py.detach(|| {
+        let summary = summarize(campaign.scenario(), &records);
+        (summary.to_json(), summary.paper_tables())
+    });
     let s = campaign.scenario();
     let cases = s.case_names();
     let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
@@ -625,7 +646,7 @@ pub fn montecarlo<'py>(
     out.set_item("tables", tables)?;
 
     let runs = PyDict::new(py);
-    let ints = |f: &dyn Fn(&gyroalign_align::campaign::RunRecord) -> i64| {
+    let ints = |f: &dyn Fn(&RunRecord) -> i64| {
         PyArray1::from_vec(py, records.iter().map(f).collect::<Vec<i64>>())
     };
     // Job indices and counts are far below i64::MAX.
