@@ -46,7 +46,7 @@ fi
 
 if [ "${BENCH:-1}" != "0" ]; then
     step "criterion benchmarks, short mode (figures are printed; they do not gate)"
-    cargo bench -p gyroalign-benches -- --quick --noplot
+    cargo bench -p gyroalign-benches --benches -- --quick --noplot
 fi
 
 step "all checks passed"
