@@ -306,13 +306,31 @@ impl Summary {
                 algs.push(&g.algorithm);
             }
         }
-        let header = |out: &mut String, w: usize| {
-            let _ = write!(out, "  {:<8}", "noise");
-            for ch in ["pitch ν", "roll γ", "heading ψ"] {
-                let _ = write!(out, " | {ch:^w$}", w = w);
-            }
-            out.push('\n');
-        };
+        // One table: a title line, a header, then a row per noise case with a cell per
+        // channel.
+        let mut table =
+            |title: String,
+             width: usize,
+             alg: &str,
+             cell: &dyn Fn(&str, &GroupSummary, usize) -> String| {
+                let _ = writeln!(out, "{title}");
+                let _ = write!(out, "  {:<8}", "noise");
+                for ch in ["pitch ν", "roll γ", "heading ψ"] {
+                    let _ = write!(out, " | {ch:^width$}");
+                }
+                out.push('\n');
+                for case in &cases {
+                    let Some(g) = self.group(case, alg) else {
+                        continue;
+                    };
+                    let _ = write!(out, "  {case:<8}");
+                    for ch in 0..g.channels.len() {
+                        let _ = write!(out, " | {}", cell(case, g, ch));
+                    }
+                    out.push('\n');
+                }
+            };
+        let tol = self.tolerance_arcmin;
         for alg in algs {
             let paper = crate::paper::tables(alg);
             let (t_settle, t_std) = match alg {
@@ -320,19 +338,15 @@ impl Summary {
                 "optimization" => ("paper Table 4", "paper Table 5"),
                 _ => ("not in the paper", "not in the paper"),
             };
-            let _ = writeln!(
-                out,
-                "\n{alg} — settle time (last exit from ±{}′; none: mean, others: change of the mean), ours [{t_settle}]",
-                self.tolerance_arcmin
-            );
-            header(&mut out, 26);
-            for case in &cases {
-                let Some(g) = self.group(case, alg) else {
-                    continue;
-                };
-                let _ = write!(out, "  {case:<8}");
-                for (ch, c) in g.channels.iter().enumerate() {
-                    let ours = match (*case == "none", c.settle_increase_pct, c.settle_time.mean) {
+            table(
+                format!(
+                    "\n{alg} — settle time (last exit from ±{tol}′; none: mean, others: change of the mean), ours [{t_settle}]"
+                ),
+                26,
+                alg,
+                &|case, g, ch| {
+                    let c = &g.channels[ch];
+                    let ours = match (case == "none", c.settle_increase_pct, c.settle_time.mean) {
                         (false, Some(p), _) => format!("{p:+.1} %"),
                         (_, _, Some(m)) => format!("{m:.1} s"),
                         (_, _, None) => "never".into(),
@@ -346,27 +360,23 @@ impl Summary {
                         paper
                             .and_then(|p| p.settle(case, ch))
                             .map_or(String::new(), |v| {
-                                if *case == "none" {
+                                if case == "none" {
                                     format!("[{v} s]")
                                 } else {
                                     format!("[+{v} %]")
                                 }
                             });
-                    let _ = write!(out, " | {ours:>15} {theirs:>10}");
-                }
-                out.push('\n');
-            }
-            let _ = writeln!(
-                out,
-                "{alg} — steady state (last third of the run), std / mean [deg], ours [{t_std}]"
+                    format!("{ours:>15} {theirs:>10}")
+                },
             );
-            header(&mut out, 34);
-            for case in &cases {
-                let Some(g) = self.group(case, alg) else {
-                    continue;
-                };
-                let _ = write!(out, "  {case:<8}");
-                for (ch, c) in g.channels.iter().enumerate() {
+            table(
+                format!(
+                    "{alg} — steady state (last third of the run), std / mean [deg], ours [{t_std}]"
+                ),
+                34,
+                alg,
+                &|case, g, ch| {
+                    let c = &g.channels[ch];
                     let deg =
                         |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4}", x / 60.0));
                     let ours = format!("{} / {}", deg(c.steady_std), deg(c.steady_mean));
@@ -375,34 +385,25 @@ impl Summary {
                         .map_or(String::new(), |(s, m)| {
                             format!("[{} / {m}]", s.map_or("—".into(), |s| s.to_string()))
                         });
-                    let _ = write!(out, " | {ours:>17} {theirs:>16}");
-                }
-                out.push('\n');
-            }
-            let _ = writeln!(
-                out,
-                "{alg} — final error across runs: RMS [arcmin] (× white-noise bound), share within ±{}′",
-                self.tolerance_arcmin
+                    format!("{ours:>17} {theirs:>16}")
+                },
             );
-            header(&mut out, 26);
-            for case in &cases {
-                let Some(g) = self.group(case, alg) else {
-                    continue;
-                };
-                let _ = write!(out, "  {case:<8}");
-                for c in &g.channels {
+            table(
+                format!(
+                    "{alg} — final error across runs: RMS [arcmin] (× white-noise bound), share within ±{tol}′"
+                ),
+                26,
+                alg,
+                &|_, g, ch| {
+                    let c = &g.channels[ch];
                     let b = c
                         .rms_over_bound
                         .map_or(String::new(), |r| format!(" (×{r:.1})"));
                     let rms = c.final_error.rms.map_or("—".into(), |r| format!("{r:.3}"));
-                    let _ = write!(
-                        out,
-                        " | {:>26}",
-                        format!("{rms}{b} {:.0} %", 100.0 * c.within_tolerance)
-                    );
-                }
-                out.push('\n');
-            }
+                    let cell = format!("{rms}{b} {:.0} %", 100.0 * c.within_tolerance);
+                    format!("{cell:>26}")
+                },
+            );
         }
         out
     }
