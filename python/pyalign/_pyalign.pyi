@@ -6,7 +6,7 @@ accelerometer).
 """
 
 import os
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -257,6 +257,7 @@ class Scenario:
     @staticmethod
     def from_file(path: Union[str, "os.PathLike[str]"]) -> "Scenario": ...
     def to_toml(self) -> str: ...
+    def __reduce__(self) -> Tuple[Callable[[str], "Scenario"], Tuple[str]]: ...
     def replace(
         self,
         *,

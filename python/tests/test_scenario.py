@@ -1,4 +1,6 @@
-"""Scenarios: presets, TOML in and out, files, replace."""
+"""Scenarios: presets, TOML in and out, files, replace, pickling."""
+
+import pickle
 
 import pytest
 
@@ -29,6 +31,13 @@ def test_toml_round_trip(name, tmp_path):
     path.write_text(text)
     assert pyalign.Scenario.from_file(path) == s
     assert pyalign.Scenario.from_file(str(path)) == s
+
+
+@pytest.mark.parametrize("name", ["paper", "navigation_grade"])
+def test_pickle_round_trip(name):
+    s = pyalign.Scenario.preset(name).replace(seed=7, runs=3, cases=[0])
+    t = pickle.loads(pickle.dumps(s))
+    assert t == s and t.to_toml() == s.to_toml()
 
 
 def test_partial_toml_takes_the_defaults():

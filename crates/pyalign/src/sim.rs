@@ -102,6 +102,13 @@ impl Scenario {
         self.inner.to_toml()
     }
 
+    /// Pickling (multiprocessing, joblib, dask): through the TOML text, which reads back
+    /// to an equal scenario.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Result<(Bound<'py, PyAny>, (String,))> {
+        let from_toml = slf.get_type().getattr("from_toml")?;
+        Ok((from_toml, (slf.get().inner.to_toml(),)))
+    }
+
     /// A validated copy with the given fields replaced.
     ///
     /// cases / algorithms: the noise cases / algorithms to keep, each by index or name,
