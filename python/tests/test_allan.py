@@ -21,7 +21,7 @@ def assert_matches_allantools(ours, theirs):
 
 @pytest.mark.parametrize("func", FUNCS)
 @pytest.mark.parametrize("data_type", ["freq", "phase"])
-@pytest.mark.parametrize("taus", ["octave", "decade", "all"])
+@pytest.mark.parametrize("taus", ["octave", "decade", "log10", "all"])
 def test_agrees_with_allantools(white, func, data_type, taus):
     # "all" evaluates every averaging factor: keep it to 1000 points.
     data = white[:1000] if taus == "all" else white

@@ -70,8 +70,8 @@ def test_unknown_data_type():
 
 
 def test_unknown_taus_keyword():
-    with raises('taus = "log10": must be "octave", "decade", "all"'):
-        pyalign.oadev(X, taus="log10")
+    with raises('taus = "log2": must be "octave", "decade", "log10", "all"'):
+        pyalign.oadev(X, taus="log2")
 
 
 def test_tau_too_long():

@@ -99,6 +99,8 @@ pub enum DataType {
 ///
 /// * [`Taus::Octave`]: `1, 2, 4, …, 2^⌊log₂ N⌋`,
 /// * [`Taus::Decade`]: `1, 2, 4, 10, 20, 40, 100, …` up to `4·10^⌊log₁₀ N⌋`,
+/// * [`Taus::Log10`]: about ten per decade, `round(10^(k·log₁₀N/(K−1)))` for
+///   `k = 0 … K−1`, `K = ⌊10 log₁₀ N⌋`, de-duplicated,
 /// * [`Taus::All`]: `1, 2, 3, …`,
 ///
 /// each stopped at the largest `m` that still gives two terms for the statistic. For
@@ -112,6 +114,8 @@ pub enum Taus {
     Octave,
     /// 1, 2, 4 per decade.
     Decade,
+    /// About ten per decade, logarithmically spaced (AllanTools' `"log10"`).
+    Log10,
     /// Every averaging factor.
     All,
     /// Explicit averaging times in seconds.
@@ -517,6 +521,31 @@ fn averaging_factors(
                     None => break,
                 }
             }
+            ms
+        }
+        Taus::Log10 => {
+            // AllanTools: `np.logspace(0, log10(N), int(10 log10(N)))` rounded (ties to
+            // even), kept below N and de-duplicated; numpy's linspace sets the last
+            // exponent to the end point exactly.
+            let top = (n_phase as f64).log10();
+            let count = (10.0 * top) as usize;
+            let step = if count > 1 {
+                top / (count - 1) as f64
+            } else {
+                0.0
+            };
+            let mut ms: Vec<usize> = (0..count)
+                .map(|k| {
+                    let e = if k + 1 == count && count > 1 {
+                        top
+                    } else {
+                        k as f64 * step
+                    };
+                    10f64.powf(e).round_ties_even() as usize
+                })
+                .filter(|&m| m >= 1 && m <= max_m)
+                .collect();
+            ms.dedup();
             ms
         }
         Taus::All => (1..=max_m).collect(),
@@ -1632,6 +1661,24 @@ mod tests {
     ];
 
     #[test]
+    fn log10_taus_match_allantools() {
+        // allantools 2024.6 `tau_generator(..., taus="log10")` on 1001 phase points, rate
+        // 2 Hz, after its removal of the taus with fewer than two terms.
+        let x: Vec<f64> = (0..1001).map(|i| ((i * 7919) % 1009) as f64).collect();
+        let ms = |stat| -> Vec<usize> {
+            let r = deviation(stat, &x, 2.0, DataType::Phase, &Taus::Log10).unwrap();
+            r.taus.iter().map(|t| (t * 2.0) as usize).collect()
+        };
+        let want = [
+            1, 2, 3, 4, 5, 7, 9, 11, 14, 17, 22, 28, 36, 45, 57, 73, 92, 117, 149, 189, 240, 304,
+            386, 490,
+        ];
+        assert_eq!(ms(Statistic::Oadev), want);
+        assert_eq!(ms(Statistic::Adev), want[..22]);
+        assert_eq!(ms(Statistic::Hdev), want[..21]);
+    }
+
+    #[test]
     fn tau_generators_match_allantools() {
         let rate = 2.0;
         for (n, stat, octave, decade, all_max) in ALLANTOOLS_TAUS {
@@ -2104,7 +2151,7 @@ mod tests {
             seed in any::<u64>(),
             rate in prop_oneof![any::<f64>(), 1e-3f64..1e3],
             taus in prop::collection::vec(prop_oneof![any::<f64>(), 0.0f64..60.0], 0..5),
-            kind in 0u8..4,
+            kind in 0u8..5,
             scale in prop_oneof![Just(1.0), Just(1e300), Just(1e-300), Just(0.0)],
             nan_at in prop::option::of(0usize..50),
             af in 0usize..60,
@@ -2120,6 +2167,7 @@ mod tests {
                 0 => Taus::Octave,
                 1 => Taus::Decade,
                 2 => Taus::All,
+                3 => Taus::Log10,
                 _ => Taus::List(taus),
             };
             for stat in Statistic::ALL {

@@ -152,7 +152,7 @@ fn statistic(name: &str) -> Result<Statistic> {
 ///     (data_type="phase"; e.g. rad); 1-D, finite, at least 3 rate samples (4 for the
 ///     Hadamard pair).
 /// rate: sample rate [Hz], finite and > 0.
-/// taus: "octave", "decade", "all", None (octave) or a sequence of averaging times [s].
+/// taus: "octave", "decade", "log10", "all", None (octave) or a sequence of averaging times [s].
 /// statistic: "adev", "oadev", "mdev", "tdev", "hdev" or "ohdev".
 ///
 /// Deviations are in the unit of the rate (TDEV: unit·s); taus in s.
@@ -183,7 +183,7 @@ macro_rules! allantools_fn {
              data: rate samples (data_type=\"freq\", e.g. rad/s) or phase/angle \
              (data_type=\"phase\", e.g. rad); 1-D and finite.\n\
              rate: sample rate [Hz], finite and > 0.\n\
-             taus: \"octave\", \"decade\", \"all\", None (octave) or a sequence of averaging \
+             taus: \"octave\", \"decade\", \"log10\", \"all\", None (octave) or a sequence of averaging \
              times [s]; a listed tau too long for the data is a ValueError (AllanTools drops it)."
         )]
         #[pyfunction]

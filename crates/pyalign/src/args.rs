@@ -139,7 +139,7 @@ pub fn data_type(value: &str) -> Result<DataType> {
     })
 }
 
-/// `taus`: `"octave"`, `"decade"`, `"all"`, `None` (octave, as AllanTools) or a sequence of
+/// `taus`: `"octave"`, `"decade"`, `"log10"`, `"all"`, `None` (octave, as AllanTools) or a sequence of
 /// averaging times in seconds.
 pub fn taus(obj: Option<&Bound<'_, PyAny>>) -> Result<Taus> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
@@ -151,11 +151,12 @@ pub fn taus(obj: Option<&Bound<'_, PyAny>>) -> Result<Taus> {
         return match s {
             "octave" => Ok(Taus::Octave),
             "decade" => Ok(Taus::Decade),
+            "log10" => Ok(Taus::Log10),
             "all" => Ok(Taus::All),
             other => Err(invalid(
                 "taus",
                 format!("{other:?}"),
-                "must be \"octave\", \"decade\", \"all\", None or a sequence of averaging times in seconds",
+                "must be \"octave\", \"decade\", \"log10\", \"all\", None or a sequence of averaging times in seconds",
             )),
         };
     }
