@@ -358,7 +358,7 @@ def simulate(
     """One run of one algorithm: job (case, algorithm, run) of the campaign."""
 
 def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, Any]:
-    """A whole campaign → {"summary", "tables", "runs", "traces"}."""
+    """A whole campaign → {"summary", "tables", "runs", "traces"}; Ctrl-C stops it."""
 
 def run_shard(scenario: Scenario, start: int, stop: int, threads: Optional[int] = None) -> bytes:
     """Jobs start..stop of the campaign → a shard (bytes: JSON lines, picklable)."""

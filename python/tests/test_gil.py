@@ -1,9 +1,12 @@
-"""Long Rust work releases the GIL: another Python thread runs meanwhile."""
+"""Long Rust work releases the GIL: another Python thread runs meanwhile; a long campaign
+stops on Ctrl-C."""
 
+import _thread
 import threading
 import time
 
 import numpy as np
+import pytest
 
 import pyalign
 
@@ -64,3 +67,21 @@ def test_allan_deviation_releases_the_gil():
     x = np.random.default_rng(1).standard_normal(2_000_000)
     counted, elapsed = _progress_during(lambda: pyalign.mdev(x, taus="decade"))
     assert counted > 0.2 * rate * elapsed * 0.5, (counted, rate, elapsed)
+
+
+def test_montecarlo_stops_on_ctrl_c():
+    # The default paper campaign (2400 runs of 600 s, ~13 s on 2 cores, ~25 s on one) is
+    # interrupted after 0.5 s; montecarlo checks for signals every 64 runs per thread
+    # (~0.4 s), so KeyboardInterrupt must come from inside it, well before it could have
+    # finished: a campaign that ignored the signal would raise it only after returning.
+    s = pyalign.Scenario.preset("paper")
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            pyalign.montecarlo(s)
+    finally:
+        timer.cancel()
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 5.0, f"KeyboardInterrupt took {elapsed:.1f} s"

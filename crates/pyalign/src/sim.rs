@@ -13,6 +13,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
@@ -613,6 +614,8 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 ///     CLI's traces/ files.
 ///
 /// threads: worker threads (None: one per core). The result does not depend on it.
+///
+/// Ctrl-C (KeyboardInterrupt) stops the campaign within about half a second.
 #[pyfunction]
 #[pyo3(signature = (scenario, threads=None))]
 pub fn montecarlo<'py>(
@@ -624,11 +627,32 @@ pub fn montecarlo<'py>(
     let s = scenario.inner.clone();
     let (campaign, records) = py.detach(move || -> Result<_> {
         let campaign = Campaign::new(s)?;
-        let records = thread_pool(threads)?.install(|| campaign.run_all());
+        let pool = thread_pool(threads)?;
+        // In chunks, between which this (the calling) thread takes the GIL to run Python's
+        // signal handlers: Ctrl-C stops a long campaign within a chunk's time (the
+        // handlers run only on the main thread, never inside the pool).
+        let chunk = INTERRUPT_CHUNK_PER_THREAD * pool.current_num_threads() as u64;
+        let jobs = campaign.jobs();
+        let mut records = Vec::with_capacity(jobs as usize);
+        for start in (0..jobs).step_by(chunk as usize) {
+            let range = start..(start + chunk).min(jobs);
+            records.extend(pool.install(|| {
+                range
+                    .into_par_iter()
+                    .map(|g| campaign.run_job(g))
+                    .collect::<Vec<_>>()
+            }));
+            Python::attach(|py| py.check_signals())?;
+        }
         Ok((campaign, records))
     })?;
     campaign_result(py, &campaign, records)
 }
+
+/// Jobs per worker thread between two checks for Ctrl-C in [`montecarlo`]: 64 runs of
+/// the paper's 600 s take ~0.4 s, and the wait for the slowest run of each chunk costs
+/// about 1 %.
+const INTERRUPT_CHUNK_PER_THREAD: u64 = 64;
 
 /// The dict montecarlo() returns, from every record of `campaign` in job order (the
 /// summary is computed with the GIL released).
