@@ -5,7 +5,8 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
 
 * Allan family, AllanTools' calling convention: :func:`adev`, :func:`oadev`,
   :func:`mdev`, :func:`tdev`, :func:`hdev` (non-overlapping Hadamard, as AllanTools'),
-  :func:`ohdev` → ``(taus, devs, errs, ns)``; :func:`allan_deviation` → an
+  :func:`ohdev` → ``(taus, devs, errs, ns)`` (``data_type`` defaults to ``"freq"``, rate
+  samples, where AllanTools' default is ``"phase"``); :func:`allan_deviation` → an
   :class:`AllanDeviation` with edf and 68.27 % confidence intervals.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
   :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
