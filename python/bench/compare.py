@@ -6,7 +6,9 @@ same data.
   ``colorednoise.powerlaw_psd_gaussian``: 10⁷ samples of each colour, pyalign's spectral
   method (Timmer & König, as colorednoise) and its fractional-difference method.
 
-Each timing is the best of ``--repeat`` calls (default 3). Prints the ratios
+Each timing is the best of ``--repeat`` calls (default 10), the two contenders' calls
+interleaved so that both see the same state of the machine (on a VM, the cost of fresh
+memory pages drifts over seconds and weighs most on the faster call). Prints the ratios
 ``reference time / pyalign time`` (targets: ≥ 10). Run from the project's virtual
 environment after ``maturin develop --release``::
 
@@ -30,18 +32,21 @@ import pyalign
 BETA = {"white": 0, "pink": 1, "red": 2, "blue": -1, "violet": -2}
 
 
-def best_of(repeat: int, f: Callable[[], Any]) -> float:
-    best = float("inf")
+def best_of(repeat: int, *calls: Callable[[], Any]) -> list[float]:
+    """The best time of each call over ``repeat`` rounds, the calls interleaved."""
+    best = [float("inf")] * len(calls)
     for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        best = min(best, time.perf_counter() - t)
+        for i, f in enumerate(calls):
+            t = time.perf_counter()
+            f()
+            best[i] = min(best[i], time.perf_counter() - t)
     return best
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--repeat", type=int, default=10)
+    p.add_argument("--noise-repeat", type=int, default=3, help="rounds for the 1e7-sample noises")
     p.add_argument("--allan-n", type=int, default=10**6)
     p.add_argument("--noise-n", type=int, default=10**7)
     a = p.parse_args()
@@ -51,8 +56,11 @@ def main() -> None:
     ours = pyalign.oadev(x, rate=100.0, data_type="freq", taus="octave")
     ref = allantools.oadev(x, rate=100.0, data_type="freq", taus="octave")
     assert np.allclose(ours[1], ref[1], rtol=1e-9, atol=0), "oadev results differ"
-    t_ref = best_of(a.repeat, lambda: allantools.oadev(x, rate=100.0, data_type="freq", taus="octave"))
-    t_ours = best_of(a.repeat, lambda: pyalign.oadev(x, rate=100.0, data_type="freq", taus="octave"))
+    t_ref, t_ours = best_of(
+        a.repeat,
+        lambda: allantools.oadev(x, rate=100.0, data_type="freq", taus="octave"),
+        lambda: pyalign.oadev(x, rate=100.0, data_type="freq", taus="octave"),
+    )
     oadev_ratio = t_ref / t_ours
     print(
         f"\noadev, {a.allan_n:.0e} samples, octave taus: allantools {t_ref * 1e3:.1f} ms, "
@@ -63,10 +71,10 @@ def main() -> None:
     print(f"  {'colour':<8} {'colorednoise':>12} {'spectral':>10} {'ratio':>7} {'fracdiff':>10} {'ratio':>7}")
     ratios = {}
     for color, beta in BETA.items():
-        t_cn = best_of(a.repeat, lambda: colorednoise.powerlaw_psd_gaussian(beta, a.noise_n))
-        t_sp = best_of(a.repeat, lambda: pyalign.colored_noise(color, a.noise_n, seed=1))
-        t_fd = best_of(
-            a.repeat,
+        t_cn, t_sp, t_fd = best_of(
+            a.noise_repeat,
+            lambda: colorednoise.powerlaw_psd_gaussian(beta, a.noise_n),
+            lambda: pyalign.colored_noise(color, a.noise_n, seed=1),
             lambda: pyalign.colored_noise(color, a.noise_n, seed=1, method="fractional_difference"),
         )
         ratios[color] = (t_cn / t_sp, t_cn / t_fd)

@@ -61,6 +61,7 @@ use crate::error::{NoiseError, Result, at_least, finite_data, non_negative, posi
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::borrow::Cow;
 
 /// `erf(1/√2)` ≈ 0.682 689: the coverage of a ±1 σ interval of a normal variable, the
 /// default confidence of AllanTools' `confidence_interval` (and Stable32's 0.683).
@@ -266,30 +267,49 @@ pub struct AllanDeviation {
 /// (for precision; it changes no deviation). Units: `y` in unit, `rate` in Hz, `x` in
 /// unit·s. No validation: non-finite input or `rate` propagate into the output.
 pub fn frequency_to_phase(y: &[f64], rate: f64) -> Vec<f64> {
+    let mut x = Vec::with_capacity(y.len() + 1);
+    x.extend_from_slice(y);
+    integrate_in_place(x, rate)
+}
+
+/// [`frequency_to_phase`] in the buffer of `y` (one more element pushed): the phase at
+/// `i` replaces the sample at `i` once the sample has been added to the running sum.
+fn integrate_in_place(mut y: Vec<f64>, rate: f64) -> Vec<f64> {
     let dt = 1.0 / rate;
     let mean = if y.is_empty() {
         0.0
     } else {
-        y.iter().sum::<f64>() / y.len() as f64
+        // Four interleaved partial sums: no serial chain of additions (speed; the order
+        // is fixed, so the result is deterministic).
+        let mut acc = [0.0f64; 4];
+        let chunks = y.chunks_exact(4);
+        let tail: f64 = chunks.remainder().iter().sum();
+        for c in chunks {
+            for j in 0..4 {
+                acc[j] += c[j];
+            }
+        }
+        ((acc[0] + acc[1]) + (acc[2] + acc[3]) + tail) / y.len() as f64
     };
-    let mut x = vec![0.0; y.len() + 1];
     let mut s = 0.0;
-    for (xi, &v) in x[1..].iter_mut().zip(y) {
-        s += v - mean;
-        *xi = s * dt;
+    for v in y.iter_mut() {
+        let sample = *v;
+        *v = s * dt;
+        s += sample - mean;
     }
-    x
+    y.push(s * dt);
+    y
 }
 
 /// Validates the input and returns the phase series (borrowed, or integrated from rate)
 /// and the averaging factors of `taus`.
 fn prepare<'a>(
     stat: Statistic,
-    data: &'a [f64],
+    data: Cow<'a, [f64]>,
     rate: f64,
     data_type: DataType,
     taus: &Taus,
-) -> Result<(std::borrow::Cow<'a, [f64]>, Vec<usize>)> {
+) -> Result<(Cow<'a, [f64]>, Vec<usize>)> {
     positive("rate", rate)?;
     let min_points = match data_type {
         DataType::Phase => stat.min_phase_points(),
@@ -306,12 +326,14 @@ fn prepare<'a>(
             allowed: format!("at least {min_points} {kind} needed for {stat}"),
         });
     }
-    finite_data("data", data, min_points)?;
-    let x: std::borrow::Cow<'a, [f64]> = match data_type {
-        DataType::Phase => data.into(),
-        DataType::Rate => frequency_to_phase(data, rate).into(),
+    finite_data("data", &data, min_points)?;
+    let n_data = data.len();
+    let x = match (data_type, data) {
+        (DataType::Phase, data) => data,
+        (DataType::Rate, Cow::Borrowed(y)) => frequency_to_phase(y, rate).into(),
+        (DataType::Rate, Cow::Owned(y)) => integrate_in_place(y, rate).into(),
     };
-    let ms = averaging_factors(stat, x.len(), data.len(), rate, taus)?;
+    let ms = averaging_factors(stat, x.len(), n_data, rate, taus)?;
     Ok((x, ms))
 }
 
@@ -343,14 +365,14 @@ pub struct Deviations {
 /// assert_eq!(fast.devs, full.devs);
 /// # Ok::<(), gyroalign_noise::NoiseError>(())
 /// ```
-pub fn deviations(
+pub fn deviations<'a>(
     stat: Statistic,
-    data: &[f64],
+    data: impl Into<Cow<'a, [f64]>>,
     rate: f64,
     data_type: DataType,
     taus: &Taus,
 ) -> Result<Deviations> {
-    let (x, ms) = prepare(stat, data, rate, data_type, taus)?;
+    let (x, ms) = prepare(stat, data.into(), rate, data_type, taus)?;
     let x = x.as_ref();
     let points: Vec<(f64, usize)> = ms
         .par_iter()
@@ -372,7 +394,9 @@ pub fn deviations(
 /// confidence intervals.
 ///
 /// * `data`: rate (unit) or phase (unit·s) samples, per `data_type`; finite, at least
-///   4 phase points (3 rate samples), 5 (4) for HDEV/OHDEV.
+///   4 phase points (3 rate samples), 5 (4) for HDEV/OHDEV. A slice, or a `Vec` given
+///   away: rate data in a `Vec` are integrated into phase in its own buffer, one
+///   allocation and copy fewer (the Python bindings, which copy the array anyway).
 /// * `rate`: sample rate, Hz, finite and > 0.
 /// * `taus`: see [`Taus`].
 ///
@@ -383,14 +407,14 @@ pub fn deviations(
 /// ([`NoiseError::TooShort`], [`NoiseError::NonFinite`]), `taus`
 /// ([`NoiseError::InvalidParameter`], [`NoiseError::TooShort`] for an empty list,
 /// [`NoiseError::TauTooLong`]).
-pub fn deviation(
+pub fn deviation<'a>(
     stat: Statistic,
-    data: &[f64],
+    data: impl Into<Cow<'a, [f64]>>,
     rate: f64,
     data_type: DataType,
     taus: &Taus,
 ) -> Result<AllanDeviation> {
-    let (x, ms) = prepare(stat, data, rate, data_type, taus)?;
+    let (x, ms) = prepare(stat, data.into(), rate, data_type, taus)?;
     let x = x.as_ref();
     let d = stat.difference_order();
     let points: Vec<(f64, usize, Option<i32>)> = ms
@@ -1659,6 +1683,20 @@ mod tests {
         (1001, Statistic::Hdev, &[1, 2, 4, 8, 16, 32, 64, 128], &[1, 2, 4, 10, 20, 40, 100, 200], 250),
         (1001, Statistic::Ohdev, &[1, 2, 4, 8, 16, 32, 64, 128, 256], &[1, 2, 4, 10, 20, 40, 100, 200], 333),
     ];
+
+    #[test]
+    fn owned_and_borrowed_data_give_the_same_result() {
+        let y: Vec<f64> = (0..5001)
+            .map(|i| ((i * 7919) % 1009) as f64 - 500.0)
+            .collect();
+        for stat in Statistic::ALL {
+            let borrowed = deviation(stat, &y, 3.0, DataType::Rate, &Taus::Octave).unwrap();
+            let owned = deviation(stat, y.clone(), 3.0, DataType::Rate, &Taus::Octave).unwrap();
+            assert_eq!(owned, borrowed, "{stat}");
+            let fast = deviations(stat, y.clone(), 3.0, DataType::Rate, &Taus::Octave).unwrap();
+            assert_eq!(fast.devs, borrowed.devs, "{stat}");
+        }
+    }
 
     #[test]
     fn log10_taus_match_allantools() {

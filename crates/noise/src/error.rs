@@ -104,6 +104,13 @@ pub(crate) fn at_least(name: &'static str, n: usize, min: usize) -> Result<usize
 /// A data series must have at least `min` points, all finite.
 pub(crate) fn finite_data(name: &'static str, data: &[f64], min: usize) -> Result<()> {
     at_least(name, data.len(), min)?;
+    // A branch-free pass first (it vectorises), the search only when it fails.
+    let all_finite = data
+        .chunks(1024)
+        .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+    if all_finite {
+        return Ok(());
+    }
     match data.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(NoiseError::NonFinite {
             name,

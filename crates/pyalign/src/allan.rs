@@ -128,12 +128,12 @@ fn compute<T: Send>(
     data: &Bound<'_, PyAny>,
     data_type: &str,
     taus: Option<&Bound<'_, PyAny>>,
-    f: impl FnOnce(&[f64], allan::DataType, &allan::Taus) -> gyroalign_noise::Result<T> + Send,
+    f: impl FnOnce(Vec<f64>, allan::DataType, &allan::Taus) -> gyroalign_noise::Result<T> + Send,
 ) -> Result<T> {
     let x = args::float_vec(data, "data")?;
     let dt = args::data_type(data_type)?;
     let taus = args::taus(taus)?;
-    Ok(py.detach(|| f(&x, dt, &taus))?)
+    Ok(py.detach(|| f(x, dt, &taus))?)
 }
 
 fn statistic(name: &str) -> Result<Statistic> {

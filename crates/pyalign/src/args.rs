@@ -54,10 +54,14 @@ pub fn float_vec(obj: &Bound<'_, PyAny>, name: &str) -> Result<Vec<f64>> {
     let ro = arr
         .try_readonly()
         .map_err(|e| invalid(name, "an array", &format!("cannot be read: {e}")))?;
-    Ok(match ro.as_slice() {
-        Ok(s) => s.to_vec(),
-        Err(_) => ro.as_array().iter().copied().collect(),
-    })
+    // One element of spare capacity: the Allan functions integrate rate data into phase
+    // (one point more) in this buffer instead of a new one.
+    let mut v = Vec::with_capacity(ro.as_array().len() + 1);
+    match ro.as_slice() {
+        Ok(s) => v.extend_from_slice(s),
+        Err(_) => v.extend(ro.as_array().iter().copied()),
+    }
+    Ok(v)
 }
 
 /// `repr()` cut to a length fit for a message.
