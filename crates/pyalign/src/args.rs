@@ -143,8 +143,8 @@ pub fn data_type(value: &str) -> Result<DataType> {
     })
 }
 
-/// `taus`: `"octave"`, `"decade"`, `"log10"`, `"all"`, `None` (octave, as AllanTools) or a sequence of
-/// averaging times in seconds.
+/// `taus`: `"octave"`, `"decade"`, `"log10"`, `"all"`, `None` (octave, as AllanTools) or a
+/// sequence of averaging times in seconds.
 pub fn taus(obj: Option<&Bound<'_, PyAny>>) -> Result<Taus> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Taus::Octave);
