@@ -236,6 +236,34 @@ struct SwayBefore {
     base_inv: UnitQuaternion<f64>,
 }
 
+/// A servo step at rest on a static base (the servo angles did not change over it, no
+/// sway): its mean rate and the attitude at its end depend only on the attitude at its
+/// start and on state that stays fixed while the servo is at rest (`servo_attitude`,
+/// `base_left`, the Earth rate, dt), so they are kept and reused while the start attitude
+/// is the same bit for bit. Dropped whenever that state can change (a moving servo, a
+/// moving base, caging).
+#[derive(Debug, Clone, Copy)]
+struct RestStep {
+    /// The bits of `C_p^n` at the step's start.
+    start: [u64; 4],
+    /// The mean inertial rate over the step [rad/s].
+    mean: Vector3<f64>,
+    /// `C_p^n` at the step's end.
+    attitude: UnitQuaternion<f64>,
+}
+
+/// The bits of a quaternion's components, for exact comparison (`==` would equate ±0).
+#[inline(always)]
+fn quaternion_bits(q: &UnitQuaternion<f64>) -> [u64; 4] {
+    let c = &q.as_ref().coords;
+    [
+        c[0].to_bits(),
+        c[1].to_bits(),
+        c[2].to_bits(),
+        c[3].to_bits(),
+    ]
+}
+
 /// The gimbaled platform on its base, with one run's sensors.
 ///
 /// ```
@@ -292,6 +320,8 @@ pub struct Plant {
     servo_axes: Matrix3<f64>,
     /// The half-angle sines and cosines they are made of.
     servo_halves: HalfAngles,
+    /// The last servo step at rest, if the servo has been at rest since (servo mode).
+    rest: Option<RestStep>,
     sway: Sway,
     /// `J` of the sway angles at t.
     sway_axes: Matrix3<f64>,
@@ -358,6 +388,7 @@ impl Plant {
             servo_attitude: attitude_pb,
             servo_axes: gimbal::rate_axes(&gimbal),
             servo_halves: HalfAngles::new(&gimbal),
+            rest: None,
             sway_axes: rate_axes_xyz(&sway.angles()),
             sway,
             tracker: AngleTracker::new(&attitude_pb),
@@ -451,6 +482,7 @@ impl Plant {
         self.servo.cage(self.gimbal);
         self.servo_halves = HalfAngles::new(&self.gimbal);
         (self.servo_attitude, self.servo_axes) = self.servo_halves.rotation_and_axes();
+        self.rest = None;
     }
 
     /// `f^p = C_n^p (0, 0, g)`: g times the third row of `C_p^n`, from the quaternion.
@@ -505,6 +537,20 @@ impl Plant {
         // The platform's rotation over the step relative to n, in platform axes at t:
         // C_n^p(t) C_p^n(t+dt) = [C_b^p (sway increment) C_p^b] · (gimbal increment).
         let moved = after != before;
+        // At rest on a static base, the step from the same start attitude as the last
+        // one at rest gives the same rate and end attitude ([`RestStep`]); the gimbal
+        // angles are formed anew (`after` can differ from `before` in the sign of a zero).
+        let at_rest = !moved && sway.is_none();
+        let start = quaternion_bits(&self.attitude);
+        if at_rest
+            && let Some(r) = self.rest
+            && r.start == start
+        {
+            self.attitude = r.attitude;
+            self.rate = r.mean;
+            self.gimbal = after.map(gimbal::wrap);
+            return r.mean;
+        }
         let change = after - before;
         let mut relative = if moved {
             increment_xyz(&self.servo_axes, &change)
@@ -532,6 +578,11 @@ impl Plant {
             .to_unit();
         self.rate = mean;
         self.gimbal = after.map(gimbal::wrap);
+        self.rest = at_rest.then_some(RestStep {
+            start,
+            mean,
+            attitude: self.attitude,
+        });
         mean
     }
 
@@ -635,6 +686,32 @@ mod tests {
         // ω(t) = ω* + (ω₀ − ω*) e^{−t/τ}, here t = 0.1 s = 2τ.
         let want = cmd + (start - cmd) * (-2.0f64).exp();
         assert!((p.rate - want).norm() < 1e-16, "{}", (p.rate - want).norm());
+    }
+
+    #[test]
+    fn a_servo_step_at_rest_is_reused_bit_for_bit() {
+        // `a` keeps its rest step, `b` forgets it before every step: both must agree
+        // exactly, through caging, rest, a turn and rest again.
+        let mut rng_a = Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut a = Plant::new(&PlantConfig::default(), &mut rng_a).unwrap();
+        let mut b = a.clone();
+        let mut rng_b = rng_a.clone();
+        let hold = a.truth().gimbal;
+        let turned = hold + Vector3::new(0.0, 0.0, 1e-3);
+        for k in 0..2000 {
+            let gimbal = if k < 700 { hold } else { turned };
+            let cmd = Command::Servo { gimbal };
+            let ma = a.step(&cmd, &mut rng_a).unwrap();
+            b.rest = None;
+            let mb = b.step(&cmd, &mut rng_b).unwrap();
+            let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
+            assert_eq!(bits(&ma.gyro), bits(&mb.gyro), "step {k}");
+            assert_eq!(bits(&ma.accel), bits(&mb.accel), "step {k}");
+            assert_eq!(bits(&ma.gimbal), bits(&mb.gimbal), "step {k}");
+            assert_eq!(quaternion_bits(&a.attitude), quaternion_bits(&b.attitude));
+        }
+        // The rest step was in use at the end (the servo settled on the turned angles).
+        assert!(a.rest.is_some());
     }
 
     #[test]
