@@ -85,12 +85,79 @@ pub struct RunOutcome {
 /// The true misalignment `[pitch, roll, heading]` \[arcmin\] of `plant` from the orientation
 /// `R_U(reference_azimuth)`: `φ = log(C_p^n R_Uᵀ)`.
 pub fn error_arcmin(plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
-    let mut q = plant.truth().attitude;
-    if reference_azimuth != 0.0 {
-        q *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -reference_azimuth);
+    error_from(
+        plant.truth().attitude,
+        reference(reference_azimuth).as_ref(),
+    )
+}
+
+/// `R_U(reference_azimuth)ᵀ`, or `None` for a zero azimuth (no product).
+#[inline]
+fn reference(reference_azimuth: f64) -> Option<UnitQuaternion<f64>> {
+    (reference_azimuth != 0.0)
+        .then(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -reference_azimuth))
+}
+
+/// [`error_arcmin`] of the attitude `q` with the reference rotation made.
+#[inline]
+fn error_from(mut q: UnitQuaternion<f64>, reference: Option<&UnitQuaternion<f64>>) -> [f64; 3] {
+    if let Some(r) = reference {
+        q *= r;
     }
     let phi = rotation_vector(&q) * ARCMIN_PER_RAD;
     [phi.x, phi.y, phi.z]
+}
+
+/// The bits of a quaternion's components, for exact comparison (`==` would equate ±0).
+#[inline(always)]
+fn quaternion_bits(q: &UnitQuaternion<f64>) -> [u64; 4] {
+    let c = &q.as_ref().coords;
+    [
+        c[0].to_bits(),
+        c[1].to_bits(),
+        c[2].to_bits(),
+        c[3].to_bits(),
+    ]
+}
+
+/// [`error_arcmin`] for each step of a run, bit for bit, with the work that repeats kept:
+/// the reference rotation (its `sin_cos`) is made again only when the azimuth's bits
+/// change (the Kalman filter's only while it turns, never for the others), and the error
+/// is formed again only when the attitude's or the azimuth's bits change (a caged
+/// platform at rest on a static base keeps its attitude bit for bit).
+struct ErrorCache {
+    azimuth: u64,
+    reference: Option<UnitQuaternion<f64>>,
+    attitude: [u64; 4],
+    error: [f64; 3],
+}
+
+impl ErrorCache {
+    fn new(plant: &Plant, reference_azimuth: f64) -> Self {
+        let q = plant.truth().attitude;
+        let r = reference(reference_azimuth);
+        Self {
+            azimuth: reference_azimuth.to_bits(),
+            reference: r,
+            attitude: quaternion_bits(&q),
+            error: error_from(q, r.as_ref()),
+        }
+    }
+
+    #[inline]
+    fn error(&mut self, plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
+        let q = plant.truth().attitude;
+        let (azimuth, attitude) = (reference_azimuth.to_bits(), quaternion_bits(&q));
+        if azimuth != self.azimuth {
+            self.azimuth = azimuth;
+            self.reference = reference(reference_azimuth);
+        } else if attitude == self.attitude {
+            return self.error;
+        }
+        self.attitude = attitude;
+        self.error = error_from(q, self.reference.as_ref());
+        self.error
+    }
 }
 
 /// Runs `alg` on `plant` for `steps` steps with a ±`tol_arcmin` settling band, drawing the
@@ -113,14 +180,15 @@ pub fn run<R: Rng + ?Sized>(
     let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
     let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
     let mut cmd = alg.start();
-    let e0 = error_arcmin(plant, alg.reference_azimuth());
+    let mut errors = ErrorCache::new(plant, alg.reference_azimuth());
+    let e0 = errors.error;
     metrics.push(0.0, e0);
     if let Some(tr) = trace.as_deref_mut() {
         tr.push(0.0, e0, None, &cmd, alg);
     }
     for k in 1..=steps {
         let m = plant.step(&cmd, rng)?;
-        let e = error_arcmin(plant, alg.reference_azimuth());
+        let e = errors.error(plant, alg.reference_azimuth());
         if !e.iter().all(|v| v.is_finite()) {
             return Err(crate::AlignError::Diverged { t_s: m.t });
         }
@@ -171,6 +239,34 @@ mod tests {
         }
         fn marker(&self) -> Marker {
             Marker::default()
+        }
+    }
+
+    #[test]
+    fn the_error_cache_is_error_arcmin_bit_for_bit() {
+        // A caged plant at rest (attitude repeating) and then freed (attitude changing),
+        // under an azimuth that holds, changes and returns to zero.
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2);
+        let mut plant = Plant::new(&PlantConfig::default(), &mut rng).unwrap();
+        let mut cache = ErrorCache::new(&plant, 0.0);
+        let hold = plant.truth().gimbal;
+        for k in 0..600 {
+            let cmd = if k < 300 {
+                Command::Servo { gimbal: hold }
+            } else {
+                Command::Stabilized {
+                    rate: Vector3::new(1e-4, 0.0, 0.0),
+                }
+            };
+            plant.step(&cmd, &mut rng).unwrap();
+            let azimuth = match k % 200 {
+                0..50 => 0.0,
+                50..100 => 0.3,
+                _ => 1e-3 * k as f64,
+            };
+            let got = cache.error(&plant, azimuth);
+            let want = error_arcmin(&plant, azimuth);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "step {k}");
         }
     }
 
