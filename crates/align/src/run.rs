@@ -108,16 +108,13 @@ fn error_from(mut q: UnitQuaternion<f64>, reference: Option<&UnitQuaternion<f64>
     [phi.x, phi.y, phi.z]
 }
 
-/// The bits of a quaternion's components, for exact comparison (`==` would equate ±0).
+/// Whether `a` and `b` are the same bit for bit (`==` would equate ±0). Component by
+/// component, each `f64` loaded alone: a fresh copy of the attitude is stored in 8-byte
+/// halves, which wider loads would have to wait for (no store-to-load forwarding).
 #[inline(always)]
-fn quaternion_bits(q: &UnitQuaternion<f64>) -> [u64; 4] {
-    let c = &q.as_ref().coords;
-    [
-        c[0].to_bits(),
-        c[1].to_bits(),
-        c[2].to_bits(),
-        c[3].to_bits(),
-    ]
+fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
+    let (a, b) = (&a.as_ref().coords, &b.as_ref().coords);
+    (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
 /// [`error_arcmin`] for each step of a run, bit for bit, with the work that repeats kept:
@@ -128,7 +125,7 @@ fn quaternion_bits(q: &UnitQuaternion<f64>) -> [u64; 4] {
 struct ErrorCache {
     azimuth: u64,
     reference: Option<UnitQuaternion<f64>>,
-    attitude: [u64; 4],
+    attitude: UnitQuaternion<f64>,
     error: [f64; 3],
 }
 
@@ -139,7 +136,7 @@ impl ErrorCache {
         Self {
             azimuth: reference_azimuth.to_bits(),
             reference: r,
-            attitude: quaternion_bits(&q),
+            attitude: q,
             error: error_from(q, r.as_ref()),
         }
     }
@@ -147,14 +144,14 @@ impl ErrorCache {
     #[inline]
     fn error(&mut self, plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
         let q = plant.truth().attitude;
-        let (azimuth, attitude) = (reference_azimuth.to_bits(), quaternion_bits(&q));
+        let azimuth = reference_azimuth.to_bits();
         if azimuth != self.azimuth {
             self.azimuth = azimuth;
             self.reference = reference(reference_azimuth);
-        } else if attitude == self.attitude {
+        } else if same_bits(&q, &self.attitude) {
             return self.error;
         }
-        self.attitude = attitude;
+        self.attitude = q;
         self.error = error_from(q, self.reference.as_ref());
         self.error
     }

@@ -244,24 +244,20 @@ struct SwayBefore {
 /// moving base, caging).
 #[derive(Debug, Clone, Copy)]
 struct RestStep {
-    /// The bits of `C_p^n` at the step's start.
-    start: [u64; 4],
+    /// `C_p^n` at the step's start.
+    start: UnitQuaternion<f64>,
     /// The mean inertial rate over the step [rad/s].
     mean: Vector3<f64>,
     /// `C_p^n` at the step's end.
     attitude: UnitQuaternion<f64>,
 }
 
-/// The bits of a quaternion's components, for exact comparison (`==` would equate ±0).
+/// Whether `a` and `b` are the same bit for bit (`==` would equate ±0), component by
+/// component.
 #[inline(always)]
-fn quaternion_bits(q: &UnitQuaternion<f64>) -> [u64; 4] {
-    let c = &q.as_ref().coords;
-    [
-        c[0].to_bits(),
-        c[1].to_bits(),
-        c[2].to_bits(),
-        c[3].to_bits(),
-    ]
+fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
+    let (a, b) = (&a.as_ref().coords, &b.as_ref().coords);
+    (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
 /// The gimbaled platform on its base, with one run's sensors.
@@ -541,10 +537,10 @@ impl Plant {
         // one at rest gives the same rate and end attitude ([`RestStep`]); the gimbal
         // angles are formed anew (`after` can differ from `before` in the sign of a zero).
         let at_rest = !moved && sway.is_none();
-        let start = quaternion_bits(&self.attitude);
+        let start = self.attitude;
         if at_rest
             && let Some(r) = self.rest
-            && r.start == start
+            && same_bits(&r.start, &start)
         {
             self.attitude = r.attitude;
             self.rate = r.mean;
@@ -708,7 +704,7 @@ mod tests {
             assert_eq!(bits(&ma.gyro), bits(&mb.gyro), "step {k}");
             assert_eq!(bits(&ma.accel), bits(&mb.accel), "step {k}");
             assert_eq!(bits(&ma.gimbal), bits(&mb.gimbal), "step {k}");
-            assert_eq!(quaternion_bits(&a.attitude), quaternion_bits(&b.attitude));
+            assert!(same_bits(&a.attitude, &b.attitude), "step {k}");
         }
         // The rest step was in use at the end (the servo settled on the turned angles).
         assert!(a.rest.is_some());
