@@ -157,6 +157,22 @@ impl ErrorCache {
     }
 }
 
+/// `cmd` copied field by field. The algorithms store a returned command's vector in
+/// pieces (16 bytes, then 8); a plain move of the whole command loads it back in two
+/// 16-byte halves that straddle those stores, which then cannot be forwarded and wait
+/// until the stores complete. Field by field the loads match the stores.
+#[inline(always)]
+fn fresh(cmd: Command) -> Command {
+    match cmd {
+        Command::Stabilized { rate: v } => Command::Stabilized {
+            rate: Vector3::new(v.x, v.y, v.z),
+        },
+        Command::Servo { gimbal: v } => Command::Servo {
+            gimbal: Vector3::new(v.x, v.y, v.z),
+        },
+    }
+}
+
 /// Runs `alg` on `plant` for `steps` steps with a ±`tol_arcmin` settling band, drawing the
 /// plant's noise from `rng`, recording into `trace` if given.
 ///
@@ -190,7 +206,7 @@ pub fn run<R: Rng + ?Sized>(
             return Err(crate::AlignError::Diverged { t_s: m.t });
         }
         metrics.push(m.t, e);
-        cmd = alg.step(&m);
+        cmd = fresh(alg.step(&m));
         if let Some(tr) = trace.as_deref_mut()
             && k % tr.every == 0
         {
