@@ -3,7 +3,7 @@
 use crate::metrics::{MetricsTracker, RunMetrics};
 use crate::{Algorithm, Command, Measurement, Result};
 use gyroalign_platform::Plant;
-use gyroalign_platform::frames::rotation_vector;
+use gyroalign_platform::frames::{rotation_vector, same_bits};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 
@@ -106,15 +106,6 @@ fn error_from(mut q: UnitQuaternion<f64>, reference: Option<&UnitQuaternion<f64>
     }
     let phi = rotation_vector(&q) * ARCMIN_PER_RAD;
     [phi.x, phi.y, phi.z]
-}
-
-/// Whether `a` and `b` are the same bit for bit (`==` would equate ±0). Component by
-/// component, each `f64` loaded alone: a fresh copy of the attitude is stored in 8-byte
-/// halves, which wider loads would have to wait for (no store-to-load forwarding).
-#[inline(always)]
-fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
-    let (a, b) = (&a.as_ref().coords, &b.as_ref().coords);
-    (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
 /// [`error_arcmin`] for each step of a run, bit for bit, with the work that repeats kept:

@@ -155,6 +155,16 @@ pub fn exp_rotation_vector(r: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::new_unchecked(Quaternion::new(c, s * r.x, s * r.y, s * r.z))
 }
 
+/// Whether `a` and `b` are the same bit for bit (`==` would equate ±0), for the caches
+/// that reuse a step's result while its input repeats exactly. Component by component,
+/// each `f64` loaded alone: a fresh copy of an attitude is stored in 8-byte halves, which
+/// wider loads would have to wait for (no store-to-load forwarding).
+#[inline(always)]
+pub fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
+    let (a, b) = (&a.as_ref().coords, &b.as_ref().coords);
+    (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
+}
+
 /// The rotation vector of `q` (log map) \[rad\], angle in `[0, π]`.
 ///
 /// `2 atan(|v|/w) · v/|v|` with the sign of `q` chosen so that `w ≥ 0`; a series of

@@ -54,7 +54,7 @@ use crate::earth::SiteConfig;
 use crate::error::{PlatformError, Result, finite, non_negative, positive};
 use crate::frames::{
     self, HalfAngles, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
-    rotation_and_axes_xyz, rotation_vector, rotation_xyz,
+    rotation_and_axes_xyz, rotation_vector, rotation_xyz, same_bits,
 };
 use crate::gimbal::{self, AngleSensor, AngleTracker, GimbalConfig, check_lock};
 use crate::lanes::{Left, Q2, Right};
@@ -250,14 +250,6 @@ struct RestStep {
     mean: Vector3<f64>,
     /// `C_p^n` at the step's end.
     attitude: UnitQuaternion<f64>,
-}
-
-/// Whether `a` and `b` are the same bit for bit (`==` would equate ±0), component by
-/// component.
-#[inline(always)]
-fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
-    let (a, b) = (&a.as_ref().coords, &b.as_ref().coords);
-    (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
 /// The gimbaled platform on its base, with one run's sensors.
