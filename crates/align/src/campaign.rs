@@ -170,6 +170,12 @@ impl Campaign {
         Ok(())
     }
 
+    /// Runs the jobs of `range` in parallel on the current rayon pool; the records in job
+    /// order.
+    pub fn run_jobs(&self, range: Range<u64>) -> Vec<RunRecord> {
+        range.into_par_iter().map(|g| self.run_job(g)).collect()
+    }
+
     /// Runs every job in memory and returns the records in job order.
     pub fn run_all(&self) -> Vec<RunRecord> {
         let mut all = Vec::with_capacity(self.jobs() as usize);

@@ -320,7 +320,7 @@ fn an_imu_log_becomes_the_noise_case() {
     let log = d.path().join("imu.csv");
     fs::write(&log, text).unwrap();
     let log = log.to_str().unwrap();
-    let o = mc(&[
+    let imu = [
         "--imu-log",
         log,
         "--imu-rate",
@@ -331,8 +331,8 @@ fn an_imu_log_becomes_the_noise_case() {
         "g",
         "--runs",
         "2",
-        "--print-preset",
-    ]);
+    ];
+    let o = mc(&[&imu[..], &["--print-preset"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = gyroalign_align::scenario::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap())
         .unwrap();
@@ -352,21 +352,7 @@ fn an_imu_log_becomes_the_noise_case() {
     );
     // And the campaign runs with it.
     let out = d.path().join("out");
-    ok(&[
-        "--imu-log",
-        log,
-        "--imu-rate",
-        "100",
-        "--gyro-unit",
-        "deg/s",
-        "--accel-unit",
-        "g",
-        "--runs",
-        "2",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    ok(&[&imu[..], &["--quiet", "--out", out.to_str().unwrap()]].concat());
     assert!(read(&out.join("summary.csv")).starts_with(b"case,algorithm"));
     rejected(
         &[

@@ -551,20 +551,13 @@ fn averaging_factors(
             // AllanTools: `np.logspace(0, log10(N), int(10 log10(N)))` rounded (ties to
             // even), kept below N and de-duplicated; numpy's linspace sets the last
             // exponent to the end point exactly.
+            // `prepare` guarantees N ≥ 4 phase points, so `count` ≥ 6.
             let top = (n_phase as f64).log10();
             let count = (10.0 * top) as usize;
-            let step = if count > 1 {
-                top / (count - 1) as f64
-            } else {
-                0.0
-            };
+            let step = top / (count - 1) as f64;
             let mut ms: Vec<usize> = (0..count)
                 .map(|k| {
-                    let e = if k + 1 == count && count > 1 {
-                        top
-                    } else {
-                        k as f64 * step
-                    };
+                    let e = if k + 1 == count { top } else { k as f64 * step };
                     10f64.powf(e).round_ties_even() as usize
                 })
                 .filter(|&m| m >= 1 && m <= max_m)

@@ -21,7 +21,6 @@ use gyroalign_align::run::Trace;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -276,13 +275,7 @@ pub fn run_shard<'py>(
     let campaign = Campaign::new(scenario.inner.clone())?;
     let range = job_range(start, stop, campaign.jobs())?;
     let bytes = py.detach(move || -> Result<Vec<u8>> {
-        let records: Vec<RunRecord> = thread_pool(threads)?.install(|| {
-            range
-                .clone()
-                .into_par_iter()
-                .map(|g| campaign.run_job(g))
-                .collect()
-        });
+        let records = thread_pool(threads)?.install(|| campaign.run_jobs(range.clone()));
         Ok(encode(campaign.scenario().to_toml(), range, &records))
     })?;
     Ok(PyBytes::new(py, &bytes))

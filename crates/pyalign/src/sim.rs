@@ -13,7 +13,6 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
@@ -636,12 +635,7 @@ pub fn montecarlo<'py>(
         let mut records = Vec::with_capacity(jobs as usize);
         for start in (0..jobs).step_by(chunk as usize) {
             let range = start..(start + chunk).min(jobs);
-            records.extend(pool.install(|| {
-                range
-                    .into_par_iter()
-                    .map(|g| campaign.run_job(g))
-                    .collect::<Vec<_>>()
-            }));
+            records.extend(pool.install(|| campaign.run_jobs(range)));
             Python::attach(|py| py.check_signals())?;
         }
         Ok((campaign, records))
