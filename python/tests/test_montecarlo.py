@@ -39,8 +39,9 @@ def test_run_columns(small, result):
     assert len(floats) == 16
     for k in floats:
         assert runs[k].dtype == np.float64 and runs[k].shape == (n,)
-    # Job order: case outer, then algorithm, then run.
-    np.testing.assert_array_equal(runs["run"], np.tile(np.arange(3), 4))
+    # Job order: case outer, then run, then algorithm.
+    np.testing.assert_array_equal(runs["run"], np.tile(np.repeat(np.arange(3), 2), 2))
+    np.testing.assert_array_equal(runs["algorithm_index"], np.tile(np.arange(2), 6))
     np.testing.assert_array_equal(runs["case"], np.repeat(small.case_names, 6))
     # Two-stage and optimization report no own sigma; settle times [s] within the run.
     assert np.isnan(runs["pitch_reported_sigma_arcmin"]).all()

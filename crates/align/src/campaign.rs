@@ -1,20 +1,28 @@
 //! The Monte Carlo engine: jobs, their random streams, parallel execution.
 //!
-//! A campaign of `C` noise cases × `A` algorithms × `R` runs is the list of jobs
-//! `g = (c·A + a)·R + r`. Job `g` draws everything — the plant's per-run errors, every
-//! noise sample — from one RNG stream keyed by `(seed, c, r)`: a ChaCha8 generator
-//! seeded from the campaign seed, on stream `c·2³² + r`, seeds the Xoshiro256++ that the
-//! simulation loop draws from (ChaCha for independent, portable streams; Xoshiro for
-//! speed). The algorithms of one case and run therefore see the *same* sensors and noise
-//! (common random numbers: their differences are not drowned by run-to-run scatter), and
-//! a job's result depends on nothing but its index — not on the thread that runs it, the
-//! thread count, or the shard — and run `r` is the same whatever the number of runs, so a
-//! longer campaign extends a shorter one. Results are collected in job order and every reduction
-//! (the [`crate::summary`]) is sequential over that order, so campaigns are bit-for-bit
-//! reproducible.
+//! A campaign of `C` noise cases × `R` runs × `A` algorithms is the list of jobs
+//! `g = (c·R + r)·A + a` (case outer, then run, then algorithm). Job `g` draws everything
+//! — the plant's per-run errors, every noise sample — from one RNG stream keyed by
+//! `(seed, c, r)`: a ChaCha8 generator seeded from the campaign seed, on stream
+//! `c·2³² + r`, seeds the Xoshiro256++ that the simulation loop draws from (ChaCha for
+//! independent, portable streams; Xoshiro for speed). The algorithms of one case and run
+//! therefore see the *same* sensors and noise (common random numbers: their differences
+//! are not drowned by run-to-run scatter), and a job's result depends on nothing but its
+//! index — not on the thread that runs it, the thread count, or the shard — and run `r`
+//! is the same whatever the number of runs, so a longer campaign extends a shorter one.
+//!
+//! The jobs of one case and run that are run together (adjacent in the job order, so any
+//! range of jobs holds whole runs but at its ends) are stepped side by side with their
+//! noise drawn once ([`crate::run::run_together`]): bit for bit what each gives alone,
+//! for a fraction of the noise generation. A case whose plant has no random source at all
+//! ([`Plant::is_random`]: no noise, no per-run sigma — the paper's `none` case) has one
+//! run, whatever its RNG stream: it is computed once and its records stand for every run
+//! of the case (bit for bit what each would give). Results are collected in job order and every
+//! reduction (the [`crate::summary`]) is sequential over that order, so campaigns are
+//! bit-for-bit reproducible.
 
 use crate::metrics::RunMetrics;
-use crate::run::{Trace, run};
+use crate::run::{Member, RunOutcome, Trace, run, run_together};
 use crate::scenario::Scenario;
 use crate::{Result, Site};
 use gyroalign_platform::Plant;
@@ -24,6 +32,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
+use std::sync::OnceLock;
 
 /// What one job leaves behind (its trajectory only when asked for).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -49,6 +58,20 @@ pub struct RunRecord {
     pub trace: Option<Trace>,
 }
 
+impl RunRecord {
+    /// Takes a run's outcome: its metrics, or why it failed.
+    fn finish(&mut self, outcome: Result<RunOutcome>) {
+        match outcome {
+            Ok(o) => {
+                self.metrics = Some(o.metrics);
+                self.aligned_at = o.aligned_at;
+                self.reported_sigma_arcmin = o.reported_sigma_arcmin;
+            }
+            Err(e) => self.failure = Some(e.to_string()),
+        }
+    }
+}
+
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
 
@@ -58,17 +81,30 @@ pub struct Campaign {
     scenario: Scenario,
     steps: usize,
     cases: usize,
+    /// Per case: `Some` when its runs are all the same run (no random source), holding
+    /// the records of its run 0, all algorithms, once computed.
+    same_runs: Vec<Option<OnceLock<Vec<RunRecord>>>>,
 }
 
 impl Campaign {
     /// Validates `scenario` and prepares its jobs.
     pub fn new(scenario: Scenario) -> Result<Self> {
         scenario.validate()?;
-        Ok(Self {
+        let cases = scenario.case_names().len();
+        let mut me = Self {
             steps: scenario.steps(),
-            cases: scenario.case_names().len(),
+            cases,
             scenario,
-        })
+            same_runs: Vec::new(),
+        };
+        me.same_runs = (0..cases)
+            .map(|c| {
+                let pc = me.scenario.plant_for_case(c);
+                let random = Plant::new(&pc, &mut me.rng(c, 0)).map_or(true, |p| p.is_random());
+                (!random).then(OnceLock::new)
+            })
+            .collect();
+        Ok(me)
     }
 
     /// The scenario.
@@ -85,13 +121,18 @@ impl Campaign {
     pub fn job(&self, g: u64) -> (usize, usize, usize) {
         let runs = self.scenario.runs as u64;
         let algs = self.scenario.algorithms.len() as u64;
-        let run = g % runs;
-        let group = g / runs;
+        let realisation = g / algs;
         (
-            (group / algs) as usize,
-            (group % algs) as usize,
-            run as usize,
+            (realisation / runs) as usize,
+            (g % algs) as usize,
+            (realisation % runs) as usize,
         )
+    }
+
+    /// Job index of `(case, algorithm, run)`.
+    pub fn job_index(&self, case: usize, algorithm: usize, run: usize) -> u64 {
+        let (runs, algs) = (self.scenario.runs, self.scenario.algorithms.len());
+        ((case * runs + run) * algs + algorithm) as u64
     }
 
     /// The RNG of run `run` of case `case`: ChaCha8 keyed by the campaign seed on stream
@@ -102,11 +143,11 @@ impl Campaign {
         Xoshiro256PlusPlus::from_rng(&mut key)
     }
 
-    /// Runs job `g` (deterministic: the same record whoever runs it).
-    pub fn run_job(&self, g: u64) -> RunRecord {
-        let (case, algorithm, r) = self.job(g);
-        let mut rec = RunRecord {
-            job: g,
+    /// The record of job `(case, algorithm, r)` before it runs (with an empty trace if
+    /// the run is traced).
+    fn blank(&self, case: usize, algorithm: usize, r: usize) -> RunRecord {
+        RunRecord {
+            job: self.job_index(case, algorithm, r),
             case,
             algorithm,
             run: r,
@@ -114,11 +155,17 @@ impl Campaign {
             failure: None,
             aligned_at: None,
             reported_sigma_arcmin: None,
-            trace: None,
-        };
+            trace: (r < self.scenario.trace_runs).then(|| Trace::every(TRACE_EVERY)),
+        }
+    }
+
+    /// Runs job `g` alone (deterministic: the same record whoever runs it, and the same
+    /// as when it runs together with the other algorithms of its run).
+    pub fn run_job(&self, g: u64) -> RunRecord {
+        let (case, algorithm, r) = self.job(g);
+        let mut rec = self.blank(case, algorithm, r);
         let pc = self.scenario.plant_for_case(case);
         let mut rng = self.rng(case, r);
-        let mut trace = (r < self.scenario.trace_runs).then(|| Trace::every(TRACE_EVERY));
         let outcome = Plant::new(&pc, &mut rng)
             .map_err(crate::AlignError::from)
             .and_then(|mut plant| {
@@ -129,24 +176,111 @@ impl Campaign {
                     self.steps,
                     self.scenario.tolerance_arcmin,
                     &mut rng,
-                    trace.as_mut(),
+                    rec.trace.as_mut(),
                 )
             });
-        match outcome {
-            Ok(o) => {
-                rec.metrics = Some(o.metrics);
-                rec.aligned_at = o.aligned_at;
-                rec.reported_sigma_arcmin = o.reported_sigma_arcmin;
-            }
-            Err(e) => rec.failure = Some(e.to_string()),
-        }
-        rec.trace = trace;
+        rec.finish(outcome);
         rec
     }
 
+    /// Runs the algorithms `algorithms` of run `r` of case `case` side by side on one
+    /// noise realisation ([`run_together`]); their records, in the order given.
+    fn run_together(&self, case: usize, r: usize, algorithms: &[usize]) -> Vec<RunRecord> {
+        if let Some(once) = &self.same_runs[case] {
+            let all: Vec<usize> = (0..self.scenario.algorithms.len()).collect();
+            let run0 = once.get_or_init(|| self.run_realisation(case, 0, &all));
+            return algorithms
+                .iter()
+                .map(|&a| {
+                    let mut rec = self.blank(case, a, r);
+                    rec.trace = rec.trace.and(run0[a].trace.clone());
+                    RunRecord {
+                        metrics: run0[a].metrics,
+                        failure: run0[a].failure.clone(),
+                        aligned_at: run0[a].aligned_at,
+                        reported_sigma_arcmin: run0[a].reported_sigma_arcmin,
+                        ..rec
+                    }
+                })
+                .collect();
+        }
+        self.run_realisation(case, r, algorithms)
+    }
+
+    /// [`Self::run_together`] by stepping the runs.
+    fn run_realisation(&self, case: usize, r: usize, algorithms: &[usize]) -> Vec<RunRecord> {
+        let mut recs: Vec<RunRecord> = algorithms
+            .iter()
+            .map(|&algorithm| self.blank(case, algorithm, r))
+            .collect();
+        let pc = self.scenario.plant_for_case(case);
+        let site = Site::from_plant(&pc);
+        // Every plant would be built from the same RNG state, so they are the same plant:
+        // built once and cloned; the source draws for all, from the RNG where the build
+        // left it.
+        let mut rng = self.rng(case, r);
+        let mut source = match Plant::new(&pc, &mut rng) {
+            Ok(p) => p,
+            Err(e) => {
+                let e = crate::AlignError::from(e);
+                for rec in &mut recs {
+                    rec.finish(Err(e.clone()));
+                }
+                return recs;
+            }
+        };
+        let mut plants = vec![source.clone(); recs.len()];
+        let mut algs: Vec<_> = algorithms
+            .iter()
+            .map(|&a| self.scenario.algorithms[a].build(&site))
+            .collect();
+        let mut slots = Vec::new();
+        let mut members: Vec<Member<'_>> = Vec::new();
+        for (i, ((plant, alg), rec)) in plants
+            .iter_mut()
+            .zip(algs.iter_mut())
+            .zip(recs.iter_mut())
+            .enumerate()
+        {
+            match alg {
+                Ok(alg) => {
+                    slots.push(i);
+                    members.push((plant, alg.as_mut(), rec.trace.as_mut()));
+                }
+                Err(e) => rec.failure = Some(e.to_string()),
+            }
+        }
+        let outcomes = run_together(
+            &mut source,
+            members,
+            self.steps,
+            self.scenario.tolerance_arcmin,
+            &mut rng,
+        );
+        for (i, outcome) in slots.into_iter().zip(outcomes) {
+            recs[i].finish(outcome);
+        }
+        recs
+    }
+
+    /// The jobs `jobs` (in job order) as the runs they belong to: `(case, run, algorithms)`
+    /// for each run of consecutive jobs sharing a case and a run.
+    fn realisations(&self, jobs: &[u64]) -> Vec<(usize, usize, Vec<usize>)> {
+        let mut out: Vec<(usize, usize, Vec<usize>)> = Vec::new();
+        for &g in jobs {
+            let (case, algorithm, run) = self.job(g);
+            match out.last_mut() {
+                Some((c, r, algs)) if *c == case && *r == run => algs.push(algorithm),
+                _ => out.push((case, run, vec![algorithm])),
+            }
+        }
+        out
+    }
+
     /// Runs the jobs of `range` not in `done` (sorted), in parallel on the current rayon
-    /// pool, in chunks of `chunk` jobs; after each chunk, `sink` receives its records in
-    /// job order (to store them) and `progress` is told how many jobs finished.
+    /// pool, in chunks of about `chunk` jobs (whole runs); after each chunk, `sink`
+    /// receives its records in job order (to store them) and `progress` is told how many
+    /// jobs finished.
     pub fn run_range(
         &self,
         range: Range<u64>,
@@ -156,14 +290,19 @@ impl Campaign {
         sink: &mut dyn FnMut(Vec<RunRecord>) -> std::io::Result<()>,
     ) -> std::io::Result<()> {
         let todo: Vec<u64> = range.filter(|g| done.binary_search(g).is_err()).collect();
-        for part in todo.chunks(chunk.max(1)) {
+        let realisations = self.realisations(&todo);
+        let per_chunk = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
+        for part in realisations.chunks(per_chunk) {
             let recs: Vec<RunRecord> = part
                 .par_iter()
-                .map(|&g| {
-                    let r = self.run_job(g);
-                    progress(1);
+                .map(|(case, run, algs)| {
+                    let r = self.run_together(*case, *run, algs);
+                    progress(r.len() as u64);
                     r
                 })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flatten()
                 .collect();
             sink(recs)?;
         }
@@ -173,18 +312,18 @@ impl Campaign {
     /// Runs the jobs of `range` in parallel on the current rayon pool; the records in job
     /// order.
     pub fn run_jobs(&self, range: Range<u64>) -> Vec<RunRecord> {
-        range.into_par_iter().map(|g| self.run_job(g)).collect()
-    }
-
-    /// Runs every job in memory and returns the records in job order.
-    pub fn run_all(&self) -> Vec<RunRecord> {
-        let mut all = Vec::with_capacity(self.jobs() as usize);
-        self.run_range(0..self.jobs(), &[], 1024, &|_| {}, &mut |r| {
+        let mut all = Vec::with_capacity((range.end - range.start) as usize);
+        self.run_range(range, &[], usize::MAX, &|_| {}, &mut |r| {
             all.extend(r);
             Ok(())
         })
         .expect("the in-memory sink cannot fail");
         all
+    }
+
+    /// Runs every job in memory and returns the records in job order.
+    pub fn run_all(&self) -> Vec<RunRecord> {
+        self.run_jobs(0..self.jobs())
     }
 }
 
@@ -223,12 +362,70 @@ mod tests {
         assert_eq!(c.jobs(), 6 * 4 * 3);
         for g in 0..c.jobs() {
             let (case, alg, run) = c.job(g);
-            assert_eq!(((case * 4 + alg) * 3 + run) as u64, g);
+            assert_eq!(((case * 3 + run) * 4 + alg) as u64, g);
+            assert_eq!(c.job_index(case, alg, run), g);
         }
         use rand::Rng;
         // Same case and run: same stream whatever the algorithm; different runs differ.
         assert_eq!(c.rng(2, 1).next_u64(), c.rng(2, 1).next_u64());
         assert_ne!(c.rng(2, 1).next_u64(), c.rng(2, 2).next_u64());
         assert_ne!(c.rng(1, 1).next_u64(), c.rng(2, 1).next_u64());
+    }
+
+    #[test]
+    fn runs_stepped_together_are_the_runs_alone_bit_for_bit() {
+        // Every random source on (per-run errors, colored noise, random and sinusoidal
+        // sway, angle-sensor noise), the four algorithms, a trace: the records of runs
+        // stepped together (one draw for all) must equal each job run alone, bit for
+        // bit, and a range cut inside a run must change nothing.
+        let mut s = crate::scenario::navigation_grade();
+        s.runs = 2;
+        s.duration_s = 120.0;
+        s.trace_runs = 1;
+        s.algorithms = crate::scenario::paper().algorithms;
+        let sway = &mut s.plant.base.sway;
+        sway.amplitude_deg = [0.01, 0.0, 0.02];
+        sway.frequency_hz = [0.3, 0.0, 0.5];
+        sway.random_sigma_deg = [0.005, 0.005, 0.0];
+        s.noise_cases[0].gyro.bias_instability_deg_per_h = 0.01;
+        let c = Campaign::new(s).unwrap();
+        let together = c.run_all();
+        let alone: Vec<RunRecord> = (0..c.jobs()).map(|g| c.run_job(g)).collect();
+        assert_eq!(together.len(), 8);
+        assert!(together.iter().all(|r| r.failure.is_none()), "{together:?}");
+        let bits = |r: &RunRecord| format!("{r:?} {:?}", r.trace.as_ref().map(|t| &t.error_arcmin));
+        for (t, a) in together.iter().zip(&alone) {
+            assert_eq!(bits(t), bits(a), "job {}", t.job);
+        }
+        // Jobs 3..6: the end of run 0 and the start of run 1, each run partly.
+        let cut = c.run_jobs(3..6);
+        for (t, a) in cut.iter().zip(&alone[3..6]) {
+            assert_eq!(bits(t), bits(a), "job {}", t.job);
+        }
+        // The runs differ (each has its own stream), the algorithms of a run too.
+        assert_ne!(together[0].metrics, together[4].metrics);
+        assert_ne!(together[0].metrics, together[1].metrics);
+    }
+
+    #[test]
+    fn a_case_without_random_sources_is_run_once_for_all_its_runs() {
+        let mut s = crate::scenario::paper();
+        s.runs = 3;
+        s.duration_s = 60.0;
+        s.trace_runs = 2;
+        s.noise_cases.truncate(2); // none, white
+        s.algorithms.truncate(2);
+        let c = Campaign::new(s).unwrap();
+        assert!(c.same_runs[0].is_some() && c.same_runs[1].is_none());
+        let all = c.run_all();
+        let bits = |r: &RunRecord| format!("{r:?}");
+        for (g, rec) in all.iter().enumerate() {
+            // Each record is the job run alone (which never takes the shortcut).
+            assert_eq!(bits(rec), bits(&c.run_job(g as u64)), "job {g}");
+        }
+        // Traces for runs 0 and 1 only; the none runs are one run, the white ones not.
+        assert!(all.iter().all(|r| r.trace.is_some() == (r.run < 2)));
+        assert_eq!(all[0].metrics, all[4].metrics);
+        assert_ne!(all[6].metrics, all[10].metrics);
     }
 }

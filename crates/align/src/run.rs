@@ -1,9 +1,9 @@
 //! One alignment run: a plant, an algorithm, the metrics — and optionally the time series.
 
 use crate::metrics::{MetricsTracker, RunMetrics};
-use crate::{Algorithm, Command, Measurement, Result};
-use gyroalign_platform::Plant;
+use crate::{Algorithm, AlignError, Command, Measurement, Result};
 use gyroalign_platform::frames::{rotation_vector, same_bits};
+use gyroalign_platform::{Draws, Plant};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 
@@ -164,6 +164,87 @@ fn fresh(cmd: Command) -> Command {
     }
 }
 
+/// One run in progress: its plant, algorithm, metrics and the command for the next step.
+struct Stepper<'a> {
+    plant: &'a mut Plant,
+    alg: &'a mut dyn Algorithm,
+    metrics: MetricsTracker,
+    errors: ErrorCache,
+    cmd: Command,
+    trace: Option<&'a mut Trace>,
+    k: usize,
+}
+
+impl<'a> Stepper<'a> {
+    /// The run at t = 0: the algorithm's first command, the first error sample.
+    fn new(
+        plant: &'a mut Plant,
+        alg: &'a mut dyn Algorithm,
+        steps: usize,
+        tol_arcmin: f64,
+        mut trace: Option<&'a mut Trace>,
+    ) -> Self {
+        // Steady state: the last third of the run (see `metrics`).
+        let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
+        let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
+        let cmd = alg.start();
+        let errors = ErrorCache::new(plant, alg.reference_azimuth());
+        let e0 = errors.error;
+        metrics.push(0.0, e0);
+        if let Some(tr) = trace.as_deref_mut() {
+            tr.push(0.0, e0, None, &cmd, alg);
+        }
+        Self {
+            plant,
+            alg,
+            metrics,
+            errors,
+            cmd,
+            trace,
+            k: 0,
+        }
+    }
+
+    /// One step with the plant's draws `d`: the plant advances under the command and
+    /// returns its measurement, the metrics take the true error, the algorithm answers
+    /// with the next command.
+    #[inline(always)]
+    fn step(&mut self, d: &Draws) -> Result<()> {
+        let m = self.plant.step_with(&self.cmd, d)?;
+        let e = self.errors.error(self.plant, self.alg.reference_azimuth());
+        if !e.iter().all(|v| v.is_finite()) {
+            return Err(AlignError::Diverged { t_s: m.t });
+        }
+        self.metrics.push(m.t, e);
+        self.cmd = fresh(self.alg.step(&m));
+        self.k += 1;
+        if let Some(tr) = self.trace.as_deref_mut()
+            && self.k.is_multiple_of(tr.every)
+        {
+            tr.push(m.t, e, Some(&m), &self.cmd, self.alg);
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> RunOutcome {
+        RunOutcome {
+            metrics: self.metrics.finish(),
+            aligned_at: self.alg.aligned_at(),
+            reported_sigma_arcmin: self
+                .alg
+                .reported_sigma()
+                .filter(|s| s.iter().all(|v| v.is_finite()))
+                .map(|s| {
+                    [
+                        s.x * ARCMIN_PER_RAD,
+                        s.y * ARCMIN_PER_RAD,
+                        s.z * ARCMIN_PER_RAD,
+                    ]
+                }),
+        }
+    }
+}
+
 /// Runs `alg` on `plant` for `steps` steps with a ±`tol_arcmin` settling band, drawing the
 /// plant's noise from `rng`, recording into `trace` if given.
 ///
@@ -178,46 +259,49 @@ pub fn run<R: Rng + ?Sized>(
     steps: usize,
     tol_arcmin: f64,
     rng: &mut R,
-    mut trace: Option<&mut Trace>,
+    trace: Option<&mut Trace>,
 ) -> Result<RunOutcome> {
-    // Steady state: the last third of the run (see `metrics`).
-    let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
-    let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
-    let mut cmd = alg.start();
-    let mut errors = ErrorCache::new(plant, alg.reference_azimuth());
-    let e0 = errors.error;
-    metrics.push(0.0, e0);
-    if let Some(tr) = trace.as_deref_mut() {
-        tr.push(0.0, e0, None, &cmd, alg);
+    let mut s = Stepper::new(plant, alg, steps, tol_arcmin, trace);
+    for _ in 0..steps {
+        let d = s.plant.draw(rng);
+        s.step(&d)?;
     }
-    for k in 1..=steps {
-        let m = plant.step(&cmd, rng)?;
-        let e = errors.error(plant, alg.reference_azimuth());
-        if !e.iter().all(|v| v.is_finite()) {
-            return Err(crate::AlignError::Diverged { t_s: m.t });
-        }
-        metrics.push(m.t, e);
-        cmd = fresh(alg.step(&m));
-        if let Some(tr) = trace.as_deref_mut()
-            && k % tr.every == 0
-        {
-            tr.push(m.t, e, Some(&m), &cmd, alg);
+    Ok(s.finish())
+}
+
+/// One member of [`run_together`]: a plant, the algorithm that drives it, its trace.
+pub type Member<'a> = (&'a mut Plant, &'a mut dyn Algorithm, Option<&'a mut Trace>);
+
+/// [`run`] of several algorithms on the same sensors and noise, stepped side by side and
+/// the noise drawn once: `source` draws each step (from `rng`) for every member. `source`
+/// and the members' plants must have been built from the same config and RNG state, with
+/// `rng` left where those builds left it; each member's outcome is then bit for bit what
+/// [`run`] gives it alone. A member that fails stops; the others go on.
+pub fn run_together<R: Rng + ?Sized>(
+    source: &mut Plant,
+    members: Vec<Member<'_>>,
+    steps: usize,
+    tol_arcmin: f64,
+    rng: &mut R,
+) -> Vec<Result<RunOutcome>> {
+    // Each member with its failure, if it failed (then it is no longer stepped).
+    let mut runs: Vec<(Stepper<'_>, Option<AlignError>)> = members
+        .into_iter()
+        .map(|(plant, alg, trace)| (Stepper::new(plant, alg, steps, tol_arcmin, trace), None))
+        .collect();
+    for _ in 0..steps {
+        let d = source.draw(rng);
+        for (s, failure) in runs.iter_mut() {
+            if failure.is_none()
+                && let Err(e) = s.step(&d)
+            {
+                *failure = Some(e);
+            }
         }
     }
-    Ok(RunOutcome {
-        metrics: metrics.finish(),
-        aligned_at: alg.aligned_at(),
-        reported_sigma_arcmin: alg
-            .reported_sigma()
-            .filter(|s| s.iter().all(|v| v.is_finite()))
-            .map(|s| {
-                [
-                    s.x * ARCMIN_PER_RAD,
-                    s.y * ARCMIN_PER_RAD,
-                    s.z * ARCMIN_PER_RAD,
-                ]
-            }),
-    })
+    runs.into_iter()
+        .map(|(s, failure)| failure.map_or_else(|| Ok(s.finish()), Err))
+        .collect()
 }
 
 #[cfg(test)]

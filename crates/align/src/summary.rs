@@ -160,7 +160,14 @@ pub fn summarize(s: &Scenario, records: &[RunRecord]) -> Summary {
     let (na, nr) = (s.algorithms.len(), s.runs);
     let none_case = cases.iter().position(|c| c == "none");
     let site = crate::Site::from_plant(&s.plant);
-    let group = |c: usize, a: usize| &records[(c * na + a) * nr..(c * na + a + 1) * nr];
+    // The records of case c and algorithm a, in run order (jobs `(c·R + r)·A + a`).
+    let group = |c: usize, a: usize| -> Vec<&RunRecord> {
+        records[c * nr * na..(c + 1) * nr * na]
+            .iter()
+            .skip(a)
+            .step_by(na)
+            .collect()
+    };
     let mean_settle = |c: usize, a: usize, ch: usize| -> Option<f64> {
         let v: Vec<f64> = group(c, a)
             .iter()

@@ -34,11 +34,11 @@
 //! than running it).
 
 use crate::error::{Result, at_least, positive};
+use crate::gauss::gauss;
 use crate::model::NoiseModel;
 use crate::powerlaw::{Color, PowerLaw};
 use crate::stream::Term;
-use rand::{Rng, RngExt, SeedableRng};
-use rand_distr::StandardNormal;
+use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use realfft::RealFftPlanner;
@@ -94,7 +94,7 @@ fn gauss_vec<R: Rng + ?Sized>(n: usize, rng: &mut R) -> Vec<f64> {
         .for_each(|(block, seed)| {
             let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
             for v in block {
-                *v = r.sample(StandardNormal);
+                *v = gauss(&mut r);
             }
         });
     out

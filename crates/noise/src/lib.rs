@@ -21,6 +21,7 @@
 //! * [`PowerLaw`], [`NoiseModel`]: what a noise is (colour and level, or IEEE terms).
 //! * [`batch`]: N samples at once, exact power law over the band (FFT).
 //! * [`stream`]: O(1)-per-sample generators for the simulation loop.
+//! * [`gauss`]: the standard normal draw they all use (rand_distr's, inlined).
 //! * [`allan`]: ADEV, OADEV, MDEV, TDEV, HDEV, OHDEV with EDF confidence intervals.
 //! * [`psd`]: Welch's periodogram and log-binned smoothing.
 //! * [`identify`]: from an Allan curve back to a [`NoiseModel`].
@@ -30,6 +31,7 @@
 pub mod allan;
 pub mod batch;
 mod error;
+pub mod gauss;
 pub mod identify;
 mod model;
 mod powerlaw;

@@ -39,16 +39,11 @@
 //! `±R·kT`, its sign drawn once.
 
 use crate::error::{NoiseError, Result, non_negative, positive};
+use crate::gauss::gauss;
 use crate::model::{GaussMarkov, NoiseModel};
 use crate::powerlaw::{Color, PowerLaw};
 use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
 use std::f64::consts::PI;
-
-#[inline(always)]
-fn gauss<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    rng.sample(StandardNormal)
-}
 
 /// Top eight zero corners `a_i` of the pink sections, in `θ = 2πf/fs`
 /// (`tools/design_flicker.py`).

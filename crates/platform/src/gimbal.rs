@@ -355,22 +355,39 @@ impl AngleSensor {
         }
     }
 
-    /// The readings \[rad\] of true angles `a` \[rad\], in (−π, π] (so are `a`).
+    /// `true` if the readings carry noise.
+    pub(crate) fn is_random(&self) -> bool {
+        self.sigma > 0.0
+    }
+
+    /// This step's noise \[rad\] (outer, middle, inner): three normal draws when σ > 0,
+    /// none otherwise.
     #[inline(always)]
-    pub(crate) fn read<R: Rng + ?Sized>(&self, a: &Vector3<f64>, rng: &mut R) -> Vector3<f64> {
+    pub(crate) fn draw_noise<R: Rng + ?Sized>(&self, rng: &mut R) -> Vector3<f64> {
+        if self.sigma > 0.0 {
+            Vector3::from_fn(|_, _| self.sigma * rng.sample::<f64, _>(StandardNormal))
+        } else {
+            Vector3::zeros()
+        }
+    }
+
+    /// The readings \[rad\] of true angles `a` \[rad\] with this step's `noise`
+    /// ([`Self::draw_noise`]), in (−π, π] (so are `a`).
+    #[inline(always)]
+    pub(crate) fn read(&self, a: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
         if self.ideal {
             *a
         } else {
-            self.read_real(a, rng)
+            self.read_real(a, noise)
         }
     }
 
     /// [`Self::read`] of sensors with errors.
     #[inline(never)]
-    fn read_real<R: Rng + ?Sized>(&self, a: &Vector3<f64>, rng: &mut R) -> Vector3<f64> {
+    fn read_real(&self, a: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
         let mut r = a + self.bias;
         if self.sigma > 0.0 {
-            r += Vector3::from_fn(|_, _| self.sigma * rng.sample::<f64, _>(StandardNormal));
+            r += noise;
         }
         if self.lsb > 0.0 {
             r = r.map(|v| round(v * self.inv_lsb) * self.lsb);
@@ -464,10 +481,9 @@ mod tests {
             lsb_arcsec: 0.5,
         });
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
-        let r = s.read(
-            &Vector3::new(10.2 * ARCSEC, 0.0, PI - 0.1 * ARCSEC),
-            &mut rng,
-        );
+        let noise = s.draw_noise(&mut rng);
+        assert_eq!(noise, Vector3::zeros());
+        let r = s.read(&Vector3::new(10.2 * ARCSEC, 0.0, PI - 0.1 * ARCSEC), &noise);
         assert!((r.x / ARCSEC - 11.0).abs() < 1e-9);
         assert!((r.y / ARCSEC + 2.0).abs() < 1e-9);
         // π − 0.1″ quantises to a multiple of 0.5″, close to ±π.

@@ -40,4 +40,4 @@ pub mod sway;
 pub mod units;
 
 pub use error::{PlatformError, Result};
-pub use plant::{BaseConfig, Command, Measurement, Mode, Plant, PlantConfig, Truth};
+pub use plant::{BaseConfig, Command, Draws, Measurement, Mode, Plant, PlantConfig, Truth};

@@ -49,6 +49,12 @@
 //! in [`crate::sensor`]), then the sway's random parts ([`crate::sway`]). Each step: gyro
 //! noise x, y, z; accelerometer noise x, y, z; sway x, y, z (enabled axes); angle-sensor
 //! noise outer, middle, inner (when σ > 0). Silent sources draw nothing.
+//!
+//! A step's draws ([`Draws`], made by [`Plant::draw`]) depend only on the config and the
+//! RNG, never on the commands or the state of the platform, so plants built from the same
+//! config and the same RNG state (the algorithms of one Monte Carlo run: common random
+//! numbers) draw the same numbers; one of them can draw for all, and each steps with them
+//! ([`Plant::step_with`]) — the noise of a run is generated once, not once per algorithm.
 
 use crate::earth::SiteConfig;
 use crate::error::{PlatformError, Result, finite, non_negative, positive};
@@ -252,6 +258,20 @@ struct RestStep {
     attitude: UnitQuaternion<f64>,
 }
 
+/// One step's random draws ([module doc](self)): the sensors' noise samples, the base sway
+/// at the step's end and the angle-sensor noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Draws {
+    /// Gyro noise [rad/s].
+    gyro: Vector3<f64>,
+    /// Accelerometer noise [m/s²].
+    accel: Vector3<f64>,
+    /// Sway angles at the step's end \[rad\] (zero on a static base).
+    sway: Vector3<f64>,
+    /// Angle-sensor noise (outer, middle, inner) \[rad\].
+    angle: Vector3<f64>,
+}
+
 /// The gimbaled platform on its base, with one run's sensors.
 ///
 /// ```
@@ -275,6 +295,8 @@ struct RestStep {
 pub struct Plant {
     dt: f64,
     steps: u64,
+    /// Steps drawn for ([`Plant::draw`]).
+    drawn: u64,
     /// Ω^n [rad/s].
     earth_rate: Vector3<f64>,
     /// g [m/s²].
@@ -310,7 +332,10 @@ pub struct Plant {
     servo_halves: HalfAngles,
     /// The last servo step at rest, if the servo has been at rest since (servo mode).
     rest: Option<RestStep>,
+    /// The sway's generator (advanced by [`Plant::draw`]).
     sway: Sway,
+    /// Sway angles at t.
+    sway_angles: Vector3<f64>,
     /// `J` of the sway angles at t.
     sway_axes: Matrix3<f64>,
     tracker: AngleTracker,
@@ -358,6 +383,7 @@ impl Plant {
         Ok(Self {
             dt,
             steps: 0,
+            drawn: 0,
             earth_rate,
             gravity,
             earth_step: Left::of_unit(&exp_rotation_vector(&(-earth_rate * dt))),
@@ -378,6 +404,7 @@ impl Plant {
             servo_halves: HalfAngles::new(&gimbal),
             rest: None,
             sway_axes: rate_axes_xyz(&sway.angles()),
+            sway_angles: sway.angles(),
             sway,
             tracker: AngleTracker::new(&attitude_pb),
             gimbal,
@@ -389,35 +416,65 @@ impl Plant {
         })
     }
 
-    /// Advances one step of `dt` under `cmd` and returns what the sensors read at its end.
+    /// Advances one step of `dt` under `cmd` and returns what the sensors read at its end:
+    /// [`Self::draw`] then [`Self::step_with`].
     ///
     /// Errors: a non-finite command (naming it), or gimbal lock at the end of the step
     /// (the step is still taken; the run should be treated as failed).
     #[inline(always)]
     pub fn step<R: Rng + ?Sized>(&mut self, cmd: &Command, rng: &mut R) -> Result<Measurement> {
+        let draws = self.draw(rng);
+        self.step_with(cmd, &draws)
+    }
+
+    /// The random draws of the next step, in the order of the [module doc](self); they
+    /// advance this plant's noise generators (and sway) only, not the platform.
+    #[inline(always)]
+    pub fn draw<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Draws {
+        self.drawn += 1;
+        let gyro = self.gyro.draw_noise(rng);
+        let accel = self.accel.draw_noise(rng);
+        let sway = if self.sway.is_static() {
+            Vector3::zeros()
+        } else {
+            self.sway.advance(self.drawn as i64 as f64 * self.dt, rng)
+        };
+        Draws {
+            gyro,
+            accel,
+            sway,
+            angle: self.angle_sensor.draw_noise(rng),
+        }
+    }
+
+    /// Advances one step under `cmd` with the draws `draws`, which must come from
+    /// [`Self::draw`] of this plant or of one built from the same config and RNG state
+    /// (and drawn as many times), as [`Self::step`] does.
+    ///
+    /// Errors: as [`Self::step`].
+    #[inline(always)]
+    pub fn step_with(&mut self, cmd: &Command, draws: &Draws) -> Result<Measurement> {
         check_command(cmd)?;
-        let noise_gyro = self.gyro.draw_noise(rng);
-        let noise_accel = self.accel.draw_noise(rng);
         // The state at t that a moving base needs after the sway has advanced (none for a
         // static base, which is the usual case: nothing to copy).
         let before = if self.sway.is_static() {
             None
         } else {
-            Some(self.advance_sway(rng))
+            Some(self.advance_sway(&draws.sway))
         };
         let gyro = match cmd {
             Command::Stabilized { rate } => {
                 if self.mode == Mode::Servo {
                     self.free(before.as_ref().map_or(self.base_inv, |b| b.base_inv));
                 }
-                self.step_stabilized(rate, &noise_gyro)
+                self.step_stabilized(rate, &draws.gyro)
             }
             Command::Servo { gimbal } => {
                 if self.mode == Mode::Stabilized {
                     self.cage();
                 }
                 let rate = self.step_servo(gimbal, before.as_ref());
-                self.gyro.output(&rate, &noise_gyro)
+                self.gyro.output(&rate, &draws.gyro)
             }
         };
         self.steps += 1;
@@ -428,23 +485,22 @@ impl Plant {
         Ok(Measurement {
             t: self.time(),
             gyro,
-            accel: self.accel.output(&mean_force, &noise_accel),
-            gimbal: self.angle_sensor.read(&self.gimbal, rng),
+            accel: self.accel.output(&mean_force, &draws.accel),
+            gimbal: self.angle_sensor.read(&self.gimbal, &draws.angle),
         })
     }
 
-    /// Moves the base sway to the end of the step; returns the state at its start.
+    /// Moves the base to the sway angles `s` at the end of the step; returns the state at
+    /// its start.
     #[inline]
-    fn advance_sway<R: Rng + ?Sized>(&mut self, rng: &mut R) -> SwayBefore {
+    fn advance_sway(&mut self, s: &Vector3<f64>) -> SwayBefore {
         let before = SwayBefore {
-            angles: self.sway.angles(),
+            angles: self.sway_angles,
             axes: self.sway_axes,
             base_inv: self.base_inv,
         };
-        let s = self
-            .sway
-            .advance((self.steps + 1) as i64 as f64 * self.dt, rng);
-        let (q, j) = rotation_and_axes_xyz(&s);
+        self.sway_angles = *s;
+        let (q, j) = rotation_and_axes_xyz(s);
         self.base = self.base_nominal * q;
         self.base_left = Left::of_unit(&self.base);
         self.base_inv = self.base.inverse();
@@ -546,7 +602,7 @@ impl Plant {
             UnitQuaternion::identity()
         };
         if let Some(b) = sway {
-            let d = increment_xyz(&b.axes, &(self.sway.angles() - b.angles));
+            let d = increment_xyz(&b.axes, &(self.sway_angles - b.angles));
             let in_p = self.servo_attitude.inverse_transform_vector(&d.imag());
             relative = UnitQuaternion::new_unchecked(Quaternion::from_parts(d.w, in_p)) * relative;
         }
@@ -584,6 +640,17 @@ impl Plant {
             servo_rate: (self.mode == Mode::Servo).then(|| self.servo.rate()),
             mode: self.mode,
         }
+    }
+
+    /// Whether the plant depends on its RNG: a per-run sigma, a noise term, a random sway
+    /// or angle-sensor noise is not zero. When it does not, plants of the same config
+    /// built from any RNG state behave the same bit for bit, whatever they draw — every
+    /// run of a Monte Carlo case is the same run.
+    pub fn is_random(&self) -> bool {
+        self.gyro.is_random()
+            || self.accel.is_random()
+            || self.sway.is_random()
+            || self.angle_sensor.is_random()
     }
 
     /// This run's gyro triad (its per-run draws), for metrics only.

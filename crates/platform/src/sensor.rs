@@ -38,6 +38,7 @@ use crate::units::{
     ARCSEC, DEG_PER_H, DEG_PER_H_PER_HZ, DEG_PER_H_PER_SQRT_H, DEG_PER_H2, DEG_PER_SQRT_H,
     M_PER_S_PER_SQRT_H, PPM, UG, UG_PER_H, UG_PER_HZ, UG_PER_SQRT_H,
 };
+use gyroalign_noise::gauss::gauss;
 use gyroalign_noise::stream::{NoiseStream, Term};
 use gyroalign_noise::{Color, GaussMarkov, NoiseModel};
 use nalgebra::{Matrix3, Vector3};
@@ -506,6 +507,8 @@ pub struct Triad {
     bias: Vector3<f64>,
     noise: [NoiseStream; 3],
     noisy: bool,
+    /// Its per-run draws or its noise matter (a sigma or a noise term is not zero).
+    random: bool,
     /// `Some(c)` when each stream is the single white term `c w_k` (the usual case), drawn
     /// inline by [`Self::draw_noise`].
     white: Option<f64>,
@@ -572,6 +575,7 @@ impl Triad {
             bias,
             noise,
             noisy,
+            random: noisy || e.scale_factor_sigma > 0.0 || e.turn_on_bias_sigma > 0.0,
             white,
             lsb: e.lsb,
             inv_lsb: if e.lsb > 0.0 { 1.0 / e.lsb } else { 0.0 },
@@ -588,16 +592,18 @@ impl Triad {
         &self.bias
     }
 
+    /// Whether the triad depends on its random draws: a per-run sigma or a noise term is
+    /// not zero. When it does not, every RNG builds the same triad, with zero noise.
+    pub fn is_random(&self) -> bool {
+        self.random
+    }
+
     /// Draws this step's random part δ(t) for x, y, z [rad/s or m/s²]; draws nothing when
     /// the noise model is empty.
     #[inline(always)]
     pub fn draw_noise<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Vector3<f64> {
         if let Some(c) = self.white {
-            let w: Vector3<f64> = Vector3::new(
-                rng.sample(StandardNormal),
-                rng.sample(StandardNormal),
-                rng.sample(StandardNormal),
-            );
+            let w: Vector3<f64> = Vector3::new(gauss(rng), gauss(rng), gauss(rng));
             return w * c;
         }
         if !self.noisy {

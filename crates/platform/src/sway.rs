@@ -113,6 +113,11 @@ impl Sway {
         !self.sinusoid && !self.noisy
     }
 
+    /// `true` if the sway has a random part.
+    pub(crate) fn is_random(&self) -> bool {
+        self.noisy
+    }
+
     /// Sway angles at the current time \[rad\].
     pub(crate) fn angles(&self) -> Vector3<f64> {
         self.angles
