@@ -8,12 +8,16 @@ use gyroalign_align::scenario;
 use std::hint::black_box;
 
 fn throughput(c: &mut Criterion) {
-    // The paper's campaign cut to 2 runs per group of 300 s: 6 × 4 × 2 = 48 runs.
+    // The paper's campaign cut to 6 runs of 300 s per case and algorithm, without its
+    // `none` case (computed once for all its runs, it would not be stepped run by run):
+    // 5 × 6 × 4 = 120 jobs in 30 runs of 4 algorithms stepped together, enough work
+    // items to keep two threads busy to the end. A new campaign each iteration (one
+    // keeps what it has computed).
     let mut s = scenario::paper();
-    s.runs = 2;
+    s.runs = 6;
     s.duration_s = 300.0;
-    let campaign = Campaign::new(s).unwrap();
-    let steps = campaign.jobs() * campaign.scenario().steps() as u64;
+    s.noise_cases.retain(|c| c.name != "none");
+    let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
     let mut g = c.benchmark_group("campaign");
     g.throughput(Throughput::Elements(steps));
     g.sample_size(10);
@@ -23,7 +27,10 @@ fn throughput(c: &mut Criterion) {
             .build()
             .unwrap();
         g.bench_function(BenchmarkId::new("threads", threads), |b| {
-            b.iter(|| pool.install(|| black_box(campaign.run_all())))
+            b.iter(|| {
+                let campaign = Campaign::new(s.clone()).unwrap();
+                pool.install(|| black_box(campaign.run_all()))
+            })
         });
     }
     g.finish();

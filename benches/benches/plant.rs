@@ -5,10 +5,13 @@
 //! of the six raw draws it needs (target ≤ 2); `plant_step/servo_white` is the same in servo
 //! mode with the gimbals moving; `plant_step/stabilized_perfect` and
 //! `plant_step/servo_perfect` are the same steps with perfect sensors (nothing to draw),
-//! the plant's own arithmetic. Throughput is one element per iteration, so criterion
+//! the plant's own arithmetic. `plant_step/six_gaussians` draws through rand_distr's
+//! `StandardNormal`, `plant_step/six_gaussians_inline` through the plant's own inlined
+//! copy of it (`gyroalign_noise::gauss`, the same numbers). Throughput is one element per iteration, so criterion
 //! prints steps/s.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use gyroalign_noise::gauss::gauss;
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
 use gyroalign_platform::{Command, Plant, PlantConfig};
 use nalgebra::Vector3;
@@ -45,6 +48,13 @@ fn plant_step(c: &mut Criterion) {
     g.bench_function("six_gaussians", |b| {
         b.iter(|| {
             let v: [f64; 6] = std::array::from_fn(|_| rng.sample(StandardNormal));
+            black_box(v)
+        })
+    });
+    // The same six numbers by the plant's own inlined draw (rand_distr's bit for bit).
+    g.bench_function("six_gaussians_inline", |b| {
+        b.iter(|| {
+            let v: [f64; 6] = std::array::from_fn(|_| gauss(&mut rng));
             black_box(v)
         })
     });
