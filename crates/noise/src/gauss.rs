@@ -16,10 +16,15 @@ use rand::distr::Open01;
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
+// The constants are rand_distr's literals as written there (20 digits); each rounds to the
+// same f64 as the library's, which the bit-for-bit test checks.
+
 /// Start of the tail, `x₁` of the table.
+#[allow(clippy::excessive_precision)]
 const TAIL: f64 = 3.654152885361008796;
 
 /// Layer edges `x_i` (257 values, `x_0` the base strip's equivalent width).
+#[allow(clippy::excessive_precision)]
 #[rustfmt::skip]
 static X: [f64; 257] = [
     3.910757959537090045, 3.654152885361008796, 3.449278298560964462, 3.320244733839166074,
@@ -90,6 +95,7 @@ static X: [f64; 257] = [
 ];
 
 /// `f(x_i) = exp(−x_i²/2)` at the layer edges.
+#[allow(clippy::excessive_precision)]
 #[rustfmt::skip]
 static F: [f64; 257] = [
     0.000477467764586655, 0.001260285930498598, 0.002609072746106363, 0.004037972593371872,

@@ -78,7 +78,8 @@ struct Cli {
         requires = "imu_log"
     )]
     accel_unit: String,
-    /// Runs per journal flush: a kill loses at most this many runs' work (default 256).
+    /// Jobs (runs of one algorithm) per journal flush, rounded up to whole runs of all the
+    /// algorithms, which run together: a kill loses at most that much work (default 256).
     #[arg(long, value_name = "N", default_value_t = 256)]
     chunk: usize,
     /// No progress bar and no tables on the terminal.
