@@ -72,9 +72,13 @@ def test_foreign_or_damaged_bytes_are_refused(traced, shards):
         pyalign.merge_shards(traced.replace(seed=1), shards)
     with pytest.raises(ValueError, match=r"shards\[1\]: not a pyalign shard \(still zlib"):
         pyalign.merge_shards(traced, [shards[0], zlib.compress(shards[1])])
-    cut = shards[1][: len(shards[1]) // 2]
+    # Shard 1 (jobs 0..2: run 0 of the none case, traced) cut in its records or traces,
+    # shard 2 (untraced) cut in its header line.
+    cut = shards[0][: len(shards[0]) // 2]
     with pytest.raises(ValueError, match=r"shards\[0\]: (the record of job \d+|a trace) is missing"):
         pyalign.merge_shards(traced, [cut])
+    with pytest.raises(ValueError, match=r"shards\[0\]: not a pyalign shard \(run_shard's bytes\)"):
+        pyalign.merge_shards(traced, [shards[1][:20]])
     with pytest.raises(TypeError, match=r"shards\[0\] must be bytes"):
         pyalign.merge_shards(traced, ["text"])
     with pytest.raises(TypeError, match="not one bytes object"):

@@ -193,7 +193,9 @@ impl Campaign {
                 .iter()
                 .map(|&a| {
                     let mut rec = self.blank(case, a, r);
-                    rec.trace = rec.trace.and(run0[a].trace.clone());
+                    if rec.trace.is_some() {
+                        rec.trace = run0[a].trace.clone();
+                    }
                     RunRecord {
                         metrics: run0[a].metrics,
                         failure: run0[a].failure.clone(),
@@ -247,7 +249,7 @@ impl Campaign {
                     slots.push(i);
                     members.push((plant, alg.as_mut(), rec.trace.as_mut()));
                 }
-                Err(e) => rec.failure = Some(e.to_string()),
+                Err(e) => rec.finish(Err(e.clone())),
             }
         }
         let outcomes = run_together(
