@@ -33,9 +33,9 @@ use crate::frames;
 use crate::lanes::{F2, Q2, wrap_near_scalar};
 use crate::servo::ServoConfig;
 use crate::units::{ARCSEC, DEG};
+use gyroalign_noise::gauss::gauss;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -365,7 +365,7 @@ impl AngleSensor {
     #[inline(always)]
     pub(crate) fn draw_noise<R: Rng + ?Sized>(&self, rng: &mut R) -> Vector3<f64> {
         if self.sigma > 0.0 {
-            Vector3::from_fn(|_, _| self.sigma * rng.sample::<f64, _>(StandardNormal))
+            Vector3::from_fn(|_, _| self.sigma * gauss(rng))
         } else {
             Vector3::zeros()
         }

@@ -42,8 +42,7 @@ use gyroalign_noise::gauss::gauss;
 use gyroalign_noise::stream::{NoiseStream, Term};
 use gyroalign_noise::{Color, GaussMarkov, NoiseModel};
 use nalgebra::{Matrix3, Vector3};
-use rand::{Rng, RngExt};
-use rand_distr::StandardNormal;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 /// The six non-orthogonality / mounting angles Δ of paper eq. 2, in the unit of the key
@@ -545,9 +544,8 @@ impl Triad {
                 "must be <= 1/(20 dt) (at least a decade and a half of power law)",
             ));
         }
-        let mut gauss = || -> f64 { rng.sample(StandardNormal) };
-        let d_s: [f64; 3] = std::array::from_fn(|_| gauss());
-        let d_on: [f64; 3] = std::array::from_fn(|_| gauss());
+        let d_s: [f64; 3] = std::array::from_fn(|_| gauss(rng));
+        let d_on: [f64; 3] = std::array::from_fn(|_| gauss(rng));
         let scale =
             Vector3::from_fn(|i, _| 1.0 + e.scale_factor[i] + e.scale_factor_sigma * d_s[i]);
         let k = Matrix3::from_diagonal(&scale) * e.non_orthogonality.matrix();
@@ -657,7 +655,8 @@ impl Triad {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{RngExt, SeedableRng};
+    use rand_distr::StandardNormal;
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     #[test]
