@@ -1,8 +1,11 @@
 //! Plant step speed against the cost of drawing its six Gaussian numbers.
 //!
 //! Read the ratios: `plant_step/stabilized_white` over `plant_step/six_gaussians` is one
-//! stabilized-mode step (six white-noise sensors, attitude update, gimbal angles) in units
-//! of the six raw draws it needs (target ≤ 2); `plant_step/servo_white` is the same in servo
+//! stabilized-mode step (six white-noise sensors, attitude update, gimbal-lock test) in
+//! units of the six raw draws it needs (target ≤ 2); `plant_step/stabilized_white_read` is
+//! the same step with its gimbal readings read (they are formed when read: three `atan2`,
+//! which the algorithms that do not read them in stabilized mode never pay);
+//! `plant_step/servo_white` is the same in servo
 //! mode with the gimbals moving; `plant_step/stabilized_perfect` and
 //! `plant_step/servo_perfect` are the same steps with perfect sensors (nothing to draw),
 //! the plant's own arithmetic. `plant_step/six_gaussians` draws through rand_distr's
@@ -64,7 +67,10 @@ fn plant_step(c: &mut Criterion) {
         rate: cfg.site.earth_rate_n(),
     };
     g.bench_function("stabilized_white", |b| {
-        b.iter(|| black_box(plant.step(black_box(&hold), &mut rng)))
+        b.iter(|| black_box(&plant.step(black_box(&hold), &mut rng)).is_ok())
+    });
+    g.bench_function("stabilized_white_read", |b| {
+        b.iter(|| black_box(plant.step(black_box(&hold), &mut rng).map(|m| m.gimbal())))
     });
     let mut plant = Plant::new(&cfg, &mut rng).unwrap();
     // The inner gimbal follows a ramp (0.1 mrad/s), so the servo never comes to rest.
@@ -75,7 +81,7 @@ fn plant_step(c: &mut Criterion) {
             let turn = Command::Servo {
                 gimbal: Vector3::new(0.01, -0.02, k as f64 * 1e-6),
             };
-            black_box(plant.step(black_box(&turn), &mut rng))
+            black_box(&plant.step(black_box(&turn), &mut rng)).is_ok()
         })
     });
     // The same two steps with perfect sensors: no noise to draw, so these are the plant's
@@ -83,7 +89,7 @@ fn plant_step(c: &mut Criterion) {
     let perfect = PlantConfig::default();
     let mut plant = Plant::new(&perfect, &mut rng).unwrap();
     g.bench_function("stabilized_perfect", |b| {
-        b.iter(|| black_box(plant.step(black_box(&hold), &mut rng)))
+        b.iter(|| black_box(&plant.step(black_box(&hold), &mut rng)).is_ok())
     });
     let mut plant = Plant::new(&perfect, &mut rng).unwrap();
     let mut k = 0u64;
@@ -93,7 +99,7 @@ fn plant_step(c: &mut Criterion) {
             let turn = Command::Servo {
                 gimbal: Vector3::new(0.01, -0.02, k as f64 * 1e-6),
             };
-            black_box(plant.step(black_box(&turn), &mut rng))
+            black_box(&plant.step(black_box(&turn), &mut rng)).is_ok()
         })
     });
     g.finish();

@@ -189,7 +189,7 @@ impl Algorithm for Analytic {
     }
 
     fn step(&mut self, m: &Measurement) -> Command {
-        let hold = *self.setpoint.get_or_insert(m.gimbal);
+        let hold = *self.setpoint.get_or_insert_with(|| m.gimbal());
         let half = 0.5 * self.site.dt;
         match &mut self.phase {
             Phase::Averaging(w) => {

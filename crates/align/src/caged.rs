@@ -47,9 +47,10 @@ impl Window {
         self.n += 1;
         self.accel += m.accel;
         self.gyro += m.gyro;
-        self.gimbal += m.gimbal;
-        self.first_gimbal.get_or_insert(m.gimbal);
-        self.last_gimbal = m.gimbal;
+        let gimbal = m.gimbal();
+        self.gimbal += gimbal;
+        self.first_gimbal.get_or_insert(gimbal);
+        self.last_gimbal = gimbal;
         self.end = m.t;
     }
 

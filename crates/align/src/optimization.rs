@@ -276,7 +276,7 @@ impl Algorithm for Optimization {
     }
 
     fn step(&mut self, m: &Measurement) -> Command {
-        let setpoint = *self.setpoint.get_or_insert(m.gimbal);
+        let setpoint = *self.setpoint.get_or_insert_with(|| m.gimbal());
         let dt = self.site.dt;
         match &mut self.phase {
             Phase::Settling(until) => {

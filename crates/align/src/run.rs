@@ -58,7 +58,7 @@ impl Trace {
         self.error_arcmin.push(err);
         self.gyro.push(m.map_or(nan, |m| arr(&m.gyro)));
         self.accel.push(m.map_or(nan, |m| arr(&m.accel)));
-        self.gimbal.push(m.map_or(nan, |m| arr(&m.gimbal)));
+        self.gimbal.push(m.map_or(nan, |m| arr(&m.gimbal())));
         let (c, servo) = match cmd {
             Command::Stabilized { rate } => (arr(rate), false),
             Command::Servo { gimbal } => (arr(gimbal), true),
@@ -85,10 +85,7 @@ pub struct RunOutcome {
 /// The true misalignment `[pitch, roll, heading]` \[arcmin\] of `plant` from the orientation
 /// `R_U(reference_azimuth)`: `φ = log(C_p^n R_Uᵀ)`.
 pub fn error_arcmin(plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
-    error_from(
-        plant.truth().attitude,
-        reference(reference_azimuth).as_ref(),
-    )
+    error_from(plant.attitude(), reference(reference_azimuth).as_ref())
 }
 
 /// `R_U(reference_azimuth)ᵀ`, or `None` for a zero azimuth (no product).
@@ -122,7 +119,7 @@ struct ErrorCache {
 
 impl ErrorCache {
     fn new(plant: &Plant, reference_azimuth: f64) -> Self {
-        let q = plant.truth().attitude;
+        let q = plant.attitude();
         let r = reference(reference_azimuth);
         Self {
             azimuth: reference_azimuth.to_bits(),
@@ -134,7 +131,7 @@ impl ErrorCache {
 
     #[inline]
     fn error(&mut self, plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
-        let q = plant.truth().attitude;
+        let q = plant.attitude();
         let azimuth = reference_azimuth.to_bits();
         if azimuth != self.azimuth {
             self.azimuth = azimuth;

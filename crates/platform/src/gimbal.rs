@@ -30,7 +30,6 @@
 
 use crate::error::{PlatformError, Result, finite3, non_negative};
 use crate::frames;
-use crate::lanes::{F2, Q2, wrap_near_scalar};
 use crate::servo::ServoConfig;
 use crate::units::{ARCSEC, DEG};
 use gyroalign_noise::gauss::gauss;
@@ -114,169 +113,6 @@ pub(crate) fn round(x: f64) -> f64 {
     }
 }
 
-/// `a` wrapped to (−π, π], for `a` within one turn of that range.
-#[inline]
-fn wrap_near(a: f64) -> f64 {
-    if a > PI {
-        a - TAU
-    } else if a <= -PI {
-        a + TAU
-    } else {
-        a
-    }
-}
-
-/// Steps between exact re-evaluations of the tracked angles.
-const ANCHOR_EVERY: u32 = 1024;
-/// Largest `tan Δθ` per step handled by the series (`atan u` to `u⁵`, relative error
-/// `u⁶/7 < 2·10⁻¹⁹`); larger changes (over 0.057° per step) fall back to `atan2`.
-const TRACK_MAX_TAN: f64 = 1e-3;
-
-/// The pairs of [`pairs`] of a quaternion held as lanes: the x and y of outer and inner
-/// as two lanes each, and the middle pair, with the arithmetic of [`pairs`].
-#[inline(always)]
-fn pair_lanes(q: Q2) -> (F2, F2, (f64, f64)) {
-    let (xy, zw) = (q.xy, q.zw);
-    let two = F2::splat(2.0);
-    let yz = xy.hi_lo(zw);
-    // (C₂₂, C₀₀) = 1 − 2 ((x², y²) + (y², z²)).
-    let c22_c00 = F2::splat(1.0) - two * (xy * xy + yz * yz);
-    // (C₁₂, C₀₁) = 2 ((y, x)(z, y) − w (x, z)).
-    let c12_c01 = two * (xy.swap() * yz.swap() - zw.splat_hi() * xy.lo_lo(zw));
-    let (x, y, z, w) = (xy.lo(), xy.hi(), zw.lo(), zw.hi());
-    let c02 = 2.0 * (x * z + w * y);
-    let (c00, c01) = (c22_c00.hi(), c12_c01.hi());
-    (
-        c22_c00,
-        c12_c01.neg(),
-        ((c00 * c00 + c01 * c01).sqrt(), c02),
-    )
-}
-
-/// The gimbal angles of a slowly changing `C_p^b`, without an `atan2` per step.
-///
-/// Each step adds to the previous angle the exact angle between the previous and the new
-/// `(x, y)` pair of [`pairs`], `atan(cross/dot)` by its series; the sum telescopes to the
-/// new pair's angle, with only round-off accumulating, and an exact `atan2` every
-/// [`ANCHOR_EVERY`] steps bounds that to below 10⁻¹² rad.
-///
-/// Outer and inner are held as the two lanes of [`F2`] and updated together, the middle
-/// beside them, with one test for all three in the usual case; each lane does exactly the
-/// scalar operations of [`track`].
-#[derive(Debug, Clone)]
-pub(crate) struct AngleTracker {
-    /// Outer and inner angles.
-    angles: F2,
-    middle: f64,
-    /// Outer and inner pairs of the previous step.
-    prev_x: F2,
-    prev_y: F2,
-    prev_middle: (f64, f64),
-    since_anchor: u32,
-}
-
-impl AngleTracker {
-    pub(crate) fn new(attitude_pb: &UnitQuaternion<f64>) -> Self {
-        let (x, y, m) = pair_lanes(Q2::from_unit(attitude_pb));
-        let mut me = Self {
-            angles: x,
-            middle: 0.0,
-            prev_x: x,
-            prev_y: y,
-            prev_middle: m,
-            since_anchor: 0,
-        };
-        (me.angles, me.middle) = me.exact(x, y, m);
-        me
-    }
-
-    /// [`Self::update_lanes`] of a quaternion (for tests).
-    #[cfg(test)]
-    pub(crate) fn update(&mut self, attitude_pb: &UnitQuaternion<f64>) -> Vector3<f64> {
-        self.update_lanes(Q2::from_unit(attitude_pb))
-    }
-
-    /// The gimbal angles of the new `C_p^b` (held as lanes); the middle one is valid for
-    /// any attitude, the others only away from gimbal lock (which the caller checks on the
-    /// middle angle).
-    #[inline(always)]
-    pub(crate) fn update_lanes(&mut self, attitude_pb: Q2) -> Vector3<f64> {
-        let (x, y, m) = pair_lanes(attitude_pb);
-        let (x0, y0, (mx0, my0)) = (self.prev_x, self.prev_y, self.prev_middle);
-        let cross = y * x0 - x * y0;
-        let dot = x * x0 + y * y0;
-        let m_cross = m.1 * mx0 - m.0 * my0;
-        let m_dot = m.0 * mx0 + m.1 * my0;
-        // `|cross| < tol·dot` (which implies `dot > 0`) as `|cross| − tol·dot < 0`, exact
-        // in floating point.
-        let small = (cross.abs() - F2::splat(TRACK_MAX_TAN) * dot).both_negative()
-            & (m_cross.abs() - TRACK_MAX_TAN * m_dot < 0.0);
-        self.since_anchor += 1;
-        let (angles, middle) = if small && self.since_anchor < ANCHOR_EVERY {
-            let u = cross / dot;
-            let u2 = u * u;
-            let series = F2::splat(1.0) - u2 * (F2::splat(1.0 / 3.0) - u2 * F2::splat(1.0 / 5.0));
-            let m_u = m_cross / m_dot;
-            let m_u2 = m_u * m_u;
-            (
-                (self.angles + u * series).wrap_near(),
-                wrap_near_scalar(
-                    self.middle + m_u * (1.0 - m_u2 * (1.0 / 3.0 - m_u2 * (1.0 / 5.0))),
-                ),
-            )
-        } else {
-            self.update_slow(x, y, m)
-        };
-        self.angles = angles;
-        self.middle = middle;
-        self.prev_x = x;
-        self.prev_y = y;
-        self.prev_middle = m;
-        Vector3::new(angles.lo(), middle, angles.hi())
-    }
-
-    /// [`Self::update_lanes`] on an anchor step (exact `atan2`), or when some axis moved
-    /// too far for the series ([`track`] per axis).
-    #[cold]
-    #[inline(never)]
-    fn update_slow(&mut self, x: F2, y: F2, m: (f64, f64)) -> (F2, f64) {
-        if self.since_anchor >= ANCHOR_EVERY {
-            self.since_anchor = 0;
-            return self.exact(x, y, m);
-        }
-        let (x0, y0) = (self.prev_x, self.prev_y);
-        (
-            F2::new(
-                track(self.angles.lo(), (x0.lo(), y0.lo()), (x.lo(), y.lo())),
-                track(self.angles.hi(), (x0.hi(), y0.hi()), (x.hi(), y.hi())),
-            ),
-            track(self.middle, self.prev_middle, m),
-        )
-    }
-
-    /// The angles `atan2(y, x)` of the pairs.
-    fn exact(&self, x: F2, y: F2, m: (f64, f64)) -> (F2, f64) {
-        (
-            F2::new(y.lo().atan2(x.lo()), y.hi().atan2(x.hi())),
-            m.1.atan2(m.0),
-        )
-    }
-}
-
-/// The angle of pair `p` given the angle of the previous pair `p0`: `angle + atan(tan Δ)`.
-#[inline(always)]
-fn track(angle: f64, (x0, y0): (f64, f64), (x, y): (f64, f64)) -> f64 {
-    let cross = y * x0 - x * y0;
-    let dot = x * x0 + y * y0;
-    if dot > 0.0 && cross.abs() < TRACK_MAX_TAN * dot {
-        let u = cross / dot;
-        let u2 = u * u;
-        wrap_near(angle + u * (1.0 - u2 * (1.0 / 3.0 - u2 * (1.0 / 5.0))))
-    } else {
-        y.atan2(x)
-    }
-}
-
 /// Errors of the three gimbal angle sensors (outer, middle, inner). Ideal by default.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -333,7 +169,7 @@ impl GimbalConfig {
 }
 
 /// The three angle sensors in SI.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct AngleSensor {
     /// No bias, noise or quantisation: a reading is the true angle.
     ideal: bool,
@@ -371,24 +207,37 @@ impl AngleSensor {
         }
     }
 
-    /// The readings \[rad\] of true angles `a` \[rad\] with this step's `noise`
-    /// ([`Self::draw_noise`]), in (−π, π] (so are `a`).
+    /// The error of this step's readings, with its `noise` ([`Self::draw_noise`]); `None`
+    /// for ideal sensors (a reading is the true angle).
     #[inline(always)]
-    pub(crate) fn read(&self, a: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
-        if self.ideal {
-            *a
-        } else {
-            self.read_real(a, noise)
-        }
+    pub(crate) fn error(&self, noise: &Vector3<f64>) -> Option<AngleError> {
+        (!self.ideal).then(|| AngleError {
+            offset: if self.sigma > 0.0 {
+                self.bias + noise
+            } else {
+                self.bias
+            },
+            lsb: self.lsb,
+            inv_lsb: self.inv_lsb,
+        })
     }
+}
 
-    /// [`Self::read`] of sensors with errors.
-    #[inline(never)]
-    fn read_real(&self, a: &Vector3<f64>, noise: &Vector3<f64>) -> Vector3<f64> {
-        let mut r = a + self.bias;
-        if self.sigma > 0.0 {
-            r += noise;
-        }
+/// The angle sensors' error at one step: the bias plus that step's noise, then the
+/// quantisation (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AngleError {
+    /// `bias + σ w` \[rad\].
+    offset: Vector3<f64>,
+    /// Quantisation step \[rad\]; 0 = none.
+    lsb: f64,
+    inv_lsb: f64,
+}
+
+impl AngleError {
+    /// The readings \[rad\] of true angles `a` \[rad\], in (−π, π].
+    fn apply(&self, a: &Vector3<f64>) -> Vector3<f64> {
+        let mut r = a + self.offset;
         if self.lsb > 0.0 {
             r = r.map(|v| round(v * self.inv_lsb) * self.lsb);
         }
@@ -396,36 +245,52 @@ impl AngleSensor {
     }
 }
 
+/// The true gimbal angles at the end of a step, as the plant holds them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum TrueAngles {
+    /// The angles \[rad\] (servo mode: the servo's own), in (−π, π].
+    Known(Vector3<f64>),
+    /// `C_p^n` and `C_n^b` (stabilized mode): the angles of `C_p^b = C_n^b C_p^n`,
+    /// formed only when read.
+    Of {
+        attitude: UnitQuaternion<f64>,
+        base_inv: UnitQuaternion<f64>,
+    },
+}
+
+impl TrueAngles {
+    /// The angles \[rad\]: outer and inner in (−π, π], middle in [−π/2, π/2] (in stabilized
+    /// mode three `atan2` of [`pairs`], exact to round-off for any attitude; the plant has
+    /// checked for gimbal lock).
+    pub(crate) fn angles(&self) -> Vector3<f64> {
+        match self {
+            Self::Known(a) => *a,
+            Self::Of { attitude, base_inv } => exact(&pairs(&(base_inv * attitude))),
+        }
+    }
+}
+
+/// One step's angle-sensor readings, formed when read ([`crate::Measurement::gimbal`]):
+/// an algorithm that never reads them in stabilized mode (most do not) never pays the
+/// three `atan2` they take.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Readout {
+    pub(crate) angles: TrueAngles,
+    pub(crate) error: Option<AngleError>,
+}
+
+impl Readout {
+    /// The readings \[rad\], in (−π, π].
+    pub(crate) fn read(&self) -> Vector3<f64> {
+        let a = self.angles.angles();
+        self.error.map_or(a, |e| e.apply(&a))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rand::SeedableRng;
-
-    #[test]
-    fn tracker_follows_atan2_over_many_turns() {
-        // Inner gimbal spinning (wrapping many times), outer and middle wobbling.
-        let mut t = AngleTracker::new(&attitude(&Vector3::new(0.1, 0.2, 0.3)));
-        let mut worst: f64 = 0.0;
-        for k in 1..20_000 {
-            let s = k as f64 * 1e-3;
-            let a = Vector3::new(
-                0.1 + 0.3 * s.sin(),
-                0.2 * (0.7 * s).cos(),
-                wrap(0.3 + 5.0 * s),
-            );
-            let got = t.update(&attitude(&a));
-            let want = angles(&attitude(&a), 5.0 * DEG).unwrap();
-            for i in 0..3 {
-                worst = worst.max(wrap(got[i] - want[i]).abs());
-                assert!(got[i] > -PI && got[i] <= PI);
-            }
-        }
-        assert!(worst < 1e-13, "{worst}");
-        // A jump larger than the series handles falls back to atan2.
-        let a = Vector3::new(1.0, -0.5, -2.0);
-        let got = t.update(&attitude(&a));
-        assert!((got - a).norm() < 1e-14);
-    }
 
     #[test]
     fn round_is_the_library_round() {
@@ -483,7 +348,11 @@ mod tests {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
         let noise = s.draw_noise(&mut rng);
         assert_eq!(noise, Vector3::zeros());
-        let r = s.read(&Vector3::new(10.2 * ARCSEC, 0.0, PI - 0.1 * ARCSEC), &noise);
+        let r = Readout {
+            angles: TrueAngles::Known(Vector3::new(10.2 * ARCSEC, 0.0, PI - 0.1 * ARCSEC)),
+            error: s.error(&noise),
+        }
+        .read();
         assert!((r.x / ARCSEC - 11.0).abs() < 1e-9);
         assert!((r.y / ARCSEC + 2.0).abs() < 1e-9);
         // π − 0.1″ quantises to a multiple of 0.5″, close to ±π.

@@ -2,13 +2,12 @@
 //! path ([`crate::plant::Plant::step`]).
 //!
 //! Every operation is the IEEE operation of each lane, so results are bit for bit those
-//! of the same scalar expressions; writing the quaternion products and the gimbal-angle
-//! tracker as pairs of lanes (with their different signs and permutations) keeps the
-//! paired arithmetic in one place. (An SSE2-intrinsics version of these lanes was measured
+//! of the same scalar expressions; writing the quaternion products as pairs of lanes (with
+//! their different signs and permutations) keeps the paired arithmetic in one place. (An SSE2-intrinsics version of these lanes was measured
 //! and gave no gain beyond the noise of this machine, so the plain arrays stay.)
 
 use nalgebra::{Quaternion, UnitQuaternion};
-use std::ops::{Add, Div, Mul, Sub};
+use std::ops::{Add, Mul, Sub};
 
 mod imp {
     /// Two `f64` lanes, `lo` and `hi`.
@@ -54,18 +53,6 @@ mod imp {
             Self([self.0[1], self.0[0]])
         }
 
-        /// `(self.hi, other.lo)`.
-        #[inline(always)]
-        pub(crate) fn hi_lo(self, other: Self) -> Self {
-            Self([self.0[1], other.0[0]])
-        }
-
-        /// `(self.lo, other.lo)`.
-        #[inline(always)]
-        pub(crate) fn lo_lo(self, other: Self) -> Self {
-            Self([self.0[0], other.0[0]])
-        }
-
         /// `(lo, −hi)`.
         #[inline(always)]
         pub(crate) fn neg_hi(self) -> Self {
@@ -83,23 +70,6 @@ mod imp {
         pub(crate) fn neg(self) -> Self {
             Self([-self.0[0], -self.0[1]])
         }
-
-        #[inline(always)]
-        pub(crate) fn abs(self) -> Self {
-            Self([self.0[0].abs(), self.0[1].abs()])
-        }
-
-        /// Both lanes `< 0` (false for NaN).
-        #[inline(always)]
-        pub(crate) fn both_negative(self) -> bool {
-            (self.0[0] < 0.0) & (self.0[1] < 0.0)
-        }
-
-        /// Each lane wrapped once towards (−π, π] ([`crate::gimbal`]'s `wrap_near`).
-        #[inline(always)]
-        pub(crate) fn wrap_near(self) -> Self {
-            Self(self.0.map(super::wrap_near_scalar))
-        }
     }
 
     #[inline(always)]
@@ -116,27 +86,9 @@ mod imp {
     pub(super) fn mul(a: F2, b: F2) -> F2 {
         F2([a.0[0] * b.0[0], a.0[1] * b.0[1]])
     }
-
-    #[inline(always)]
-    pub(super) fn div(a: F2, b: F2) -> F2 {
-        F2([a.0[0] / b.0[0], a.0[1] / b.0[1]])
-    }
 }
 
 pub(crate) use imp::F2;
-
-/// `a − τ` above π, `a + τ` at or below −π, else `a`: [`F2::wrap_near`] of one lane.
-#[inline(always)]
-pub(crate) fn wrap_near_scalar(a: f64) -> f64 {
-    let turn = if a > std::f64::consts::PI {
-        std::f64::consts::TAU
-    } else if a <= -std::f64::consts::PI {
-        -std::f64::consts::TAU
-    } else {
-        0.0
-    };
-    a - turn
-}
 
 impl Add for F2 {
     type Output = F2;
@@ -159,14 +111,6 @@ impl Mul for F2 {
     #[inline(always)]
     fn mul(self, b: F2) -> F2 {
         imp::mul(self, b)
-    }
-}
-
-impl Div for F2 {
-    type Output = F2;
-    #[inline(always)]
-    fn div(self, b: F2) -> F2 {
-        imp::div(self, b)
     }
 }
 

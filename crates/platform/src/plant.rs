@@ -38,10 +38,14 @@
 //! * `accel`: the mean specific force `C_n^p g^n` over the step (trapezoid of its end values,
 //!   error `(ω dt)² g/12`), through the accelerometer model [m/s²]; the platform sits at the
 //!   centre of the sway (no lever arm);
-//! * `gimbal`: the angle-sensor readings (outer, middle, inner) \[rad\] at the step's end.
+//! * `gimbal()`: the angle-sensor readings (outer, middle, inner) \[rad\] at the step's end,
+//!   formed when read: in servo mode the servo's angles, in stabilized mode the exact
+//!   angles of `C_p^b = C_n^b C_p^n` (three `atan2`), which a step does not spend for the
+//!   algorithms that never read the gimbals there. Gimbal lock is still tested every step,
+//!   on the middle angle's sine `(C_p^b)₀₂` (a dot product), and reported as before.
 //!
-//! The truth (attitude, misalignment, true gimbal angles) is only in [`Plant::truth`], for
-//! metrics.
+//! The truth (attitude, misalignment, true gimbal angles) is only in [`Plant::truth`] and
+//! [`Plant::attitude`], for metrics.
 //!
 //! # Random draws
 //!
@@ -62,7 +66,7 @@ use crate::frames::{
     self, HalfAngles, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
     rotation_and_axes_xyz, rotation_vector, rotation_xyz, same_bits,
 };
-use crate::gimbal::{self, AngleSensor, AngleTracker, GimbalConfig, check_lock};
+use crate::gimbal::{self, AngleSensor, GimbalConfig, Readout, TrueAngles, check_lock};
 use crate::lanes::{Left, Q2, Right};
 use crate::sensor::{AccelConfig, GyroConfig, Triad};
 use crate::servo::Servo;
@@ -71,6 +75,7 @@ use crate::units::DEG;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
 
 /// The vehicle on the pad: its attitude in n and its sway.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -199,8 +204,20 @@ pub struct Measurement {
     pub gyro: Vector3<f64>,
     /// Accelerometer outputs: mean specific force over the step, platform axes [m/s²].
     pub accel: Vector3<f64>,
-    /// Gimbal angle-sensor readings (outer, middle, inner) \[rad\], in (−π, π].
-    pub gimbal: Vector3<f64>,
+    /// The angle-sensor readings, formed when read ([`Self::gimbal`]).
+    readout: Readout,
+}
+
+impl Measurement {
+    /// Gimbal angle-sensor readings (outer, middle, inner) \[rad\], in (−π, π], at the end
+    /// of the step.
+    ///
+    /// Formed when called: in servo mode from the servo's angles; in stabilized mode from
+    /// the platform's attitude relative to the base, by three `atan2` (some 60 ns), which
+    /// a step does not spend for the algorithms that never read the gimbals there.
+    pub fn gimbal(&self) -> Vector3<f64> {
+        self.readout.read()
+    }
 }
 
 /// The plant's true state, for metrics only.
@@ -311,8 +328,6 @@ pub struct Plant {
     base_left: Left,
     /// C_n^b(t).
     base_inv: UnitQuaternion<f64>,
-    /// `base_inv` as the left factor of a product.
-    base_inv_left: Left,
     /// C_p^n(t).
     attitude: UnitQuaternion<f64>,
     mode: Mode,
@@ -338,10 +353,16 @@ pub struct Plant {
     sway_angles: Vector3<f64>,
     /// `J` of the sway angles at t.
     sway_axes: Matrix3<f64>,
-    tracker: AngleTracker,
-    /// True gimbal angles at t \[rad\].
+    /// Row 0 of `C_n^b(t)`: with column 2 of `C_p^n` it gives `sin α₁ = (C_p^b)₀₂`, the
+    /// middle gimbal angle's sine, for the lock test of a stabilized step.
+    base_row0: Vector3<f64>,
+    /// True gimbal angles at t \[rad\] in servo mode (the servo's), and at the start; in
+    /// stabilized mode they are formed from the attitude when needed ([`Self::gimbal`]).
     gimbal: Vector3<f64>,
     lock_margin: f64,
+    /// `sin(π/2 − lock_margin)`: a stabilized step is tested for lock when |sin α₁|
+    /// exceeds it.
+    lock_sin: f64,
     /// f^p(t) [m/s²].
     force: Vector3<f64>,
     gyro: Triad,
@@ -391,7 +412,6 @@ impl Plant {
             base,
             base_left: Left::of_unit(&base),
             base_inv: base.inverse(),
-            base_inv_left: Left::of_unit(&base.inverse()),
             attitude,
             mode: Mode::Stabilized,
             rate: attitude.inverse_transform_vector(&earth_rate),
@@ -406,9 +426,10 @@ impl Plant {
             sway_axes: rate_axes_xyz(&sway.angles()),
             sway_angles: sway.angles(),
             sway,
-            tracker: AngleTracker::new(&attitude_pb),
+            base_row0: row0(&base.inverse()),
             gimbal,
             lock_margin,
+            lock_sin: (FRAC_PI_2 - lock_margin).sin(),
             force: attitude.inverse_transform_vector(&Vector3::new(0.0, 0.0, gravity)),
             gyro,
             accel,
@@ -465,20 +486,34 @@ impl Plant {
         let gyro = match cmd {
             Command::Stabilized { rate } => {
                 if self.mode == Mode::Servo {
-                    self.free(before.as_ref().map_or(self.base_inv, |b| b.base_inv));
+                    self.free();
                 }
                 self.step_stabilized(rate, &draws.gyro)
             }
             Command::Servo { gimbal } => {
                 if self.mode == Mode::Stabilized {
-                    self.cage();
+                    self.cage(before.as_ref().map_or(self.base_inv, |b| b.base_inv));
                 }
                 let rate = self.step_servo(gimbal, before.as_ref());
                 self.gyro.output(&rate, &draws.gyro)
             }
         };
         self.steps += 1;
-        check_lock(self.gimbal.y, self.lock_margin)?;
+        let angles = match self.mode {
+            Mode::Servo => {
+                check_lock(self.gimbal.y, self.lock_margin)?;
+                TrueAngles::Known(self.gimbal)
+            }
+            Mode::Stabilized => {
+                if self.middle_sine().abs() > self.lock_sin {
+                    self.check_lock_stabilized()?;
+                }
+                TrueAngles::Of {
+                    attitude: self.attitude,
+                    base_inv: self.base_inv,
+                }
+            }
+        };
         let force = self.specific_force();
         let mean_force = (self.force + force) * 0.5;
         self.force = force;
@@ -486,8 +521,44 @@ impl Plant {
             t: self.time(),
             gyro,
             accel: self.accel.output(&mean_force, &draws.accel),
-            gimbal: self.angle_sensor.read(&self.gimbal, &draws.angle),
+            readout: Readout {
+                angles,
+                error: self.angle_sensor.error(&draws.angle),
+            },
         })
+    }
+
+    /// `sin α₁ = (C_p^b)₀₂ = (row 0 of C_n^b) · (column 2 of C_p^n)`, from the quaternion.
+    #[inline(always)]
+    fn middle_sine(&self) -> f64 {
+        let q = self.attitude.quaternion();
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        let column2 = Vector3::new(
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        );
+        self.base_row0.dot(&column2)
+    }
+
+    /// The lock test of a stabilized step on the middle angle itself, once its sine has
+    /// come near the limit.
+    #[cold]
+    #[inline(never)]
+    fn check_lock_stabilized(&self) -> Result<()> {
+        check_lock(self.gimbal_angles().y, self.lock_margin)
+    }
+
+    /// The true gimbal angles at t \[rad\].
+    fn gimbal_angles(&self) -> Vector3<f64> {
+        match self.mode {
+            Mode::Servo => self.gimbal,
+            Mode::Stabilized => TrueAngles::Of {
+                attitude: self.attitude,
+                base_inv: self.base_inv,
+            }
+            .angles(),
+        }
     }
 
     /// Moves the base to the sway angles `s` at the end of the step; returns the state at
@@ -504,24 +575,28 @@ impl Plant {
         self.base = self.base_nominal * q;
         self.base_left = Left::of_unit(&self.base);
         self.base_inv = self.base.inverse();
-        self.base_inv_left = Left::of_unit(&self.base_inv);
+        self.base_row0 = row0(&self.base_inv);
         self.sway_axes = j;
         before
     }
 
-    /// Servo → stabilized: the loops take over at the current attitude (`base_inv`: `C_n^b`
-    /// at the start of the step).
+    /// Servo → stabilized: the loops take over at the current attitude.
     #[cold]
     #[inline(never)]
-    fn free(&mut self, base_inv: UnitQuaternion<f64>) {
+    fn free(&mut self) {
         self.mode = Mode::Stabilized;
-        self.tracker = AngleTracker::new(&(base_inv * self.attitude));
     }
 
-    /// Stabilized → servo: the servo engages at the current gimbal angles, at rest.
+    /// Stabilized → servo: the servo engages at the current gimbal angles, at rest
+    /// (`base_inv`: `C_n^b` at the start of the step).
     #[cold]
     #[inline(never)]
-    fn cage(&mut self) {
+    fn cage(&mut self, base_inv: UnitQuaternion<f64>) {
+        self.gimbal = TrueAngles::Of {
+            attitude: self.attitude,
+            base_inv,
+        }
+        .angles();
         self.mode = Mode::Servo;
         self.servo.cage(self.gimbal);
         self.servo_halves = HalfAngles::new(&self.gimbal);
@@ -555,21 +630,17 @@ impl Plant {
             self.rate = target;
             (target, self.gyro.quantize(cmd))
         };
-        // Everything that does not depend on this step's rate is formed from the attitude
-        // at t while the rate is still being computed, so that only one product follows
-        // it on the way to the new attitude and to the gimbal angles:
-        // `C_p^n(t+dt) = [k · exp(−[Ω^n×]dt) C_p^n(t)] · exp([ω×]dt)` and
-        // `C_p^b(t+dt) = [C_n^b (k · exp(−[Ω^n×]dt) C_p^n(t))] · exp([ω×]dt)`, where
+        // What does not depend on this step's rate is formed from the attitude at t while
+        // the rate is still being computed, so that only one product follows it:
+        // `C_p^n(t+dt) = [k · exp(−[Ω^n×]dt) C_p^n(t)] · exp([ω×]dt)`, where
         // `k = (3 − |q|²)/2` is the first-order renormalisation with the norm at t: it
         // removes the norm error carried in, to second order, and the products add only
         // their own round-off, so |q| stays within a few ε of 1.
         let q = Q2::from_unit(&self.attitude);
         let renorm = 0.5 * (3.0 - q.norm_squared());
         let earth_turned = self.earth_step.mul(q).scale(renorm);
-        let in_base = self.base_inv_left.mul(earth_turned);
         let turn = Right::of(Q2::from_unit(&exp_rotation_vector(&(mean * self.dt))));
         self.attitude = turn.mul_left(earth_turned).to_unit();
-        self.gimbal = self.tracker.update_lanes(turn.mul_left(in_base));
         gyro
     }
 
@@ -630,16 +701,23 @@ impl Plant {
         mean
     }
 
-    /// The true state, for metrics only.
+    /// The true state, for metrics only (the gimbal angles are formed from the attitude in
+    /// stabilized mode: [`Self::attitude`] is the cheap accessor for a per-step metric).
     pub fn truth(&self) -> Truth {
         Truth {
             t: self.time(),
             attitude: self.attitude,
             base_attitude: self.base,
-            gimbal: self.gimbal,
+            gimbal: self.gimbal_angles(),
             servo_rate: (self.mode == Mode::Servo).then(|| self.servo.rate()),
             mode: self.mode,
         }
+    }
+
+    /// The true platform attitude `C_p^n`, for metrics only.
+    #[inline]
+    pub fn attitude(&self) -> UnitQuaternion<f64> {
+        self.attitude
     }
 
     /// Whether the plant depends on its RNG: a per-run sigma, a noise term, a random sway
@@ -683,6 +761,12 @@ impl Plant {
 
 /// A command must be finite.
 #[inline]
+/// Row 0 of the rotation matrix of `q`.
+fn row0(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    q.to_rotation_matrix().matrix().row(0).transpose()
+}
+
+#[inline(always)]
 fn check_command(cmd: &Command) -> Result<()> {
     let v = match cmd {
         Command::Stabilized { rate } => rate,
@@ -762,7 +846,7 @@ mod tests {
             let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
             assert_eq!(bits(&ma.gyro), bits(&mb.gyro), "step {k}");
             assert_eq!(bits(&ma.accel), bits(&mb.accel), "step {k}");
-            assert_eq!(bits(&ma.gimbal), bits(&mb.gimbal), "step {k}");
+            assert_eq!(bits(&ma.gimbal()), bits(&mb.gimbal()), "step {k}");
             assert!(same_bits(&a.attitude, &b.attitude), "step {k}");
         }
         // The rest step was in use at the end (the servo settled on the turned angles).

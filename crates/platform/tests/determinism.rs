@@ -60,7 +60,11 @@ fn same_seed_same_bits() {
     let a = run(&cfg, 42);
     let b = run(&cfg, 42);
     for (x, y) in a.iter().zip(&b) {
-        for (u, v) in [(x.gyro, y.gyro), (x.accel, y.accel), (x.gimbal, y.gimbal)] {
+        for (u, v) in [
+            (x.gyro, y.gyro),
+            (x.accel, y.accel),
+            (x.gimbal(), y.gimbal()),
+        ] {
             for i in 0..3 {
                 assert_eq!(u[i].to_bits(), v[i].to_bits());
             }
@@ -101,7 +105,7 @@ fn bits(run: &[Measurement]) -> Vec<[u64; 10]> {
                 m.t, m.gyro.x, m.gyro.y, m.gyro.z, m.accel.x, m.accel.y, m.accel.z,
             ];
             let mut b = [0; 10];
-            for (i, x) in v.iter().chain(m.gimbal.iter()).enumerate() {
+            for (i, x) in v.iter().chain(m.gimbal().iter()).enumerate() {
                 b[i] = x.to_bits();
             }
             b

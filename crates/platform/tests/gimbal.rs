@@ -91,7 +91,7 @@ fn lock_is_an_error_from_the_plant_in_both_modes() {
     let err = loop {
         match p.step(&cmd, &mut rng) {
             Ok(m) => {
-                assert!(m.gimbal.y.abs() <= 85.0 * DEG);
+                assert!(m.gimbal().y.abs() <= 85.0 * DEG);
                 ok_steps += 1;
             }
             Err(e) => break e,
@@ -104,8 +104,9 @@ fn lock_is_an_error_from_the_plant_in_both_modes() {
 
 #[test]
 fn plant_gimbal_angles_match_the_conversion() {
-    // In stabilized mode the plant tracks the angles incrementally; they must agree with the
-    // exact conversion of its attitude relative to the base, while the platform turns.
+    // In stabilized mode the plant forms the readings from its attitude when they are read:
+    // they are the exact conversion of its attitude relative to the base, while the
+    // platform turns.
     let mut cfg = perfect(3.0, -2.0, 40.0);
     cfg.base.heading_deg = 20.0;
     cfg.base.pitch_deg = 5.0;
@@ -117,8 +118,6 @@ fn plant_gimbal_angles_match_the_conversion() {
         let m = p.step(&cmd, &mut rng).unwrap();
         let t = p.truth();
         let exact = gimbal::angles(&(t.base_attitude.inverse() * t.attitude), MARGIN).unwrap();
-        for i in 0..3 {
-            assert!(wrapped_diff(m.gimbal[i], exact[i]) < 1e-12, "{i}");
-        }
+        assert_eq!(m.gimbal(), exact);
     }
 }

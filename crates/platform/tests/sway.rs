@@ -79,7 +79,7 @@ fn stabilized_mode_isolates_the_platform() {
     for _ in 0..1000 {
         let rate = p.truth().attitude.inverse_transform_vector(&omega);
         let m = p.step(&Command::Stabilized { rate }, &mut rng).unwrap();
-        max_gimbal = max_gimbal.max((m.gimbal - start.gimbal).amax());
+        max_gimbal = max_gimbal.max((m.gimbal() - start.gimbal).amax());
         // The gyros read the command, not the sway.
         assert!((m.gyro - rate).norm() < 1e-18);
     }
