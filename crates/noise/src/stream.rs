@@ -246,16 +246,16 @@ impl Flicker {
         // Four independent partial sums (the section arrays are padded to a multiple of
         // four with p = r = 0): no serial dependency through the sum, so it vectorises.
         let mut acc = [0.0; LANES];
-        for ((s, p), r) in self
-            .s
-            .chunks_exact_mut(LANES)
-            .zip(self.p.chunks_exact(LANES))
-            .zip(self.r.chunks_exact(LANES))
-        {
+        let s = self.s.as_chunks_mut::<LANES>().0;
+        let (p, r) = (self.p.as_chunks::<LANES>().0, self.r.as_chunks::<LANES>().0);
+        for ((s, p), r) in s.iter_mut().zip(p).zip(r) {
+            // The new states formed whole, then stored: element-wise stores read back
+            // as vectors would stall store-to-load forwarding.
+            let new: [f64; LANES] = std::array::from_fn(|j| p[j] * s[j] + x);
             for j in 0..LANES {
-                s[j] = p[j] * s[j] + x;
-                acc[j] += r[j] * s[j];
+                acc[j] += r[j] * new[j];
             }
+            *s = new;
         }
         self.c * (self.d * x + acc.iter().sum::<f64>())
     }
