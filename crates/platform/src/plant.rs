@@ -562,8 +562,9 @@ impl Plant {
     }
 
     /// Moves the base to the sway angles `s` at the end of the step; returns the state at
-    /// its start.
-    #[inline]
+    /// its start. Out of line: inlined, the optimiser hoisted its `sin_cos` out of the
+    /// moving-base branch, and a static base paid for three of them every step.
+    #[inline(never)]
     fn advance_sway(&mut self, s: &Vector3<f64>) -> SwayBefore {
         let before = SwayBefore {
             angles: self.sway_angles,
