@@ -169,7 +169,7 @@ impl GimbalConfig {
 }
 
 /// The three angle sensors in SI.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(crate) struct AngleSensor {
     /// No bias, noise or quantisation: a reading is the true angle.
     ideal: bool,

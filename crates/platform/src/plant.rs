@@ -485,9 +485,8 @@ impl Plant {
         };
         let gyro = match cmd {
             Command::Stabilized { rate } => {
-                if self.mode == Mode::Servo {
-                    self.free();
-                }
+                // Servo → stabilized (freeing): the loops take over at the current attitude.
+                self.mode = Mode::Stabilized;
                 self.step_stabilized(rate, &draws.gyro)
             }
             Command::Servo { gimbal } => {
@@ -579,13 +578,6 @@ impl Plant {
         self.base_row0 = row0(&self.base_inv);
         self.sway_axes = j;
         before
-    }
-
-    /// Servo → stabilized: the loops take over at the current attitude.
-    #[cold]
-    #[inline(never)]
-    fn free(&mut self) {
-        self.mode = Mode::Stabilized;
     }
 
     /// Stabilized → servo: the servo engages at the current gimbal angles, at rest
