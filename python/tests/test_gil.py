@@ -52,7 +52,7 @@ def test_montecarlo_releases_the_gil():
     rate = _baseline_rate()
     # About 1 s of work on one worker thread, leaving a core to the counter.
     s = pyalign.Scenario.preset("paper").replace(
-        runs=16, cases=["white", "red"], algorithms=["two_stage", "optimization"]
+        runs=64, cases=["white", "red"], algorithms=["two_stage", "optimization"]
     )
     result = {}
     counted, elapsed = _progress_during(lambda: result.update(pyalign.montecarlo(s, threads=1)))
