@@ -4,7 +4,7 @@
 //! whole simulation step (plant, sensors, algorithm, metrics) in raw draws.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_align::run::run;
+use gyroalign_align::run;
 use gyroalign_align::{AlgorithmConfig, Site};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::{RngExt, SeedableRng};

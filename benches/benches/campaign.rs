@@ -3,8 +3,8 @@
 //! (target ≥ 1.8 on two cores).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_align::campaign::Campaign;
-use gyroalign_align::scenario;
+use gyroalign_align::Campaign;
+use gyroalign_align::montecarlo::scenario;
 use std::hint::black_box;
 
 fn throughput(c: &mut Criterion) {

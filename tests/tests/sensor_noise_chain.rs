@@ -3,7 +3,7 @@
 //! A plant at rest, caged (servo mode, gimbals held), whose gyros and accelerometers carry
 //! the scenario's noise terms (human units, `gyroalign_platform::sensor`), is logged for
 //! one hour at 100 Hz as the CSV a user would give `montecarlo --imu-log` (°/h and g
-//! columns). `gyroalign_align::imu_log::identify_log` must give back the noise that went
+//! columns). `gyroalign_align::identify_log` must give back the noise that went
 //! in, per axis and for the triads' configs.
 //!
 //! Tolerances (statistics of the one-hour record; the spreads were measured over 12–16
@@ -19,7 +19,7 @@
 //! The Earth rate and gravity in the outputs are constants (the servo holds the platform
 //! fixed on a static base): the Allan deviation does not see them.
 
-use gyroalign_align::imu_log::{AccelUnit, GyroUnit, identify_log};
+use gyroalign_align::{AccelUnit, GyroUnit, identify_log};
 use gyroalign_noise::NoiseModel;
 use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use gyroalign_platform::units::{

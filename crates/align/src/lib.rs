@@ -1,147 +1,46 @@
-//! Alignment algorithms for a gimbaled inertial platform, their metrics, and the Monte
-//! Carlo engine.
+//! Alignment algorithms for a gimbaled inertial platform, the Monte Carlo engine that runs
+//! them, and the reports of its campaigns.
 //!
-//! Every algorithm sees only what a real one sees — the plant's [`Measurement`]s (sensor
-//! outputs and gimbal angle-sensor readings), its own clock, and the [`Site`] it was told
-//! (latitude, gravity, Earth rate: known geodetically at a launch pad) — and answers with a
-//! [`Command`] for the next step. The truth (the misalignment φ) is seen only by
-//! [`metrics`], through [`run`].
+//! The crate is cut in three layers, each a folder; a layer imports only from the layers
+//! below it (and from `gyroalign_platform`, `gyroalign_noise`):
 //!
-//! | algorithm | mode | source |
-//! |---|---|---|
-//! | [`two_stage`] | stabilized | the paper's classical algorithm, eqs. 11–17: leveling, then gyrocompassing |
-//! | `optimization` | servo | the paper's proposal, eqs. 18–20: gradient / conjugate-gradient search on averaged readings |
-//! | `analytic` | servo | average, solve the attitude in one shot (TRIAD), rotate there, refine once |
-//! | `kalman` | stabilized | zero-velocity Kalman filter with closed-loop torquing, optional two-position schedule |
+//! | layer | what lives there |
+//! |---|---|
+//! | [`algorithms`] | the [`Algorithm`] trait, the [`Site`] an algorithm is told, [`Marker`], the four algorithms and their configs ([`AlgorithmConfig`]) |
+//! | [`montecarlo`] | [`Scenario`], [`Campaign`] and its jobs, the run loop, metrics, run records, the campaign folder |
+//! | [`report`] | [`Summary`] statistics, the paper's Tables 2–5, the CSV and JSON files |
 //!
-//! Conventions are those of `gyroalign_platform::frames`: n = ENU, the aligned platform
-//! along E, N, U, misalignment φ with `C_p^n = exp([φ×])`, pitch = φ_E, roll = φ_N,
-//! heading = φ_U.
+//! The `montecarlo` binary (feature `cli`, on by default) sits on top; `pyalign` is the
+//! other front end, over the same API. Every public item is re-exported here, flat, so
+//! that a file moving between layers is not an API break.
+//!
+//! Every algorithm sees only what a real one sees — the plant's [`Measurement`]s, its own
+//! clock and the [`Site`] — and answers with a [`Command`]; the truth (the misalignment φ)
+//! is seen only by the metrics. Conventions are those of `gyroalign_platform::frames`:
+//! n = ENU, `C_p^n = exp([φ×])`, pitch = φ_E, roll = φ_N, heading = φ_U.
 
 #![warn(missing_docs)]
 
-pub mod algorithm;
-pub mod analytic;
-mod caged;
-pub mod campaign;
-pub mod cg;
+pub mod algorithms;
 mod error;
-pub mod imu_log;
-pub mod kalman;
-pub mod metrics;
-pub mod optimization;
-pub mod output;
-pub mod paper;
-pub mod run;
-pub mod scenario;
-pub mod summary;
-pub mod two_stage;
+pub mod montecarlo;
+pub mod report;
 
-pub use algorithm::AlgorithmConfig;
+pub use algorithms::analytic::{Analytic, AnalyticConfig, Solver};
+pub use algorithms::cg::BetaRule;
+pub use algorithms::kalman::{Kalman, KalmanConfig, KalmanSensors};
+pub use algorithms::optimization::{JacobianForm, Optimization, OptimizationConfig};
+pub use algorithms::two_stage::{GyrocompassGains, LevelingGains, TwoStage, TwoStageConfig};
+pub use algorithms::{
+    Algorithm, AlgorithmConfig, EARTH_RADIUS, MAX_GYROCOMPASS_LATITUDE_DEG, Marker, Site,
+};
 pub use error::{AlignError, Result};
 pub use gyroalign_platform::{Command, Measurement};
-
-use gyroalign_platform::PlantConfig;
-use nalgebra::Vector3;
-
-/// Mean Earth radius used by the leveling loops' `V/R` terms (paper eq. 11) \[m\]
-/// (IUGG mean radius `R₁ = (2a + b)/3` of WGS-84).
-pub const EARTH_RADIUS: f64 = 6_371_008.8;
-
-/// Gyrocompassing needs the horizontal Earth rate `Ω cos L`; beyond this latitude \[deg\]
-/// the algorithms refuse to run. At 80° `Ω cos L` = 2.6 °/h and the heading error from a
-/// given east-gyro error is 5.8 times the equator's (3.6 times 52° N's).
-pub const MAX_GYROCOMPASS_LATITUDE_DEG: f64 = 80.0;
-
-/// What an algorithm is told before it starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Site {
-    /// Time step \[s\].
-    pub dt: f64,
-    /// Latitude L \[rad\].
-    pub latitude: f64,
-    /// Gravity g at the site \[m/s²\].
-    pub gravity: f64,
-    /// Earth rate Ω \[rad/s\].
-    pub earth_rate: f64,
-    /// Gimbal lock margin \[rad\] (the algorithm must not command closer to lock).
-    pub lock_margin: f64,
-}
-
-impl Site {
-    /// The site an algorithm is told for a plant built from `cfg` (the same latitude,
-    /// gravity model and step: the pad is surveyed).
-    pub fn from_plant(cfg: &PlantConfig) -> Self {
-        Self {
-            dt: cfg.dt_s,
-            latitude: cfg.site.latitude(),
-            gravity: cfg.site.gravity(),
-            earth_rate: gyroalign_platform::earth::EARTH_RATE,
-            lock_margin: cfg.gimbal.lock_margin_deg.to_radians(),
-        }
-    }
-
-    /// `Ω^n = Ω (0, cos L, sin L)` \[rad/s\].
-    pub fn earth_rate_n(&self) -> Vector3<f64> {
-        self.earth_rate * Vector3::new(0.0, self.latitude.cos(), self.latitude.sin())
-    }
-
-    /// `Ω cos L` \[rad/s\].
-    pub fn omega_north(&self) -> f64 {
-        self.earth_rate * self.latitude.cos()
-    }
-
-    /// Errors unless gyrocompassing is possible here (|L| ≤
-    /// [`MAX_GYROCOMPASS_LATITUDE_DEG`]); `who` names the algorithm in the message.
-    pub fn require_gyrocompass(&self, who: &str) -> Result<()> {
-        let deg = self.latitude.to_degrees();
-        if deg.abs() <= MAX_GYROCOMPASS_LATITUDE_DEG {
-            Ok(())
-        } else {
-            Err(AlignError::invalid(
-                "site.latitude_deg",
-                deg,
-                format!(
-                    "{who} needs gyrocompassing, which is impossible this close to a pole: |latitude| must be <= {MAX_GYROCOMPASS_LATITUDE_DEG}°"
-                ),
-            ))
-        }
-    }
-}
-
-/// Where an algorithm is in its schedule, for time-series markers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Marker {
-    /// Stage index; its meaning is the algorithm's `STAGES[stage]`.
-    pub stage: u8,
-    /// Iteration (optimization, analytic) or filter update count (kalman); 0 otherwise.
-    pub iteration: u32,
-}
-
-/// An alignment algorithm: measurements in, commands out.
-pub trait Algorithm {
-    /// Stage names, indexed by [`Marker::stage`].
-    fn stages(&self) -> &'static [&'static str];
-    /// The first command, before any measurement.
-    fn start(&mut self) -> Command;
-    /// The next command, given the measurement at the end of the last step.
-    fn step(&mut self, m: &Measurement) -> Command;
-    /// Where the algorithm is now.
-    fn marker(&self) -> Marker;
-    /// The time the algorithm declared itself aligned (its own stop rule), if it has.
-    fn aligned_at(&self) -> Option<f64> {
-        None
-    }
-    /// The azimuth (about Up, counter-clockwise) of the orientation the algorithm aligns the
-    /// platform to \[rad\]: 0 (the platform along E, N, U) unless it turns the platform on
-    /// purpose, as the two-position schedule does. The misalignment is measured from
-    /// `R_U(reference_azimuth)`.
-    fn reference_azimuth(&self) -> f64 {
-        0.0
-    }
-    /// The algorithm's own 1-σ of its misalignment estimate `[pitch, roll, heading]`
-    /// \[rad\], if it has one (the Kalman filter's covariance).
-    fn reported_sigma(&self) -> Option<Vector3<f64>> {
-        None
-    }
-}
+pub use montecarlo::campaign::{Campaign, RunRecord, TRACE_EVERY, shard_range};
+pub use montecarlo::imu_log::{AccelUnit, GyroUnit, LogNoise, identify_log};
+pub use montecarlo::metrics::{
+    CHANNELS, ChannelMetrics, MetricsTracker, RunMetrics, Steady, white_noise_bound,
+};
+pub use montecarlo::run::{ARCMIN_PER_RAD, RunOutcome, Trace, error_arcmin, run, run_together};
+pub use montecarlo::scenario::{MAX_RUNS, MAX_STEPS, NoiseCase, PAPER_LEVELS, PRESETS, Scenario, preset};
+pub use report::summary::{ChannelSummary, GroupSummary, Stats, Summary, runs_csv, summarize};

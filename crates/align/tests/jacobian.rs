@@ -1,7 +1,7 @@
 //! The Jacobian of paper eq. 20 (the six readings against a rotation of the platform)
 //! against central finite differences, over random attitudes.
 
-use gyroalign_align::optimization::jacobian;
+use gyroalign_align::algorithms::optimization::jacobian;
 use gyroalign_platform::frames::exp_rotation_vector;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;

@@ -4,8 +4,8 @@
 
 mod common;
 use common::*;
-use gyroalign_align::kalman::{Kalman, KalmanConfig, KalmanSensors};
-use gyroalign_align::run::{ARCMIN_PER_RAD, error_arcmin, run};
+use gyroalign_align::{Kalman, KalmanConfig, KalmanSensors};
+use gyroalign_align::{ARCMIN_PER_RAD, error_arcmin, run};
 use gyroalign_align::{Algorithm, Site};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;

@@ -28,7 +28,7 @@ fn small_scenario(dir: &Path, runs: usize, duration_s: f64) -> PathBuf {
     let o = mc(&["--print-preset"]);
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
-    let mut s = gyroalign_align::scenario::Scenario::from_toml(&text).unwrap();
+    let mut s = gyroalign_align::Scenario::from_toml(&text).unwrap();
     s.runs = runs;
     s.duration_s = duration_s;
     let p = dir.join("small.toml");
@@ -334,7 +334,7 @@ fn an_imu_log_becomes_the_noise_case() {
     ];
     let o = mc(&[&imu[..], &["--print-preset"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s = gyroalign_align::scenario::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap())
+    let s = gyroalign_align::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap())
         .unwrap();
     assert_eq!(s.noise_cases.len(), 1);
     let c = &s.noise_cases[0];

@@ -4,8 +4,8 @@
 
 mod common;
 use common::*;
-use gyroalign_align::run::{ARCMIN_PER_RAD, Trace};
-use gyroalign_align::two_stage::{TwoStage, TwoStageConfig};
+use gyroalign_align::{ARCMIN_PER_RAD, Trace};
+use gyroalign_align::{TwoStage, TwoStageConfig};
 use gyroalign_align::{EARTH_RADIUS, Site};
 use gyroalign_platform::PlantConfig;
 use gyroalign_platform::frames::PitchRollHeading;

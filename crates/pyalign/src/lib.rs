@@ -45,15 +45,15 @@ mod _pyalign {
 
     /// Names of the built-in scenarios (Scenario.preset).
     #[pymodule_export]
-    const PRESETS: [&str; 2] = gyroalign_align::scenario::PRESETS;
+    const PRESETS: [&str; 2] = gyroalign_align::PRESETS;
 
     /// Plant steps per sample of the trajectories a campaign keeps (montecarlo "traces").
     #[pymodule_export]
-    const TRACE_EVERY: usize = gyroalign_align::campaign::TRACE_EVERY;
+    const TRACE_EVERY: usize = gyroalign_align::TRACE_EVERY;
 
     /// Arcminutes per radian.
     #[pymodule_export]
-    const ARCMIN_PER_RAD: f64 = gyroalign_align::run::ARCMIN_PER_RAD;
+    const ARCMIN_PER_RAD: f64 = gyroalign_align::ARCMIN_PER_RAD;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

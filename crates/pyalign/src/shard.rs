@@ -16,8 +16,8 @@
 use crate::args;
 use crate::error::{Error, Result, invalid};
 use crate::sim::{Scenario, campaign_result, thread_pool, threads_arg};
-use gyroalign_align::campaign::{self, Campaign, RunRecord};
-use gyroalign_align::run::Trace;
+use gyroalign_align::montecarlo::campaign::{self, Campaign, RunRecord};
+use gyroalign_align::Trace;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};

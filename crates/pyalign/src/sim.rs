@@ -2,11 +2,11 @@
 
 use crate::args;
 use crate::error::{Error, Result, invalid};
-use gyroalign_align::campaign::{Campaign, RunRecord};
-use gyroalign_align::metrics::{CHANNELS, RunMetrics};
-use gyroalign_align::run::{Trace, run as run_alignment};
-use gyroalign_align::scenario::{self, MAX_RUNS};
-use gyroalign_align::summary::summarize;
+use gyroalign_align::{Campaign, RunRecord};
+use gyroalign_align::{CHANNELS, RunMetrics};
+use gyroalign_align::{Trace, run as run_alignment};
+use gyroalign_align::montecarlo::scenario::{self, MAX_RUNS};
+use gyroalign_align::summarize;
 use gyroalign_align::{AlignError, Site};
 use gyroalign_platform::Plant;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};

@@ -2,11 +2,11 @@
 //! and write its tables. `montecarlo --help` explains every option.
 
 use clap::Parser;
-use gyroalign_align::campaign::{Campaign, RunRecord, shard_range};
-use gyroalign_align::imu_log::identify_log;
-use gyroalign_align::output::{append_journal, read_journal, write_atomic, write_traces};
-use gyroalign_align::scenario::{self, NoiseCase, Scenario};
-use gyroalign_align::summary::{runs_csv, summarize};
+use gyroalign_align::{Campaign, RunRecord, shard_range};
+use gyroalign_align::identify_log;
+use gyroalign_align::montecarlo::folder::{append_journal, read_journal, write_atomic, write_traces};
+use gyroalign_align::montecarlo::scenario::{self, NoiseCase, Scenario};
+use gyroalign_align::{runs_csv, summarize};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

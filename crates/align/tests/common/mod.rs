@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use gyroalign_align::run::{RunOutcome, Trace, run};
+use gyroalign_align::{RunOutcome, Trace, run};
 use gyroalign_align::{Algorithm, AlgorithmConfig, Site};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;

@@ -6,7 +6,7 @@
 //!
 //! Definitions (per case and algorithm, per channel):
 //! * `settle_time`: over the runs that settled (the last exit from ±tolerance; see
-//!   [`crate::metrics`]); `settled` counts them. `settle_increase_pct` is the increase of
+//!   [`crate::montecarlo::metrics`]); `settled` counts them. `settle_increase_pct` is the increase of
 //!   the mean settle time over the same algorithm's `none` case — the paper's Tables 2, 4.
 //! * `steady_std`, `steady_mean`: the mean over runs of each run's standard deviation and
 //!   mean after settling — the paper's Tables 3, 5 ("std and mean of the angles in the
@@ -16,9 +16,9 @@
 //! * `bound`: the white-noise bound of SPEC §4 over the run length for the case's white
 //!   gyro and accelerometer noise, and `final_rms / bound`.
 
-use crate::campaign::RunRecord;
-use crate::metrics::white_noise_bound;
-use crate::scenario::Scenario;
+use crate::RunRecord;
+use crate::white_noise_bound;
+use crate::Scenario;
 use gyroalign_platform::units::{DEG_PER_SQRT_H, M_PER_S_PER_SQRT_H};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
@@ -154,7 +154,7 @@ pub struct Summary {
 const CHANNELS: [&str; 3] = ["pitch", "roll", "heading"];
 
 /// The summary of a complete campaign. `records` must hold every job once, in job order
-/// (as [`crate::campaign::Campaign::run_all`] and the merge give them).
+/// (as [`crate::Campaign::run_all`] and the merge give them).
 pub fn summarize(s: &Scenario, records: &[RunRecord]) -> Summary {
     let cases = s.case_names();
     let (na, nr) = (s.algorithms.len(), s.runs);
@@ -339,7 +339,7 @@ impl Summary {
             };
         let tol = self.tolerance_arcmin;
         for alg in algs {
-            let paper = crate::paper::tables(alg);
+            let paper = super::paper::tables(alg);
             let (t_settle, t_std) = match alg {
                 "two_stage" => ("paper Table 2", "paper Table 3"),
                 "optimization" => ("paper Table 4", "paper Table 5"),

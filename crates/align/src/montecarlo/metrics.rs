@@ -8,7 +8,7 @@
 //!   sample is outside the band has **not settled** (`None`), whatever its length.
 //! * **steady state** — mean and standard deviation of the error over the samples after
 //!   settling that also lie in the steady-state window (the last third of a run, from
-//!   `steady_from`; [`crate::run::run`]): the transient's tail inside the band is not
+//!   `steady_from`; [`super::run::run`]): the transient's tail inside the band is not
 //!   steady state. `None` if not settled.
 //! * **final error** — the last sample.
 //!

@@ -14,9 +14,9 @@
 //! never leaves a half-written one. A kill can cut the journal's last line; reading it
 //! drops a line that does not parse (that run is simply done again).
 
-use crate::campaign::RunRecord;
-use crate::run::Trace;
-use crate::scenario::Scenario;
+use crate::montecarlo::campaign::RunRecord;
+use super::run::Trace;
+use crate::montecarlo::scenario::Scenario;
 use std::fmt::Write as _;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufRead, BufReader, Write};
@@ -152,10 +152,10 @@ mod tests {
     #[test]
     fn a_cut_journal_line_is_dropped() {
         let d = tempfile::tempdir().unwrap();
-        let mut s = crate::scenario::paper();
+        let mut s = crate::montecarlo::scenario::paper();
         s.runs = 1;
         s.duration_s = 1.0;
-        let c = crate::campaign::Campaign::new(s).unwrap();
+        let c = crate::montecarlo::campaign::Campaign::new(s).unwrap();
         let recs: Vec<_> = (0..3).map(|g| c.run_job(g)).collect();
         append_journal(d.path(), &recs[..2]).unwrap();
         // A kill in the middle of the third line.

@@ -1,9 +1,9 @@
 //! The four algorithms by name, for configs and the Monte Carlo engine.
 
-use crate::analytic::{Analytic, AnalyticConfig};
-use crate::kalman::{Kalman, KalmanConfig};
-use crate::optimization::{Optimization, OptimizationConfig};
-use crate::two_stage::{TwoStage, TwoStageConfig};
+use super::analytic::{Analytic, AnalyticConfig};
+use super::kalman::{Kalman, KalmanConfig};
+use super::optimization::{Optimization, OptimizationConfig};
+use super::two_stage::{TwoStage, TwoStageConfig};
 use crate::{Algorithm, Result, Site};
 use serde::{Deserialize, Serialize};
 
@@ -12,13 +12,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum AlgorithmConfig {
-    /// The paper's classical algorithm ([`crate::two_stage`]).
+    /// The paper's classical algorithm ([`super::two_stage`]).
     TwoStage(TwoStageConfig),
-    /// The paper's optimization algorithm ([`crate::optimization`]).
+    /// The paper's optimization algorithm ([`super::optimization`]).
     Optimization(OptimizationConfig),
-    /// One-shot attitude solution and refinement ([`crate::analytic`]).
+    /// One-shot attitude solution and refinement ([`super::analytic`]).
     Analytic(AnalyticConfig),
-    /// Zero-velocity Kalman filter ([`crate::kalman`]).
+    /// Zero-velocity Kalman filter ([`super::kalman`]).
     Kalman(KalmanConfig),
 }
 

@@ -20,7 +20,7 @@
 //! at the current attitude, whatever its size. The gradient is `g = Jᵣᵀ r` with `r` the
 //! three normalised residuals and `Jᵣ` their rows.
 //!
-//! **Direction (eq. 18).** `p_k = −g_k + β_k p_{k−1}`, β by any rule of [`crate::cg`]
+//! **Direction (eq. 18).** `p_k = −g_k + β_k p_{k−1}`, β by any rule of [`super::cg`]
 //! (steepest descent, Fletcher–Reeves, Polak–Ribière(+), Hestenes–Stiefel, Dai–Yuan),
 //! restarted with steepest descent every three iterations (the dimension) and whenever
 //! `p` is not a descent direction.
@@ -59,8 +59,8 @@
 //! the search moves all three angles at once; the lower gyro weight lets the tilts converge
 //! an iteration or two before the heading, as in the paper.
 
-use crate::caged::{Means, Window, turn};
-use crate::cg::{BetaRule, next_direction};
+use super::caged::{Means, Window, turn};
+use super::cg::{BetaRule, next_direction};
 use crate::error::{AlignError, Result, non_negative, positive};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use nalgebra::{Matrix3, Matrix6x3, Vector3};

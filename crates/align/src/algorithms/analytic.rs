@@ -22,7 +22,7 @@
 //! the last window: `σ_ψ = N/(Ω cos L √T)` (the east gyro's mean over T has σ = N/√T),
 //! the bound of SPEC §4 — tested over 1000 runs.
 
-use crate::caged::{Means, Window, turn};
+use super::caged::{Means, Window, turn};
 use crate::error::{Result, non_negative, positive};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use gyroalign_platform::frames::rotation_vector;

@@ -13,17 +13,17 @@
 //!
 //! The jobs of one case and run that are run together (adjacent in the job order, so any
 //! range of jobs holds whole runs but at its ends) are stepped side by side with their
-//! noise drawn once ([`crate::run::run_together`]): bit for bit what each gives alone,
+//! noise drawn once ([`super::run::run_together`]): bit for bit what each gives alone,
 //! for a fraction of the noise generation. A case whose plant has no random source at all
 //! ([`Plant::is_random`]: no noise, no per-run sigma — the paper's `none` case) has one
 //! run, whatever its RNG stream: it is computed once and its records stand for every run
 //! of the case (bit for bit what each would give). Results are collected in job order and every
-//! reduction (the [`crate::summary`]) is sequential over that order, so campaigns are
+//! reduction (the [`crate::report::summary`]) is sequential over that order, so campaigns are
 //! bit-for-bit reproducible.
 
-use crate::metrics::RunMetrics;
-use crate::run::{Member, RunOutcome, Trace, run, run_together};
-use crate::scenario::Scenario;
+use super::metrics::RunMetrics;
+use super::run::{Member, RunOutcome, Trace, run, run_together};
+use crate::montecarlo::scenario::Scenario;
 use crate::{Result, Site};
 use gyroalign_platform::Plant;
 use rand::SeedableRng;
@@ -358,7 +358,7 @@ mod tests {
 
     #[test]
     fn job_index_round_trips_and_streams_are_shared_by_algorithms() {
-        let mut s = crate::scenario::paper();
+        let mut s = crate::montecarlo::scenario::paper();
         s.runs = 3;
         let c = Campaign::new(s).unwrap();
         assert_eq!(c.jobs(), 6 * 4 * 3);
@@ -380,11 +380,11 @@ mod tests {
         // sway, angle-sensor noise), the four algorithms, a trace: the records of runs
         // stepped together (one draw for all) must equal each job run alone, bit for
         // bit, and a range cut inside a run must change nothing.
-        let mut s = crate::scenario::navigation_grade();
+        let mut s = crate::montecarlo::scenario::navigation_grade();
         s.runs = 2;
         s.duration_s = 120.0;
         s.trace_runs = 1;
-        s.algorithms = crate::scenario::paper().algorithms;
+        s.algorithms = crate::montecarlo::scenario::paper().algorithms;
         let sway = &mut s.plant.base.sway;
         sway.amplitude_deg = [0.01, 0.0, 0.02];
         sway.frequency_hz = [0.3, 0.0, 0.5];
@@ -411,7 +411,7 @@ mod tests {
 
     #[test]
     fn a_case_without_random_sources_is_run_once_for_all_its_runs() {
-        let mut s = crate::scenario::paper();
+        let mut s = crate::montecarlo::scenario::paper();
         s.runs = 3;
         s.duration_s = 60.0;
         s.trace_runs = 2;

@@ -1,6 +1,6 @@
 //! One alignment run: a plant, an algorithm, the metrics — and optionally the time series.
 
-use crate::metrics::{MetricsTracker, RunMetrics};
+use super::metrics::{MetricsTracker, RunMetrics};
 use crate::{Algorithm, AlignError, Command, Measurement, Result};
 use gyroalign_platform::frames::{rotation_vector, same_bits};
 use gyroalign_platform::{Draws, Plant};

@@ -26,7 +26,7 @@
 //! Unknown keys are errors (every table is `deny_unknown_fields`), and [`Scenario::validate`]
 //! range-checks every value, naming it by its TOML path.
 
-use crate::algorithm::AlgorithmConfig;
+use crate::AlgorithmConfig;
 use crate::error::{AlignError, Result, positive};
 use gyroalign_noise::{Color, NoiseModel};
 use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
@@ -365,7 +365,7 @@ mod tests {
 
     #[test]
     fn the_readme_example_is_a_valid_scenario() {
-        let readme = include_str!("../../../README.md");
+        let readme = include_str!("../../../../README.md");
         let start = readme
             .find("```toml\nname = \"my_sensors\"")
             .expect("the README example")

@@ -1,0 +1,130 @@
+//! The alignment algorithms: what a real one sees (the plant's [`Measurement`]s, its own
+//! clock, the surveyed [`Site`]) in, [`Command`]s out. The truth (the misalignment φ) never
+//! enters here; the Monte Carlo layer measures it.
+//!
+//! | algorithm | mode | source |
+//! |---|---|---|
+//! | [`two_stage`] | stabilized | the paper's classical algorithm, eqs. 11–17: leveling, then gyrocompassing |
+//! | [`optimization`] | servo | the paper's proposal, eqs. 18–20: gradient / conjugate-gradient search on averaged readings ([`cg`]) |
+//! | [`analytic`] | servo | average, solve the attitude in one shot (TRIAD / Wahba), rotate there, refine once |
+//! | [`kalman`] | stabilized | zero-velocity Kalman filter with closed-loop torquing, optional two-position schedule |
+//!
+//! [`AlgorithmConfig`] names them in configs and builds them. Conventions are those of
+//! `gyroalign_platform::frames`: n = ENU, misalignment φ with `C_p^n = exp([φ×])`,
+//! pitch = φ_E, roll = φ_N, heading = φ_U.
+
+pub mod analytic;
+mod caged;
+pub mod cg;
+mod config;
+pub mod kalman;
+pub mod optimization;
+pub mod two_stage;
+
+pub use config::AlgorithmConfig;
+
+use crate::error::{AlignError, Result};
+use gyroalign_platform::{Command, Measurement, PlantConfig};
+use nalgebra::Vector3;
+
+/// Mean Earth radius used by the leveling loops' `V/R` terms (paper eq. 11) \[m\]
+/// (IUGG mean radius `R₁ = (2a + b)/3` of WGS-84).
+pub const EARTH_RADIUS: f64 = 6_371_008.8;
+
+/// Gyrocompassing needs the horizontal Earth rate `Ω cos L`; beyond this latitude \[deg\]
+/// the algorithms refuse to run. At 80° `Ω cos L` = 2.6 °/h and the heading error from a
+/// given east-gyro error is 5.8 times the equator's (3.6 times 52° N's).
+pub const MAX_GYROCOMPASS_LATITUDE_DEG: f64 = 80.0;
+
+/// What an algorithm is told before it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Site {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Latitude L \[rad\].
+    pub latitude: f64,
+    /// Gravity g at the site \[m/s²\].
+    pub gravity: f64,
+    /// Earth rate Ω \[rad/s\].
+    pub earth_rate: f64,
+    /// Gimbal lock margin \[rad\] (the algorithm must not command closer to lock).
+    pub lock_margin: f64,
+}
+
+impl Site {
+    /// The site an algorithm is told for a plant built from `cfg` (the same latitude,
+    /// gravity model and step: the pad is surveyed).
+    pub fn from_plant(cfg: &PlantConfig) -> Self {
+        Self {
+            dt: cfg.dt_s,
+            latitude: cfg.site.latitude(),
+            gravity: cfg.site.gravity(),
+            earth_rate: gyroalign_platform::earth::EARTH_RATE,
+            lock_margin: cfg.gimbal.lock_margin_deg.to_radians(),
+        }
+    }
+
+    /// `Ω^n = Ω (0, cos L, sin L)` \[rad/s\].
+    pub fn earth_rate_n(&self) -> Vector3<f64> {
+        self.earth_rate * Vector3::new(0.0, self.latitude.cos(), self.latitude.sin())
+    }
+
+    /// `Ω cos L` \[rad/s\].
+    pub fn omega_north(&self) -> f64 {
+        self.earth_rate * self.latitude.cos()
+    }
+
+    /// Errors unless gyrocompassing is possible here (|L| ≤
+    /// [`MAX_GYROCOMPASS_LATITUDE_DEG`]); `who` names the algorithm in the message.
+    pub fn require_gyrocompass(&self, who: &str) -> Result<()> {
+        let deg = self.latitude.to_degrees();
+        if deg.abs() <= MAX_GYROCOMPASS_LATITUDE_DEG {
+            Ok(())
+        } else {
+            Err(AlignError::invalid(
+                "site.latitude_deg",
+                deg,
+                format!(
+                    "{who} needs gyrocompassing, which is impossible this close to a pole: |latitude| must be <= {MAX_GYROCOMPASS_LATITUDE_DEG}°"
+                ),
+            ))
+        }
+    }
+}
+
+/// Where an algorithm is in its schedule, for time-series markers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Marker {
+    /// Stage index; its meaning is the algorithm's `STAGES[stage]`.
+    pub stage: u8,
+    /// Iteration (optimization, analytic) or filter update count (kalman); 0 otherwise.
+    pub iteration: u32,
+}
+
+/// An alignment algorithm: measurements in, commands out.
+pub trait Algorithm {
+    /// Stage names, indexed by [`Marker::stage`].
+    fn stages(&self) -> &'static [&'static str];
+    /// The first command, before any measurement.
+    fn start(&mut self) -> Command;
+    /// The next command, given the measurement at the end of the last step.
+    fn step(&mut self, m: &Measurement) -> Command;
+    /// Where the algorithm is now.
+    fn marker(&self) -> Marker;
+    /// The time the algorithm declared itself aligned (its own stop rule), if it has.
+    fn aligned_at(&self) -> Option<f64> {
+        None
+    }
+    /// The azimuth (about Up, counter-clockwise) of the orientation the algorithm aligns the
+    /// platform to \[rad\]: 0 (the platform along E, N, U) unless it turns the platform on
+    /// purpose, as the two-position schedule does. The misalignment is measured from
+    /// `R_U(reference_azimuth)`.
+    fn reference_azimuth(&self) -> f64 {
+        0.0
+    }
+    /// The algorithm's own 1-σ of its misalignment estimate `[pitch, roll, heading]`
+    /// \[rad\], if it has one (the Kalman filter's covariance).
+    fn reported_sigma(&self) -> Option<Vector3<f64>> {
+        None
+    }
+}
