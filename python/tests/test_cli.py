@@ -97,3 +97,45 @@ def test_a_shard_holds_the_cli_journal_of_the_same_jobs(small, tmp_path):
     records = pyalign.run_shard(small, lo, hi).decode().splitlines()[1:]
     assert len(records) == hi - lo
     assert (out / "journal.jsonl").read_text().splitlines() == records
+
+
+def _files(folder):
+    """The result files of a campaign folder (its journal aside), by relative path."""
+    return {
+        str(p.relative_to(folder)): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and p.name not in ("journal.jsonl", "scenario.toml")
+    }
+
+
+def test_shards_cross_the_front_ends(small, tmp_path, assert_identical):
+    """Shards cut in Python merge in the CLI, and CLI shard folders merge in Python, into
+    exactly the unsharded campaign's files and result."""
+    exe = _binary()
+    s = small.replace(trace_runs=1)
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text(s.to_toml())
+
+    def cli(*args):
+        subprocess.run([str(exe), *args, "--quiet"], check=True, capture_output=True, timeout=300)
+
+    cli("--config", str(cfg), "--out", str(tmp_path / "whole"))
+    whole = _files(tmp_path / "whole")
+    assert "summary.json" in whole and any(k.startswith("traces/") for k in whole)
+
+    # Python's shards, saved as files, merged by the CLI.
+    parts = []
+    for k in (1, 2, 3):
+        p = tmp_path / f"py{k}.jsonl"
+        p.write_bytes(pyalign.run_shard(s, *pyalign.shard_range(s.jobs, k, 3)))
+        parts.append(str(p))
+    cli("--merge", *parts, "--out", str(tmp_path / "merged"))
+    assert _files(tmp_path / "merged") == whole
+
+    # The CLI's shard folders, merged by Python.
+    journals = []
+    for k in (1, 2, 3):
+        d = tmp_path / f"cli{k}"
+        cli("--config", str(cfg), "--shard", f"{k}/3", "--out", str(d))
+        journals.append((d / "journal.jsonl").read_bytes())
+    assert_identical(pyalign.merge_shards(s, journals), pyalign.montecarlo(s))

@@ -38,7 +38,7 @@ def test_merged_shards_equal_the_unsharded_campaign(traced, reference, shards, a
 def test_a_shard_is_the_same_whoever_runs_it(traced, shards):
     lo, hi = pyalign.shard_range(traced.jobs, 2, 5)
     assert pyalign.run_shard(traced, lo, hi, threads=2) == shards[1]
-    # Shards are JSON lines: a header, then one journal record per job in order.
+    # Shards are journals: a header, then one record per job in order.
     lines = shards[1].decode().splitlines()
     header = json.loads(lines[0])
     assert (header["start"], header["stop"]) == (lo, hi)
@@ -61,24 +61,36 @@ def test_incomplete_shards_are_refused(traced, shards):
         pyalign.merge_shards(traced, [])
 
 
-def test_overlapping_shards_are_refused(traced, shards):
+def test_overlapping_shards_count_each_job_once(traced, reference, shards, assert_identical):
+    # The engine's one merge rule: a job held twice counts once when both records are the
+    # same (a retried shard, overlapping ranges), and is refused when they differ.
     other = pyalign.run_shard(traced, 0, 3)
-    with pytest.raises(ValueError, match=r"shards\[\d\] = jobs 0\.\.\d+: overlaps shards\[\d\]"):
-        pyalign.merge_shards(traced, [other] + shards)
+    assert_identical(pyalign.merge_shards(traced, [other] + shards), reference)
+    lines = other.decode().splitlines()
+    lines[1] = lines[1].replace('"run":0', '"run":0,"aligned_at":1.5', 1).replace(
+        '"aligned_at":null,', "", 1
+    )
+    altered = ("\n".join(lines) + "\n").encode()
+    with pytest.raises(ValueError, match=r"shards\[\d\] and shards\[\d\] hold different records of job 0"):
+        pyalign.merge_shards(traced, [altered] + shards)
 
 
 def test_foreign_or_damaged_bytes_are_refused(traced, shards):
-    with pytest.raises(ValueError, match=r"shards\[0\]: holds the jobs of another scenario"):
+    with pytest.raises(ValueError, match=r"shards\[0\] is of another scenario"):
         pyalign.merge_shards(traced.replace(seed=1), shards)
-    with pytest.raises(ValueError, match=r"shards\[1\]: not a pyalign shard \(still zlib"):
+    with pytest.raises(ValueError, match=r"shards\[1\]: is not a gyroalign journal \(still zlib"):
         pyalign.merge_shards(traced, [shards[0], zlib.compress(shards[1])])
-    # Shard 1 (jobs 0..2: run 0 of the none case, traced) cut in its records or traces,
-    # shard 2 (untraced) cut in its header line.
+    # Cut in its records (or traces), and cut in its header line.
     cut = shards[0][: len(shards[0]) // 2]
-    with pytest.raises(ValueError, match=r"shards\[0\]: (the record of job \d+|a trace) is missing"):
+    with pytest.raises(ValueError, match=r"shards\[0\]: ends in a cut line"):
         pyalign.merge_shards(traced, [cut])
-    with pytest.raises(ValueError, match=r"shards\[0\]: not a pyalign shard \(run_shard's bytes\)"):
+    with pytest.raises(ValueError, match=r"shards\[0\]: is not a gyroalign journal \(no header line\)"):
         pyalign.merge_shards(traced, [shards[1][:20]])
+    # A record altered to claim a job of another case.
+    lines = shards[1].decode().splitlines()
+    lines[1] = lines[1].replace('"case":', '"case":9', 1)
+    with pytest.raises(ValueError, match=r"shards\[0\] holds a record of job \d+ \(case 9"):
+        pyalign.merge_shards(traced, [("\n".join(lines) + "\n").encode()])
     with pytest.raises(TypeError, match=r"shards\[0\] must be bytes"):
         pyalign.merge_shards(traced, ["text"])
     with pytest.raises(TypeError, match="not one bytes object"):

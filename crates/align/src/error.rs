@@ -22,6 +22,18 @@ pub enum AlignError {
     /// wrong type): where, and the parser's message.
     #[error("{0}")]
     Config(String),
+    /// A campaign folder, journal or shard that cannot be used as asked: which, and why
+    /// (bad input, like a bad parameter).
+    #[error("{0}")]
+    Folder(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// What failed, and the system's reason.
+        message: String,
+    },
     /// The run diverged: the attitude error became non-finite.
     #[error("the run diverged: the misalignment is not finite at t = {t_s} s")]
     Diverged {
@@ -47,6 +59,16 @@ impl AlignError {
             field: field.into(),
             value: value.to_string(),
             allowed: allowed.into(),
+        }
+    }
+}
+
+impl AlignError {
+    /// An [`AlignError::Io`] on `path`: `what` failed (e.g. "cannot write") because of `e`.
+    pub fn io(path: &std::path::Path, what: &str, e: std::io::Error) -> Self {
+        AlignError::Io {
+            path: path.display().to_string(),
+            message: format!("{what}: {e}"),
         }
     }
 }

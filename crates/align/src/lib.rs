@@ -36,11 +36,19 @@ pub use algorithms::{
 };
 pub use error::{AlignError, Result};
 pub use gyroalign_platform::{Command, Measurement};
-pub use montecarlo::campaign::{Campaign, RunRecord, TRACE_EVERY, shard_range};
+pub use montecarlo::campaign::{Campaign, TRACE_EVERY};
+pub use montecarlo::folder::CampaignFolder;
 pub use montecarlo::imu_log::{AccelUnit, GyroUnit, LogNoise, identify_log};
+pub use montecarlo::job::{Job, JobOrder, Shard};
+pub use montecarlo::journal::{Journal, merge};
 pub use montecarlo::metrics::{
     CHANNELS, ChannelMetrics, MetricsTracker, RunMetrics, Steady, white_noise_bound,
 };
-pub use montecarlo::run::{ARCMIN_PER_RAD, RunOutcome, Trace, error_arcmin, run, run_together};
-pub use montecarlo::scenario::{MAX_RUNS, MAX_STEPS, NoiseCase, PAPER_LEVELS, PRESETS, Scenario, preset};
-pub use report::summary::{ChannelSummary, GroupSummary, Stats, Summary, runs_csv, summarize};
+pub use montecarlo::record::{METRIC_COLUMNS, RUN_ID_COLUMNS, RunRecord, metric_row, run_columns};
+pub use montecarlo::run::{ARCMIN_PER_RAD, RunOutcome, error_arcmin, run, run_together};
+pub use montecarlo::scenario::{
+    MAX_RUNS, MAX_STEPS, NoiseCase, PAPER_LEVELS, PRESETS, Scenario, preset,
+};
+pub use montecarlo::trace::{TRACE_COLUMNS, TRACE_GROUPS, TRACE_WIDTH, Trace};
+pub use report::files::{outputs, runs_csv, trace_csv};
+pub use report::summary::{ChannelSummary, GroupSummary, Stats, Summary, summarize};

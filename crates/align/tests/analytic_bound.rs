@@ -5,8 +5,8 @@
 mod common;
 use common::*;
 use gyroalign_align::Site;
-use gyroalign_align::{Analytic, AnalyticConfig};
 use gyroalign_align::white_noise_bound;
+use gyroalign_align::{Analytic, AnalyticConfig};
 use gyroalign_platform::PlantConfig;
 
 #[test]

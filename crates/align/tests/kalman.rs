@@ -4,9 +4,9 @@
 
 mod common;
 use common::*;
-use gyroalign_align::{Kalman, KalmanConfig, KalmanSensors};
 use gyroalign_align::{ARCMIN_PER_RAD, error_arcmin, run};
 use gyroalign_align::{Algorithm, Site};
+use gyroalign_align::{Kalman, KalmanConfig, KalmanSensors};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;

@@ -334,8 +334,7 @@ fn an_imu_log_becomes_the_noise_case() {
     ];
     let o = mc(&[&imu[..], &["--print-preset"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s = gyroalign_align::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap())
-        .unwrap();
+    let s = gyroalign_align::Scenario::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
     assert_eq!(s.noise_cases.len(), 1);
     let c = &s.noise_cases[0];
     assert_eq!(c.name, "imu_log");

@@ -5,8 +5,8 @@
 mod common;
 use common::*;
 use gyroalign_align::{ARCMIN_PER_RAD, Trace};
-use gyroalign_align::{TwoStage, TwoStageConfig};
 use gyroalign_align::{EARTH_RADIUS, Site};
+use gyroalign_align::{TwoStage, TwoStageConfig};
 use gyroalign_platform::PlantConfig;
 use gyroalign_platform::frames::PitchRollHeading;
 
@@ -52,11 +52,12 @@ fn leveling_loop_matches_the_closed_form_second_order_response() {
             run_once(&pc, &mut alg, 30_000, 1, Some(&mut tr));
             let w0sq = k2 * site.gravity / EARTH_RADIUS;
             let phi0 = 2.0 * 60.0;
-            let worst =
-                tr.t.iter()
-                    .zip(&tr.error_arcmin)
-                    .map(|(t, e)| (e[ch] - phi0 * second_order(k1, w0sq, *t)).abs() / phi0)
-                    .fold(0.0, f64::max);
+            let worst = tr
+                .t()
+                .iter()
+                .zip(&tr.error_arcmin())
+                .map(|(t, e)| (e[ch] - phi0 * second_order(k1, w0sq, *t)).abs() / phi0)
+                .fold(0.0, f64::max);
             assert!(
                 worst < 0.01,
                 "k1 {k1} k2 {k2} channel {ch}: worst deviation {worst} of φ0"

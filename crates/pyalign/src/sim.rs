@@ -2,18 +2,17 @@
 
 use crate::args;
 use crate::error::{Error, Result, invalid};
-use gyroalign_align::{Campaign, RunRecord};
-use gyroalign_align::{CHANNELS, RunMetrics};
-use gyroalign_align::{Trace, run as run_alignment};
-use gyroalign_align::montecarlo::scenario::{self, MAX_RUNS};
-use gyroalign_align::summarize;
-use gyroalign_align::{AlignError, Site};
-use gyroalign_platform::Plant;
+use gyroalign_align::montecarlo::scenario;
+use gyroalign_align::{
+    AlignError, Campaign, Job, MAX_RUNS, METRIC_COLUMNS, RunRecord, TRACE_GROUPS, Trace,
+    metric_row, summarize,
+};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
 /// run length and tolerance (a preset, or a TOML file as the montecarlo CLI reads).
@@ -21,14 +20,33 @@ use std::path::PathBuf;
 /// Immutable: replace() returns a modified copy. Every constructor validates the scenario
 /// (unknown TOML keys and out-of-range values raise ValueError naming the key by its path).
 #[pyclass(frozen, eq, module = "pyalign._pyalign")]
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Scenario {
-    pub(crate) inner: scenario::Scenario,
+    /// The validated campaign (a scenario is validated once, as it becomes one).
+    campaign: Arc<Campaign>,
+}
+
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Self) -> bool {
+        self.campaign.scenario() == other.campaign.scenario()
+    }
+}
+
+impl Scenario {
+    /// The validated campaign of this scenario.
+    pub(crate) fn campaign(&self) -> &Campaign {
+        &self.campaign
+    }
+
+    fn inner(&self) -> &scenario::Scenario {
+        self.campaign.scenario()
+    }
 }
 
 fn validated(s: scenario::Scenario) -> Result<Scenario> {
-    s.validate()?;
-    Ok(Scenario { inner: s })
+    Ok(Scenario {
+        campaign: Arc::new(Campaign::new(s)?),
+    })
 }
 
 fn u64_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
@@ -73,9 +91,7 @@ impl Scenario {
     /// A scenario from TOML text (the montecarlo CLI's --config format).
     #[staticmethod]
     fn from_toml(text: &str) -> Result<Self> {
-        Ok(Self {
-            inner: scenario::Scenario::from_toml(text)?,
-        })
+        validated(scenario::Scenario::from_toml(text)?)
     }
 
     /// A scenario from a TOML file (str or os.PathLike). A missing or unreadable file
@@ -89,24 +105,24 @@ impl Scenario {
             ))
         })?;
         scenario::Scenario::from_toml(&text)
-            .map(|inner| Self { inner })
             .map_err(|e| match e {
                 AlignError::Config(m) => AlignError::Config(format!("{}: {m}", path.display())),
                 other => other,
             })
             .map_err(Error::from)
+            .and_then(validated)
     }
 
     /// The scenario as TOML (reads back to an equal scenario).
     fn to_toml(&self) -> String {
-        self.inner.to_toml()
+        self.inner().to_toml()
     }
 
     /// Pickling (multiprocessing, joblib, dask): through the TOML text, which reads back
     /// to an equal scenario.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Result<(Bound<'py, PyAny>, (String,))> {
         let from_toml = slf.get_type().getattr("from_toml")?;
-        Ok((from_toml, (slf.get().inner.to_toml(),)))
+        Ok((from_toml, (slf.get().inner().to_toml(),)))
     }
 
     /// A validated copy with the given fields replaced.
@@ -127,7 +143,7 @@ impl Scenario {
         cases: Option<Vec<Bound<'_, PyAny>>>,
         algorithms: Option<Vec<Bound<'_, PyAny>>>,
     ) -> Result<Self> {
-        let mut s = self.inner.clone();
+        let mut s = self.inner().clone();
         if let Some(n) = name {
             s.name = n;
         }
@@ -167,107 +183,93 @@ impl Scenario {
     /// Scenario name.
     #[getter]
     fn name(&self) -> &str {
-        &self.inner.name
+        &self.inner().name
     }
 
     /// Campaign seed.
     #[getter]
     fn seed(&self) -> u64 {
-        self.inner.seed
+        self.inner().seed
     }
 
     /// Runs per noise case and algorithm.
     #[getter]
     fn runs(&self) -> usize {
-        self.inner.runs
+        self.inner().runs
     }
 
     /// Length of each run [s].
     #[getter]
     fn duration_s(&self) -> f64 {
-        self.inner.duration_s
+        self.inner().duration_s
     }
 
     /// Settling band ± [arcmin].
     #[getter]
     fn tolerance_arcmin(&self) -> f64 {
-        self.inner.tolerance_arcmin
+        self.inner().tolerance_arcmin
     }
 
     /// Whole trajectories are kept for the first this many runs of each case and algorithm.
     #[getter]
     fn trace_runs(&self) -> usize {
-        self.inner.trace_runs
+        self.inner().trace_runs
     }
 
     /// Plant time step [s].
     #[getter]
     fn dt_s(&self) -> f64 {
-        self.inner.plant.dt_s
+        self.inner().plant.dt_s
     }
 
     /// Steps per run (duration_s / dt_s).
     #[getter]
     fn steps(&self) -> usize {
-        self.inner.steps()
+        self.inner().steps()
     }
 
     /// Noise case names, in order ("plant" alone when the scenario lists none).
     #[getter]
     fn case_names(&self) -> Vec<String> {
-        self.inner.case_names()
+        self.inner().case_names()
     }
 
     /// Algorithm names, in order ("two_stage", "optimization", "analytic", "kalman").
     #[getter]
     fn algorithm_names(&self) -> Vec<&'static str> {
-        self.inner.algorithms.iter().map(|a| a.name()).collect()
+        self.inner().algorithms.iter().map(|a| a.name()).collect()
     }
 
     /// Number of jobs: cases × algorithms × runs.
     #[getter]
-    fn jobs(&self) -> usize {
-        self.inner.case_names().len() * self.inner.algorithms.len() * self.inner.runs
+    fn jobs(&self) -> u64 {
+        self.campaign.jobs()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, seed={}, runs={}, duration_s={}, cases={:?}, algorithms={:?})",
-            self.inner.name,
-            self.inner.seed,
-            self.inner.runs,
-            self.inner.duration_s,
-            self.inner.case_names(),
+            self.inner().name,
+            self.inner().seed,
+            self.inner().runs,
+            self.inner().duration_s,
+            self.inner().case_names(),
             self.algorithm_names()
         )
     }
 }
 
-/// Names of the per-run metric columns, as in the CLI's runs.csv.
-fn metric_columns(
-    metrics: Option<&RunMetrics>,
-    aligned_at: Option<f64>,
-    reported: Option<[f64; 3]>,
-) -> Vec<(String, Option<f64>)> {
-    let mut out = vec![("aligned_at_s".to_string(), aligned_at)];
-    for (i, ch) in CHANNELS.iter().enumerate() {
-        let c = metrics.map(|m| m.channels[i]);
-        out.push((format!("{ch}_settle_s"), c.and_then(|c| c.settle_time)));
-        out.push((
-            format!("{ch}_steady_mean_arcmin"),
-            c.and_then(|c| c.steady.map(|s| s.mean)),
-        ));
-        out.push((
-            format!("{ch}_steady_std_arcmin"),
-            c.and_then(|c| c.steady.map(|s| s.std)),
-        ));
-        out.push((format!("{ch}_final_arcmin"), c.map(|c| c.final_error)));
-        out.push((
-            format!("{ch}_reported_sigma_arcmin"),
-            reported.map(|r| r[i]),
-        ));
-    }
-    out
+fn names(stages: &[&str]) -> Vec<String> {
+    stages.iter().map(|n| n.to_string()).collect()
+}
+
+/// The metric columns of a run ([`METRIC_COLUMNS`], as in the CLI's runs.csv).
+fn metric_columns(row: [Option<f64>; 16]) -> Vec<(String, Option<f64>)> {
+    METRIC_COLUMNS
+        .iter()
+        .map(|k| k.to_string())
+        .zip(row)
+        .collect()
 }
 
 /// The time series of one alignment run, sampled every `every` plant steps (and at t = 0).
@@ -302,13 +304,37 @@ fn read_only<'py, T>(a: Bound<'py, T>) -> Result<Py<T>> {
     Ok(a.unbind())
 }
 
-fn rows3<'py>(py: Python<'py>, v: &[[f64; 3]]) -> Result<Py<PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flatten().copied().collect();
-    read_only(PyArray1::from_vec(py, flat).reshape([v.len(), 3])?)
+/// The columns of trace group `name` ([`TRACE_GROUPS`]).
+fn group(name: &str) -> std::ops::Range<usize> {
+    TRACE_GROUPS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, r)| r.clone())
+        .expect("a trace group of the engine's list")
 }
 
-fn column<'py>(py: Python<'py>, v: &[[f64; 3]], i: usize) -> Result<Py<PyArray1<f64>>> {
-    read_only(PyArray1::from_vec(py, v.iter().map(|r| r[i]).collect()))
+/// Trace group `name` (three columns) as an (N, 3) array.
+fn rows3(py: Python<'_>, tr: &Trace, name: &str) -> Result<Py<PyArray2<f64>>> {
+    let cols = group(name);
+    let flat: Vec<f64> = tr
+        .rows()
+        .iter()
+        .flat_map(|r| r[cols.clone()].to_vec())
+        .collect();
+    read_only(PyArray1::from_vec(py, flat).reshape([tr.len(), 3])?)
+}
+
+/// Column `i` of the trace rows, converted.
+fn column<T: numpy::Element>(
+    py: Python<'_>,
+    tr: &Trace,
+    i: usize,
+    f: fn(f64) -> T,
+) -> Result<Py<PyArray1<T>>> {
+    read_only(PyArray1::from_vec(
+        py,
+        tr.rows().iter().map(|r| f(r[i])).collect(),
+    ))
 }
 
 struct Labels {
@@ -320,19 +346,22 @@ struct Labels {
 }
 
 fn trajectory(py: Python<'_>, tr: Trace, labels: Labels) -> Result<Trajectory> {
+    let e = group("error_arcmin").start;
+    let id = |v: f64| v;
     Ok(Trajectory {
-        t: read_only(PyArray1::from_vec(py, tr.t))?,
-        error_arcmin: rows3(py, &tr.error_arcmin)?,
-        pitch_arcmin: column(py, &tr.error_arcmin, 0)?,
-        roll_arcmin: column(py, &tr.error_arcmin, 1)?,
-        heading_arcmin: column(py, &tr.error_arcmin, 2)?,
-        gyro: rows3(py, &tr.gyro)?,
-        accel: rows3(py, &tr.accel)?,
-        gimbal: rows3(py, &tr.gimbal)?,
-        command: rows3(py, &tr.command)?,
-        servo: read_only(PyArray1::from_vec(py, tr.servo))?,
-        stage: read_only(PyArray1::from_vec(py, tr.stage))?,
-        iteration: read_only(PyArray1::from_vec(py, tr.iteration))?,
+        t: column(py, &tr, group("t").start, id)?,
+        error_arcmin: rows3(py, &tr, "error_arcmin")?,
+        pitch_arcmin: column(py, &tr, e, id)?,
+        roll_arcmin: column(py, &tr, e + 1, id)?,
+        heading_arcmin: column(py, &tr, e + 2, id)?,
+        gyro: rows3(py, &tr, "gyro")?,
+        accel: rows3(py, &tr, "accel")?,
+        gimbal: rows3(py, &tr, "gimbal")?,
+        command: rows3(py, &tr, "command")?,
+        servo: column(py, &tr, group("servo").start, |v| v != 0.0)?,
+        // Stage indices and iteration counters, stored exactly as f64.
+        stage: column(py, &tr, group("stage").start, |v| v as u8)?,
+        iteration: column(py, &tr, group("iteration").start, |v| v as u32)?,
         stage_names: labels.stage_names,
         case: labels.case,
         algorithm: labels.algorithm,
@@ -537,36 +566,30 @@ pub fn simulate(
     #[pyo3(from_py_with = run_arg)] run: usize,
     #[pyo3(from_py_with = every_arg)] every: usize,
 ) -> Result<Trajectory> {
-    let s = scenario.inner.clone();
+    let campaign = scenario.campaign();
+    let s = campaign.scenario();
     let cases = s.case_names();
     let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
     let c = args::index_or_name(case, "case", &cases)?;
     let a = args::index_or_name(algorithm, "algorithm", &algs)?;
-    let (trace, labels) = py.detach(move || -> Result<(Trace, Labels)> {
-        let campaign = Campaign::new(s)?;
-        let s = campaign.scenario();
-        let pc = s.plant_for_case(c);
-        let mut rng = campaign.rng(c, run);
-        let mut plant = Plant::new(&pc, &mut rng).map_err(AlignError::from)?;
-        let mut alg = s.algorithms[a].build(&Site::from_plant(&pc))?;
-        let mut trace = Trace::every(every);
-        let o = run_alignment(
-            &mut plant,
-            alg.as_mut(),
-            s.steps(),
-            s.tolerance_arcmin,
-            &mut rng,
-            Some(&mut trace),
-        )?;
-        let labels = Labels {
-            stage_names: alg.stages().iter().map(|n| n.to_string()).collect(),
-            case: cases[c].clone(),
-            algorithm: algs[a].clone(),
-            run,
-            metrics: metric_columns(Some(&o.metrics), o.aligned_at, o.reported_sigma_arcmin),
-        };
-        Ok((trace, labels))
-    })?;
+    let job = Job {
+        case: c,
+        run,
+        algorithm: a,
+    };
+    let mut trace = Trace::every(every);
+    let o = py.detach(|| campaign.run_one(job, Some(&mut trace)))?;
+    let labels = Labels {
+        stage_names: names(s.algorithms[a].stages()),
+        case: cases[c].clone(),
+        algorithm: algs[a].clone(),
+        run,
+        metrics: metric_columns(metric_row(
+            Some(&o.metrics),
+            o.aligned_at,
+            o.reported_sigma_arcmin,
+        )),
+    };
     trajectory(py, trace, labels)
 }
 
@@ -623,9 +646,8 @@ pub fn montecarlo<'py>(
     threads: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyDict>> {
     let threads = threads_arg(threads)?;
-    let s = scenario.inner.clone();
-    let (campaign, records) = py.detach(move || -> Result<_> {
-        let campaign = Campaign::new(s)?;
+    let campaign = scenario.campaign();
+    let records = py.detach(move || -> Result<_> {
         let pool = thread_pool(threads)?;
         // In chunks, between which this (the calling) thread takes the GIL to run Python's
         // signal handlers: Ctrl-C stops a long campaign within a chunk's time (the
@@ -638,9 +660,9 @@ pub fn montecarlo<'py>(
             records.extend(pool.install(|| campaign.run_jobs(range)));
             Python::attach(|py| py.check_signals())?;
         }
-        Ok((campaign, records))
+        Ok(records)
     })?;
-    campaign_result(py, &campaign, records)
+    campaign_result(py, campaign, records)
 }
 
 /// Jobs per worker thread between two checks for Ctrl-C in [`montecarlo`]: 64 runs of
@@ -656,7 +678,7 @@ pub(crate) fn campaign_result<'py>(
     mut records: Vec<RunRecord>,
 ) -> Result<Bound<'py, PyDict>> {
     let (json, tables) = py.detach(|| {
-        let summary = summarize(campaign.scenario(), &records);
+        let summary = summarize(campaign, &records);
         (summary.to_json(), summary.paper_tables())
     });
     let s = campaign.scenario();
@@ -700,19 +722,9 @@ pub(crate) fn campaign_result<'py>(
                 .collect(),
         )?,
     )?;
-    let table: Vec<Vec<(String, Option<f64>)>> = records
-        .iter()
-        .map(|r| metric_columns(r.metrics.as_ref(), r.aligned_at, r.reported_sigma_arcmin))
-        .collect();
-    let keys: Vec<String> = metric_columns(None, None, None)
-        .into_iter()
-        .map(|(k, _)| k)
-        .collect();
-    for (j, key) in keys.iter().enumerate() {
-        let col: Vec<f64> = table
-            .iter()
-            .map(|row| row[j].1.unwrap_or(f64::NAN))
-            .collect();
+    let table: Vec<[Option<f64>; 16]> = records.iter().map(RunRecord::metric_row).collect();
+    for (j, key) in METRIC_COLUMNS.iter().enumerate() {
+        let col: Vec<f64> = table.iter().map(|row| row[j].unwrap_or(f64::NAN)).collect();
         runs.set_item(key, PyArray1::from_vec(py, col))?;
     }
     out.set_item("runs", runs)?;
@@ -720,15 +732,13 @@ pub(crate) fn campaign_result<'py>(
     let traces = PyDict::new(py);
     for (rec, row) in records.iter_mut().zip(table) {
         if let Some(tr) = rec.trace.take() {
-            let pc = s.plant_for_case(rec.case);
-            let alg = s.algorithms[rec.algorithm].build(&Site::from_plant(&pc))?;
             let key = format!("{}-{}-{}", cases[rec.case], algs[rec.algorithm], rec.run);
             let labels = Labels {
-                stage_names: alg.stages().iter().map(|n| n.to_string()).collect(),
+                stage_names: names(s.algorithms[rec.algorithm].stages()),
                 case: cases[rec.case].clone(),
                 algorithm: algs[rec.algorithm].clone(),
                 run: rec.run,
-                metrics: row,
+                metrics: metric_columns(row),
             };
             traces.set_item(key, trajectory(py, tr, labels)?)?;
         }

@@ -44,6 +44,16 @@ impl AlgorithmConfig {
         }
     }
 
+    /// The algorithm's stage names, indexed by [`crate::Marker::stage`].
+    pub fn stages(&self) -> &'static [&'static str] {
+        match self {
+            AlgorithmConfig::TwoStage(_) => super::two_stage::STAGES,
+            AlgorithmConfig::Optimization(_) => super::optimization::STAGES,
+            AlgorithmConfig::Analytic(_) => super::analytic::STAGES,
+            AlgorithmConfig::Kalman(_) => super::kalman::STAGES,
+        }
+    }
+
     /// Checks the parameters for a plant step of `dt` \[s\].
     pub fn validate(&self, dt: f64) -> Result<()> {
         match self {

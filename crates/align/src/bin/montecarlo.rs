@@ -2,16 +2,15 @@
 //! and write its tables. `montecarlo --help` explains every option.
 
 use clap::Parser;
-use gyroalign_align::{Campaign, RunRecord, shard_range};
-use gyroalign_align::identify_log;
-use gyroalign_align::montecarlo::folder::{append_journal, read_journal, write_atomic, write_traces};
-use gyroalign_align::montecarlo::scenario::{self, NoiseCase, Scenario};
-use gyroalign_align::{runs_csv, summarize};
+use gyroalign_align::montecarlo::folder;
+use gyroalign_align::{
+    AlignError, Campaign, CampaignFolder, NoiseCase, Scenario, Shard, identify_log, outputs,
+    preset, summarize,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// Monte Carlo simulation of the autonomous initial alignment of a gimbaled inertial
 /// platform. With no arguments it runs the paper's experiment (noise cases none, white,
@@ -47,8 +46,8 @@ struct Cli {
     /// folders afterwards with --merge to get exactly the unsharded result.
     #[arg(long, value_name = "K/N", conflicts_with = "merge")]
     shard: Option<String>,
-    /// Merge the folders of finished shards into --out (summary identical to an unsharded
-    /// campaign).
+    /// Merge finished shards into --out (summary identical to an unsharded campaign): their
+    /// folders, or journal files (e.g. pyalign.run_shard's bytes saved to a file).
     #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["config", "preset", "resume"])]
     merge: Vec<PathBuf>,
     /// Finish the interrupted campaign in --out, keeping every run already done.
@@ -94,25 +93,14 @@ fn bad(msg: impl Into<String>) -> Fail {
     Fail(2, msg.into())
 }
 
-fn io_fail(what: &str, path: &Path, e: std::io::Error) -> Fail {
-    Fail(1, format!("{what} {}: {e}", path.display()))
-}
-
-fn parse_shard(s: &str) -> Result<(u64, u64), Fail> {
-    let err = || {
-        bad(format!(
-            "--shard = {s}: must be K/N with 1 <= K <= N, e.g. 2/3"
-        ))
-    };
-    let (k, n) = s.split_once('/').ok_or_else(err)?;
-    let (k, n): (u64, u64) = (
-        k.trim().parse().map_err(|_| err())?,
-        n.trim().parse().map_err(|_| err())?,
-    );
-    if k == 0 || n == 0 || k > n {
-        return Err(err());
+impl From<AlignError> for Fail {
+    fn from(e: AlignError) -> Self {
+        let code = match e {
+            AlignError::Io { .. } => 1,
+            _ => 2,
+        };
+        Fail(code, e.to_string())
     }
-    Ok((k, n))
 }
 
 fn load_scenario(path: &Path) -> Result<Scenario, Fail> {
@@ -140,6 +128,11 @@ fn prepare_out(dir: &Path) -> Result<(), Fail> {
         })
 }
 
+/// The default output folder of a campaign.
+fn default_out(s: &Scenario) -> PathBuf {
+    PathBuf::from("montecarlo-out").join(format!("{}-seed{}", s.name, s.seed))
+}
+
 fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     let target = if !quiet && std::io::stderr().is_terminal() {
         ProgressDrawTarget::stderr()
@@ -155,22 +148,141 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Writes the result files of a complete set of records and prints the tables.
-fn finish(dir: &Path, s: &Scenario, recs: &[RunRecord], quiet: bool) -> Result<(), Fail> {
-    let sum = summarize(s, recs);
-    for (name, text) in [
-        ("runs.csv", runs_csv(s, recs)),
-        ("summary.csv", sum.to_csv()),
-        ("summary.json", sum.to_json()),
-    ] {
-        let p = dir.join(name);
-        write_atomic(&p, &text).map_err(|e| io_fail("cannot write", &p, e))?;
+/// Replaces the scenario's noise cases by the one identified from `--imu-log`.
+fn apply_imu_log(cli: &Cli, path: &Path, s: &mut Scenario) -> Result<(), Fail> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("--imu-log = {}: cannot read: {e}", path.display())))?;
+    let gyro = cli.gyro_unit.parse().map_err(|e| bad(format!("--{e}")))?;
+    let accel = cli.accel_unit.parse().map_err(|e| bad(format!("--{e}")))?;
+    let id = identify_log(&text, cli.imu_rate, gyro, accel)
+        .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    if !cli.quiet {
+        eprintln!(
+            "montecarlo: {}: {} samples at {} Hz identified:",
+            path.display(),
+            id.samples,
+            id.rate_hz
+        );
+        eprintln!(
+            "  gyro  N {:.3e} °/√h  B {:.3e} °/h  K {:.3e} °/h/√h   accel  N {:.3e} m/s/√h  B {:.3e} µg  K {:.3e} µg/√h",
+            id.gyro.arw_deg_per_sqrt_h,
+            id.gyro.bias_instability_deg_per_h,
+            id.gyro.rrw_deg_per_h_per_sqrt_h,
+            id.accel.vrw_m_per_s_per_sqrt_h,
+            id.accel.bias_instability_ug,
+            id.accel.accel_random_walk_ug_per_sqrt_h
+        );
     }
-    if !quiet {
-        println!("{}", sum.paper_tables());
-        println!("\nresults in {}", dir.display());
+    s.noise_cases = vec![NoiseCase {
+        name: "imu_log".into(),
+        gyro: id.gyro,
+        accel: id.accel,
+    }];
+    Ok(())
+}
+
+/// The campaign asked for: a file or a preset, an IMU log's noise, `--runs` and `--seed`.
+fn resolve_campaign(cli: &Cli) -> Result<Campaign, Fail> {
+    let mut s = match &cli.config {
+        Some(p) => load_scenario(p)?,
+        None => {
+            preset(cli.preset.as_deref().unwrap_or("paper")).map_err(|e| bad(format!("--{e}")))?
+        }
+    };
+    if let Some(p) = &cli.imu_log {
+        apply_imu_log(cli, p, &mut s)?;
+    }
+    if let Some(r) = cli.runs {
+        s.runs = r;
+    }
+    if let Some(seed) = cli.seed {
+        s.seed = seed;
+    }
+    Campaign::new(s).map_err(|e| {
+        let runs_flag = cli.runs.is_some()
+            && matches!(&e, AlignError::InvalidParameter { field, .. } if field == "runs");
+        bad(if runs_flag {
+            format!("--{e}")
+        } else {
+            e.to_string()
+        })
+    })
+}
+
+/// Runs what is left of the folder's campaign, with a progress bar and a rate at the end.
+fn run(folder: &mut CampaignFolder, cli: &Cli) -> Result<(), Fail> {
+    let c = folder.campaign();
+    let s = c.scenario();
+    let todo = folder.todo();
+    if !cli.quiet {
+        if folder.dropped() > 0 {
+            eprintln!(
+                "montecarlo: {} journal lines were cut or malformed; their runs are done again",
+                folder.dropped()
+            );
+        }
+        eprintln!(
+            "montecarlo: scenario {} seed {}: {} noise cases × {} algorithms × {} runs of {} s{}; {todo} runs to do, writing to {}",
+            s.name,
+            s.seed,
+            s.case_names().len(),
+            s.algorithms.len(),
+            s.runs,
+            s.duration_s,
+            folder
+                .shard()
+                .map_or(String::new(), |k| format!(" (shard {k})")),
+            folder.dir().display()
+        );
+    }
+    let steps = todo as f64 * c.steps() as f64;
+    let pb = progress_bar(todo, cli.quiet);
+    let start = std::time::Instant::now();
+    folder.run(cli.chunk, &|n| pb.inc(n))?;
+    pb.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    if !cli.quiet {
+        eprintln!(
+            "montecarlo: {todo} runs in {secs:.1} s ({:.3e} run-steps/s on {} threads)",
+            steps / secs.max(1e-9),
+            rayon::current_num_threads()
+        );
     }
     Ok(())
+}
+
+/// Writes the folder's result files and prints the tables (a shard: its runs and traces,
+/// and how to merge).
+fn finish(folder: &CampaignFolder, quiet: bool) -> Result<(), Fail> {
+    let (c, recs) = (folder.campaign(), folder.records());
+    let whole = folder.shard().is_none();
+    folder.finish(&outputs(c, recs, whole))?;
+    if quiet {
+        return Ok(());
+    }
+    match folder.shard() {
+        Some(k) => println!(
+            "shard {k} done ({} runs) in {}; merge all shards with --merge",
+            recs.len(),
+            folder.dir().display()
+        ),
+        None => {
+            println!("{}", summarize(c, recs).paper_tables());
+            println!("\nresults in {}", folder.dir().display());
+        }
+    }
+    Ok(())
+}
+
+/// `--merge`: the shards into one complete folder.
+fn merge(cli: &Cli) -> Result<(), Fail> {
+    let (campaign, records) = folder::merge_parts(&cli.merge)?;
+    let out = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(campaign.scenario()));
+    prepare_out(&out)?;
+    finish(&CampaignFolder::merged(&out, campaign, records)?, cli.quiet)
 }
 
 fn main_inner(cli: Cli) -> Result<(), Fail> {
@@ -186,191 +298,31 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
             .build_global()
             .map_err(|e| Fail(1, format!("cannot start {t} threads: {e}")))?;
     }
-    // The scenario: from the folder to resume, the shards to merge, a file, or a preset.
-    let mut s = if cli.resume {
-        let dir = cli.out.as_ref().expect("clap: --resume requires --out");
-        let p = dir.join("scenario.toml");
-        if !p.exists() {
-            return Err(bad(format!(
-                "--resume: {} holds no campaign (no scenario.toml)",
-                dir.display()
-            )));
-        }
-        load_scenario(&p)?
-    } else if let Some(first) = cli.merge.first() {
-        load_scenario(&first.join("scenario.toml"))?
-    } else if let Some(p) = &cli.config {
-        load_scenario(p)?
-    } else {
-        scenario::preset(cli.preset.as_deref().unwrap_or("paper"))
-            .map_err(|e| bad(format!("--{e}")))?
-    };
-    if let Some(p) = &cli.imu_log {
-        let text = std::fs::read_to_string(p)
-            .map_err(|e| bad(format!("--imu-log = {}: cannot read: {e}", p.display())))?;
-        let gyro = cli.gyro_unit.parse().map_err(|e| bad(format!("--{e}")))?;
-        let accel = cli.accel_unit.parse().map_err(|e| bad(format!("--{e}")))?;
-        let id = identify_log(&text, cli.imu_rate, gyro, accel)
-            .map_err(|e| bad(format!("{}: {e}", p.display())))?;
-        if !cli.quiet {
-            eprintln!(
-                "montecarlo: {}: {} samples at {} Hz identified:",
-                p.display(),
-                id.samples,
-                id.rate_hz
-            );
-            eprintln!(
-                "  gyro  N {:.3e} °/√h  B {:.3e} °/h  K {:.3e} °/h/√h   accel  N {:.3e} m/s/√h  B {:.3e} µg  K {:.3e} µg/√h",
-                id.gyro.arw_deg_per_sqrt_h,
-                id.gyro.bias_instability_deg_per_h,
-                id.gyro.rrw_deg_per_h_per_sqrt_h,
-                id.accel.vrw_m_per_s_per_sqrt_h,
-                id.accel.bias_instability_ug,
-                id.accel.accel_random_walk_ug_per_sqrt_h
-            );
-        }
-        s.noise_cases = vec![NoiseCase {
-            name: "imu_log".into(),
-            gyro: id.gyro,
-            accel: id.accel,
-        }];
-    }
-    if let Some(r) = cli.runs {
-        s.runs = r;
-    }
-    if let Some(seed) = cli.seed {
-        s.seed = seed;
-    }
-    s.validate().map_err(|e| {
-        bad(if cli.runs == Some(0) {
-            format!("--{e}")
-        } else {
-            e.to_string()
-        })
-    })?;
-    if cli.print_preset {
-        print!("{}", s.to_toml());
-        return Ok(());
-    }
-    let out = cli.out.clone().unwrap_or_else(|| {
-        PathBuf::from("montecarlo-out").join(format!("{}-seed{}", s.name, s.seed))
-    });
-    let campaign = Campaign::new(s.clone()).map_err(|e| bad(e.to_string()))?;
-    let jobs = campaign.jobs();
-
     if !cli.merge.is_empty() {
-        prepare_out(&out)?;
-        let mut all: Vec<RunRecord> = Vec::new();
-        for d in &cli.merge {
-            let other = load_scenario(&d.join("scenario.toml"))?;
-            if other != s {
-                return Err(bad(format!(
-                    "--merge: {} holds a different scenario",
-                    d.display()
-                )));
-            }
-            all.extend(read_journal(d).map_err(|e| io_fail("cannot read the journal of", d, e))?);
-        }
-        all.sort_by_key(|r| r.job);
-        all.dedup_by_key(|r| r.job);
-        if all.len() as u64 != jobs || all.iter().enumerate().any(|(i, r)| r.job != i as u64) {
-            return Err(bad(format!(
-                "--merge: the shards hold {} of the campaign's {jobs} runs; run the missing shards (or --resume them) first",
-                all.len()
-            )));
-        }
-        write_atomic(&out.join("scenario.toml"), &s.to_toml())
-            .map_err(|e| io_fail("cannot write", &out, e))?;
-        return finish(&out, &s, &all, cli.quiet);
+        return merge(&cli);
     }
-
-    prepare_out(&out)?;
-    let shard = cli.shard.as_deref().map(parse_shard).transpose()?;
-    let shard_file = out.join("shard.toml");
-    let shard = if cli.resume && shard_file.exists() {
-        let text = std::fs::read_to_string(&shard_file)
-            .map_err(|e| io_fail("cannot read", &shard_file, e))?;
-        let t: toml::Table = text
-            .parse()
-            .map_err(|e| bad(format!("{}: {e}", shard_file.display())))?;
-        let get = |k: &str| t.get(k).and_then(|v| v.as_integer()).map(|v| v as u64);
-        Some((get("k").unwrap_or(1), get("n").unwrap_or(1)))
+    let mut folder = if cli.resume {
+        CampaignFolder::resume(cli.out.as_ref().expect("clap: --resume requires --out"))?
     } else {
-        shard
-    };
-    let journal = read_journal(&out).map_err(|e| io_fail("cannot read the journal of", &out, e))?;
-    if !cli.resume && !journal.is_empty() {
-        return Err(bad(format!(
-            "--out = {}: holds a campaign already ({} runs done); use --resume to finish it or choose another --out",
-            out.display(),
-            journal.len()
-        )));
-    }
-    if !cli.resume {
-        write_atomic(&out.join("scenario.toml"), &s.to_toml())
-            .map_err(|e| io_fail("cannot write", &out, e))?;
-        match shard {
-            Some((k, n)) => write_atomic(&shard_file, &format!("k = {k}\nn = {n}\n")),
-            None => std::fs::remove_file(&shard_file).or(Ok(())),
+        let shard: Option<Shard> = cli
+            .shard
+            .as_deref()
+            .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
+            .transpose()?;
+        let campaign = resolve_campaign(&cli)?;
+        if cli.print_preset {
+            print!("{}", campaign.scenario().to_toml());
+            return Ok(());
         }
-        .map_err(|e| io_fail("cannot write", &shard_file, e))?;
-    }
-    let range = shard.map_or(0..jobs, |(k, n)| shard_range(jobs, k, n));
-    let done: Vec<u64> = journal.iter().map(|r| r.job).collect();
-    let todo = range
-        .clone()
-        .filter(|g| done.binary_search(g).is_err())
-        .count() as u64;
-    if !cli.quiet {
-        eprintln!(
-            "montecarlo: scenario {} seed {}: {} noise cases × {} algorithms × {} runs of {} s{}; {todo} runs to do, writing to {}",
-            s.name,
-            s.seed,
-            s.case_names().len(),
-            s.algorithms.len(),
-            s.runs,
-            s.duration_s,
-            shard.map_or(String::new(), |(k, n)| format!(" (shard {k}/{n})")),
-            out.display()
-        );
-    }
-    let pb = progress_bar(todo, cli.quiet);
-    let start = Instant::now();
-    let mut sink = |recs: Vec<RunRecord>| -> std::io::Result<()> {
-        append_journal(&out, &recs)?;
-        write_traces(&out, &s, &recs)
+        let out = cli
+            .out
+            .clone()
+            .unwrap_or_else(|| default_out(campaign.scenario()));
+        prepare_out(&out)?;
+        CampaignFolder::start(&out, campaign, shard)?
     };
-    campaign
-        .run_range(range.clone(), &done, cli.chunk, &|n| pb.inc(n), &mut sink)
-        .map_err(|e| io_fail("cannot write the journal in", &out, e))?;
-    pb.finish_and_clear();
-    let secs = start.elapsed().as_secs_f64();
-    let recs: Vec<RunRecord> = read_journal(&out)
-        .map_err(|e| io_fail("cannot read the journal of", &out, e))?
-        .into_iter()
-        .filter(|r| range.contains(&r.job))
-        .collect();
-    if !cli.quiet {
-        let steps = todo as f64 * s.steps() as f64;
-        eprintln!(
-            "montecarlo: {todo} runs in {secs:.1} s ({:.3e} run-steps/s on {} threads)",
-            steps / secs.max(1e-9),
-            rayon::current_num_threads()
-        );
-    }
-    if let Some((k, n)) = shard {
-        let p = out.join("runs.csv");
-        write_atomic(&p, &runs_csv(&s, &recs)).map_err(|e| io_fail("cannot write", &p, e))?;
-        if !cli.quiet {
-            println!(
-                "shard {k}/{n} done ({} runs) in {}; merge all shards with --merge",
-                recs.len(),
-                out.display()
-            );
-        }
-        return Ok(());
-    }
-    finish(&out, &s, &recs, cli.quiet)
+    run(&mut folder, &cli)?;
+    finish(&folder, cli.quiet)
 }
 
 fn main() -> ExitCode {

@@ -21,56 +21,19 @@
 //! reduction (the [`crate::report::summary`]) is sequential over that order, so campaigns are
 //! bit-for-bit reproducible.
 
-use super::metrics::RunMetrics;
-use super::run::{Member, RunOutcome, Trace, run, run_together};
-use crate::montecarlo::scenario::Scenario;
+use super::job::{Job, JobOrder};
+use super::record::RunRecord;
+use super::run::{Member, RunOutcome, run, run_together};
+use super::scenario::Scenario;
+use super::trace::Trace;
 use crate::{Result, Site};
 use gyroalign_platform::Plant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::sync::OnceLock;
-
-/// What one job leaves behind (its trajectory only when asked for).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// Global job index.
-    pub job: u64,
-    /// Noise case index.
-    pub case: usize,
-    /// Algorithm index.
-    pub algorithm: usize,
-    /// Run index within the case and algorithm.
-    pub run: usize,
-    /// Metrics; `None` if the run failed.
-    pub metrics: Option<RunMetrics>,
-    /// Why the run failed (e.g. gimbal lock), if it did.
-    pub failure: Option<String>,
-    /// When the algorithm declared itself aligned \[s\].
-    pub aligned_at: Option<f64>,
-    /// The algorithm's own final 1-σ \[arcmin\].
-    pub reported_sigma_arcmin: Option<[f64; 3]>,
-    /// The run's trajectory, for the first `trace_runs` runs of a group only.
-    #[serde(skip)]
-    pub trace: Option<Trace>,
-}
-
-impl RunRecord {
-    /// Takes a run's outcome: its metrics, or why it failed.
-    fn finish(&mut self, outcome: Result<RunOutcome>) {
-        match outcome {
-            Ok(o) => {
-                self.metrics = Some(o.metrics);
-                self.aligned_at = o.aligned_at;
-                self.reported_sigma_arcmin = o.reported_sigma_arcmin;
-            }
-            Err(e) => self.failure = Some(e.to_string()),
-        }
-    }
-}
 
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
@@ -80,7 +43,7 @@ pub const TRACE_EVERY: usize = 10;
 pub struct Campaign {
     scenario: Scenario,
     steps: usize,
-    cases: usize,
+    order: JobOrder,
     /// Per case: `Some` when its runs are all the same run (no random source), holding
     /// the records of its run 0, all algorithms, once computed.
     same_runs: Vec<Option<OnceLock<Vec<RunRecord>>>>,
@@ -93,7 +56,7 @@ impl Campaign {
         let cases = scenario.case_names().len();
         let mut me = Self {
             steps: scenario.steps(),
-            cases,
+            order: JobOrder::new(cases, scenario.runs, scenario.algorithms.len()),
             scenario,
             same_runs: Vec::new(),
         };
@@ -112,27 +75,24 @@ impl Campaign {
         &self.scenario
     }
 
-    /// Number of jobs `C·A·R`.
+    /// The job order.
+    pub fn order(&self) -> &JobOrder {
+        &self.order
+    }
+
+    /// Number of jobs `C·R·A`.
     pub fn jobs(&self) -> u64 {
-        (self.cases * self.scenario.algorithms.len() * self.scenario.runs) as u64
+        self.order.jobs()
     }
 
-    /// `(case, algorithm, run)` of job `g`.
-    pub fn job(&self, g: u64) -> (usize, usize, usize) {
-        let runs = self.scenario.runs as u64;
-        let algs = self.scenario.algorithms.len() as u64;
-        let realisation = g / algs;
-        (
-            (realisation / runs) as usize,
-            (g % algs) as usize,
-            (realisation % runs) as usize,
-        )
+    /// The job of index `g`.
+    pub fn job(&self, g: u64) -> Job {
+        self.order.job(g)
     }
 
-    /// Job index of `(case, algorithm, run)`.
-    pub fn job_index(&self, case: usize, algorithm: usize, run: usize) -> u64 {
-        let (runs, algs) = (self.scenario.runs, self.scenario.algorithms.len());
-        ((case * runs + run) * algs + algorithm) as u64
+    /// Steps per run.
+    pub fn steps(&self) -> usize {
+        self.steps
     }
 
     /// The RNG of run `run` of case `case`: ChaCha8 keyed by the campaign seed on stream
@@ -147,7 +107,11 @@ impl Campaign {
     /// the run is traced).
     fn blank(&self, case: usize, algorithm: usize, r: usize) -> RunRecord {
         RunRecord {
-            job: self.job_index(case, algorithm, r),
+            job: self.order.index(Job {
+                case,
+                run: r,
+                algorithm,
+            }),
             case,
             algorithm,
             run: r,
@@ -162,25 +126,28 @@ impl Campaign {
     /// Runs job `g` alone (deterministic: the same record whoever runs it, and the same
     /// as when it runs together with the other algorithms of its run).
     pub fn run_job(&self, g: u64) -> RunRecord {
-        let (case, algorithm, r) = self.job(g);
-        let mut rec = self.blank(case, algorithm, r);
-        let pc = self.scenario.plant_for_case(case);
-        let mut rng = self.rng(case, r);
-        let outcome = Plant::new(&pc, &mut rng)
-            .map_err(crate::AlignError::from)
-            .and_then(|mut plant| {
-                let mut alg = self.scenario.algorithms[algorithm].build(&Site::from_plant(&pc))?;
-                run(
-                    &mut plant,
-                    alg.as_mut(),
-                    self.steps,
-                    self.scenario.tolerance_arcmin,
-                    &mut rng,
-                    rec.trace.as_mut(),
-                )
-            });
+        let job = self.job(g);
+        let mut rec = self.blank(job.case, job.algorithm, job.run);
+        let outcome = self.run_one(job, rec.trace.as_mut());
         rec.finish(outcome);
         rec
+    }
+
+    /// Runs `job` alone, recording its trajectory into `trace` if given (any sampling):
+    /// the same outcome as the job's record in the campaign, bit for bit.
+    pub fn run_one(&self, job: Job, trace: Option<&mut Trace>) -> Result<RunOutcome> {
+        let pc = self.scenario.plant_for_case(job.case);
+        let mut rng = self.rng(job.case, job.run);
+        let mut plant = Plant::new(&pc, &mut rng)?;
+        let mut alg = self.scenario.algorithms[job.algorithm].build(&Site::from_plant(&pc))?;
+        run(
+            &mut plant,
+            alg.as_mut(),
+            self.steps,
+            self.scenario.tolerance_arcmin,
+            &mut rng,
+            trace,
+        )
     }
 
     /// Runs the algorithms `algorithms` of run `r` of case `case` side by side on one
@@ -270,7 +237,11 @@ impl Campaign {
     fn realisations(&self, jobs: &[u64]) -> Vec<(usize, usize, Vec<usize>)> {
         let mut out: Vec<(usize, usize, Vec<usize>)> = Vec::new();
         for &g in jobs {
-            let (case, algorithm, run) = self.job(g);
+            let Job {
+                case,
+                run,
+                algorithm,
+            } = self.job(g);
             match out.last_mut() {
                 Some((c, r, algs)) if *c == case && *r == run => algs.push(algorithm),
                 _ => out.push((case, run, vec![algorithm])),
@@ -289,8 +260,8 @@ impl Campaign {
         done: &[u64],
         chunk: usize,
         progress: &(dyn Fn(u64) + Sync),
-        sink: &mut dyn FnMut(Vec<RunRecord>) -> std::io::Result<()>,
-    ) -> std::io::Result<()> {
+        sink: &mut dyn FnMut(Vec<RunRecord>) -> Result<()>,
+    ) -> Result<()> {
         let todo: Vec<u64> = range.filter(|g| done.binary_search(g).is_err()).collect();
         let realisations = self.realisations(&todo);
         let per_chunk = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
@@ -329,44 +300,16 @@ impl Campaign {
     }
 }
 
-/// The contiguous job range of shard `k` of `n` (1-based `k`): jobs split as evenly as
-/// possible, in order.
-pub fn shard_range(jobs: u64, k: u64, n: u64) -> Range<u64> {
-    let lo = jobs * (k - 1) / n;
-    let hi = jobs * k / n;
-    lo..hi
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn shards_tile_the_jobs() {
-        for jobs in [0u64, 1, 7, 100, 1001] {
-            for n in 1..6 {
-                let mut next = 0;
-                for k in 1..=n {
-                    let r = shard_range(jobs, k, n);
-                    assert_eq!(r.start, next);
-                    next = r.end;
-                }
-                assert_eq!(next, jobs);
-            }
-        }
-    }
-
-    #[test]
-    fn job_index_round_trips_and_streams_are_shared_by_algorithms() {
+    fn streams_are_shared_by_the_algorithms_of_a_run() {
         let mut s = crate::montecarlo::scenario::paper();
         s.runs = 3;
         let c = Campaign::new(s).unwrap();
         assert_eq!(c.jobs(), 6 * 4 * 3);
-        for g in 0..c.jobs() {
-            let (case, alg, run) = c.job(g);
-            assert_eq!(((case * 3 + run) * 4 + alg) as u64, g);
-            assert_eq!(c.job_index(case, alg, run), g);
-        }
         use rand::Rng;
         // Same case and run: same stream whatever the algorithm; different runs differ.
         assert_eq!(c.rng(2, 1).next_u64(), c.rng(2, 1).next_u64());
@@ -395,7 +338,16 @@ mod tests {
         let alone: Vec<RunRecord> = (0..c.jobs()).map(|g| c.run_job(g)).collect();
         assert_eq!(together.len(), 8);
         assert!(together.iter().all(|r| r.failure.is_none()), "{together:?}");
-        let bits = |r: &RunRecord| format!("{r:?} {:?}", r.trace.as_ref().map(|t| &t.error_arcmin));
+        let bits = |r: &RunRecord| {
+            format!(
+                "{r:?} {:?}",
+                r.trace.as_ref().map(|t| t
+                    .rows()
+                    .iter()
+                    .map(|row| row.map(f64::to_bits))
+                    .collect::<Vec<_>>())
+            )
+        };
         for (t, a) in together.iter().zip(&alone) {
             assert_eq!(bits(t), bits(a), "job {}", t.job);
         }

@@ -1,171 +1,260 @@
-//! A campaign's folder: its scenario, the journal of finished runs (for `--resume` and
-//! `--merge`), and the result files, each written atomically.
+//! A campaign's folder: [`CampaignFolder::start`] (of a whole campaign or of a [`Shard`]),
+//! [`resume`](CampaignFolder::resume), [`run`](CampaignFolder::run),
+//! [`finish`](CampaignFolder::finish), and [`merge_parts`] of finished shards into a
+//! [`merged`](CampaignFolder::merged) folder. Shards cut by pyalign (`run_shard`'s bytes)
+//! are journals too ([`super::journal`]): either front end merges the other's.
 //!
 //! | file | written | what |
 //! |---|---|---|
-//! | `scenario.toml` | at the start | the resolved scenario |
-//! | `shard.toml` | at the start of a shard | `k`, `n` of `--shard k/n` |
-//! | `journal.jsonl` | after every chunk of runs, appended and synced | one JSON record per finished run |
-//! | `runs.csv` | at the end | one row per run |
-//! | `summary.json`, `summary.csv` | at the end of an unsharded campaign or a merge | the tables |
-//! | `traces/<case>-<algorithm>-<run>.csv` | as traced runs finish | whole trajectories |
+//! | `scenario.toml` | at the start | the resolved scenario, to read or rerun |
+//! | `journal.jsonl` | header at the start, then after every chunk of runs (appended, synced) | every finished run, traces included ([`super::journal`]) |
+//! | result files | at [`finish`](CampaignFolder::finish) | what the report layer makes of the records (runs.csv, summary.json, summary.csv, traces/) |
 //!
 //! Result files go through a temporary file in the same folder and a rename, so a kill
-//! never leaves a half-written one. A kill can cut the journal's last line; reading it
-//! drops a line that does not parse (that run is simply done again).
+//! never leaves a half-written one. The journal is the truth: a resume reads the scenario
+//! from its header (and refuses a `scenario.toml` edited since), drops a line cut by a kill
+//! and runs its job again.
 
-use crate::montecarlo::campaign::RunRecord;
-use super::run::Trace;
-use crate::montecarlo::scenario::Scenario;
-use std::fmt::Write as _;
+use super::campaign::Campaign;
+use super::job::Shard;
+use super::journal::{self, Journal};
+use super::record::RunRecord;
+use super::scenario::Scenario;
+use crate::{AlignError, Result};
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::Write;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+/// The scenario file of a campaign folder.
+pub const SCENARIO_FILE: &str = "scenario.toml";
+/// The journal of a campaign folder.
+pub const JOURNAL_FILE: &str = "journal.jsonl";
 
 /// Writes `text` to `path` atomically: a temporary file in the same folder, synced, then
 /// renamed over `path`.
-pub fn write_atomic(path: &Path, text: &str) -> io::Result<()> {
+pub fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = File::create(&tmp)?;
+    let written = File::create(&tmp).and_then(|mut f| {
         f.write_all(text.as_bytes())?;
-        f.sync_all()?;
+        f.sync_all()
+    });
+    let renamed = written.and_then(|()| fs::rename(&tmp, path));
+    if renamed.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
+    renamed
 }
 
-/// The journal of a campaign folder.
-pub fn journal_path(dir: &Path) -> PathBuf {
-    dir.join("journal.jsonl")
+/// The records of a folder's journal or of a journal file (a shard's bytes saved), read
+/// as a part of a merge.
+fn read_part(path: &Path) -> Result<Journal> {
+    let file = if path.is_dir() {
+        path.join(JOURNAL_FILE)
+    } else {
+        path.to_path_buf()
+    };
+    let bytes = fs::read(&file).map_err(|e| AlignError::io(&file, "cannot read", e))?;
+    Journal::decode(&bytes, false)
+        .map_err(|e| AlignError::Folder(format!("{}: {e}", file.display())))
 }
 
-/// Appends `records` to the journal (one JSON line each) and syncs it.
-pub fn append_journal(dir: &Path, records: &[RunRecord]) -> io::Result<()> {
-    let mut f = OpenOptions::new()
-        .create(true)
+/// The campaign and every record of finished shards — folders, or journal files such as a
+/// shard's bytes saved — by [`journal::merge`]'s rule.
+pub fn merge_parts(parts: &[PathBuf]) -> Result<(Campaign, Vec<RunRecord>)> {
+    let read: Vec<(String, Journal)> = parts
+        .iter()
+        .map(|p| Ok((p.display().to_string(), read_part(p)?)))
+        .collect::<Result<_>>()?;
+    let first = read
+        .first()
+        .ok_or_else(|| AlignError::Folder("nothing to merge".into()))?;
+    let named = |e: AlignError| AlignError::Folder(format!("{}: {e}", first.0));
+    let campaign =
+        Campaign::new(Scenario::from_toml(&first.1.scenario).map_err(named)?).map_err(named)?;
+    let records = journal::merge(&campaign, read)?;
+    Ok((campaign, records))
+}
+
+/// Appends `recs` to the journal at `path` and syncs it.
+fn append_lines(path: &Path, recs: &[RunRecord]) -> Result<()> {
+    OpenOptions::new()
         .append(true)
-        .open(journal_path(dir))?;
-    let mut buf = String::new();
-    for r in records {
-        buf.push_str(&serde_json::to_string(r).map_err(io::Error::other)?);
-        buf.push('\n');
-    }
-    f.write_all(buf.as_bytes())?;
-    f.sync_data()
+        .open(path)
+        .and_then(|mut f| {
+            f.write_all(journal::record_lines(recs).as_bytes())?;
+            f.sync_data()
+        })
+        .map_err(|e| AlignError::io(path, "cannot append to the journal", e))
 }
 
-/// The records of a journal, sorted by job and deduplicated (the first record of a job
-/// wins); lines that do not parse (a write cut by a kill) are dropped. No journal: none.
-pub fn read_journal(dir: &Path) -> io::Result<Vec<RunRecord>> {
-    let path = journal_path(dir);
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let mut recs: Vec<RunRecord> = BufReader::new(File::open(path)?)
-        .lines()
-        .map_while(|l| l.ok())
-        .filter_map(|l| serde_json::from_str(&l).ok())
-        .collect();
-    recs.sort_by_key(|r| r.job);
-    recs.dedup_by_key(|r| r.job);
-    Ok(recs)
+/// A campaign in its folder: what is done (its journal) and what is left.
+#[derive(Debug)]
+pub struct CampaignFolder {
+    dir: PathBuf,
+    campaign: Campaign,
+    range: Range<u64>,
+    shard: Option<Shard>,
+    /// The finished runs of `range`, by job.
+    records: Vec<RunRecord>,
+    /// Journal lines dropped on resume (cut or malformed; their runs are done again).
+    dropped: usize,
 }
 
-/// A trajectory as CSV: time, errors, sensor outputs, commands, markers.
-pub fn trace_csv(t: &Trace) -> String {
-    let mut out = String::from(
-        "t_s,pitch_arcmin,roll_arcmin,heading_arcmin,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z,gimbal_outer,gimbal_middle,gimbal_inner,command_x,command_y,command_z,servo,stage,iteration\n",
-    );
-    for i in 0..t.t.len() {
-        let (e, g, a, m, c) = (
-            t.error_arcmin[i],
-            t.gyro[i],
-            t.accel[i],
-            t.gimbal[i],
-            t.command[i],
-        );
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            t.t[i],
-            e[0],
-            e[1],
-            e[2],
-            g[0],
-            g[1],
-            g[2],
-            a[0],
-            a[1],
-            a[2],
-            m[0],
-            m[1],
-            m[2],
-            c[0],
-            c[1],
-            c[2],
-            u8::from(t.servo[i]),
-            t.stage[i],
-            t.iteration[i]
-        );
-    }
-    out
-}
-
-/// Writes the trajectories of `records` that have one under `dir/traces/`.
-pub fn write_traces(dir: &Path, s: &Scenario, records: &[RunRecord]) -> io::Result<()> {
-    let cases = s.case_names();
-    for r in records {
-        if let Some(t) = &r.trace {
-            let d = dir.join("traces");
-            fs::create_dir_all(&d)?;
-            let name = format!(
-                "{}-{}-{}.csv",
-                cases[r.case],
-                s.algorithms[r.algorithm].name(),
-                r.run
-            );
-            write_atomic(&d.join(name), &trace_csv(t))?;
+impl CampaignFolder {
+    /// Starts `campaign` (or its `shard`) in `dir`, created if needed: writes the scenario
+    /// and the journal's header. Refuses a folder that holds finished runs already.
+    pub fn start(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
+        fs::create_dir_all(dir).map_err(|e| AlignError::io(dir, "cannot create the folder", e))?;
+        let journal = dir.join(JOURNAL_FILE);
+        if let Ok(bytes) = fs::read(&journal) {
+            let done = Journal::decode(&bytes, true).map_or(0, |j| j.records.len());
+            if done > 0 {
+                return Err(AlignError::Folder(format!(
+                    "{} holds a campaign already ({done} runs done): resume it or choose another folder",
+                    dir.display()
+                )));
+            }
         }
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_and_leaves_no_temporary() {
-        let d = tempfile::tempdir().unwrap();
-        let p = d.path().join("a.txt");
-        write_atomic(&p, "one").unwrap();
-        write_atomic(&p, "two").unwrap();
-        assert_eq!(fs::read_to_string(&p).unwrap(), "two");
-        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+        let range = shard.map_or(0..campaign.jobs(), |s| s.range(campaign.jobs()));
+        let scenario = dir.join(SCENARIO_FILE);
+        write_atomic(&scenario, &campaign.scenario().to_toml())
+            .map_err(|e| AlignError::io(&scenario, "cannot write", e))?;
+        write_atomic(&journal, &journal::header_line(&campaign, &range, shard))
+            .map_err(|e| AlignError::io(&journal, "cannot write", e))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            campaign,
+            range,
+            shard,
+            records: Vec::new(),
+            dropped: 0,
+        })
     }
 
-    #[test]
-    fn a_cut_journal_line_is_dropped() {
-        let d = tempfile::tempdir().unwrap();
-        let mut s = crate::montecarlo::scenario::paper();
-        s.runs = 1;
-        s.duration_s = 1.0;
-        let c = crate::montecarlo::campaign::Campaign::new(s).unwrap();
-        let recs: Vec<_> = (0..3).map(|g| c.run_job(g)).collect();
-        append_journal(d.path(), &recs[..2]).unwrap();
-        // A kill in the middle of the third line.
-        let line = serde_json::to_string(&recs[2]).unwrap();
-        let mut f = OpenOptions::new()
-            .append(true)
-            .open(journal_path(d.path()))
-            .unwrap();
-        f.write_all(&line.as_bytes()[..line.len() / 2]).unwrap();
-        let back = read_journal(d.path()).unwrap();
-        assert_eq!(back, recs[..2].to_vec());
+    /// Opens the campaign in `dir` to finish it: the scenario and range from its journal,
+    /// every finished run kept. A line cut by a kill is cut off the journal.
+    pub fn resume(dir: &Path) -> Result<Self> {
+        let path = dir.join(JOURNAL_FILE);
+        let bytes = fs::read(&path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => AlignError::Folder(format!(
+                "{} holds no campaign (no {JOURNAL_FILE})",
+                dir.display()
+            )),
+            _ => AlignError::io(&path, "cannot read", e),
+        })?;
+        let named = |e: AlignError| AlignError::Folder(format!("{}: {e}", path.display()));
+        let journal = Journal::decode(&bytes, true).map_err(named)?;
+        let campaign =
+            Campaign::new(Scenario::from_toml(&journal.scenario).map_err(named)?).map_err(named)?;
+        let toml = dir.join(SCENARIO_FILE);
+        if fs::read_to_string(&toml).ok().as_deref() != Some(journal.scenario.as_str()) {
+            return Err(AlignError::Folder(format!(
+                "{} is not the scenario this campaign started with (edited or missing); the campaign's is in the journal's header: restore it, or start a new campaign in another folder",
+                toml.display()
+            )));
+        }
+        journal.check(&campaign).map_err(named)?;
+        if journal.complete_len < bytes.len() {
+            let f = OpenOptions::new().write(true).open(&path);
+            f.and_then(|f| f.set_len(journal.complete_len as u64))
+                .map_err(|e| AlignError::io(&path, "cannot cut the journal's last line", e))?;
+        }
+        let mut records = journal.records;
+        records.sort_by_key(|r| r.job);
+        records.dedup_by_key(|r| r.job);
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            campaign,
+            range: journal.range,
+            shard: journal.shard,
+            records,
+            dropped: journal.dropped,
+        })
+    }
+
+    /// A new folder `dir` holding the complete campaign `records` (e.g. of
+    /// [`merge_parts`]).
+    pub fn merged(dir: &Path, campaign: Campaign, records: Vec<RunRecord>) -> Result<Self> {
+        let mut me = Self::start(dir, campaign, None)?;
+        me.append(records)?;
+        Ok(me)
+    }
+
+    /// The campaign.
+    pub fn campaign(&self) -> &Campaign {
+        &self.campaign
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The shard this folder runs, if it is one.
+    pub fn shard(&self) -> Option<Shard> {
+        self.shard
+    }
+
+    /// The jobs this folder runs.
+    pub fn range(&self) -> Range<u64> {
+        self.range.clone()
+    }
+
+    /// Journal lines a resume dropped (cut or malformed); their runs are done again.
+    pub fn dropped(&self) -> usize {
+        self.dropped
+    }
+
+    /// Jobs left to run.
+    pub fn todo(&self) -> u64 {
+        (self.range.end - self.range.start) - self.records.len() as u64
+    }
+
+    /// The finished runs, in job order (all of the range once [`Self::todo`] is 0).
+    pub fn records(&self) -> &[RunRecord] {
+        &self.records
+    }
+
+    fn append(&mut self, recs: Vec<RunRecord>) -> Result<()> {
+        append_lines(&self.dir.join(JOURNAL_FILE), &recs)?;
+        self.records.extend(recs);
+        Ok(())
+    }
+
+    /// Runs the jobs left (in parallel on the current rayon pool), journaling them in
+    /// chunks of about `chunk` jobs; `progress` is told how many jobs finished.
+    pub fn run(&mut self, chunk: usize, progress: &(dyn Fn(u64) + Sync)) -> Result<()> {
+        let done: Vec<u64> = self.records.iter().map(|r| r.job).collect();
+        let path = self.dir.join(JOURNAL_FILE);
+        let mut new = Vec::new();
+        self.campaign
+            .run_range(self.range.clone(), &done, chunk, progress, &mut |recs| {
+                append_lines(&path, &recs)?;
+                new.extend(recs);
+                Ok(())
+            })?;
+        self.records.extend(new);
+        self.records.sort_by_key(|r| r.job);
+        Ok(())
+    }
+
+    /// Writes the result `files` (paths relative to the folder, contents), each
+    /// atomically.
+    pub fn finish(&self, files: &[(String, String)]) -> Result<()> {
+        for (name, text) in files {
+            let p = self.dir.join(name);
+            if let Some(parent) = p.parent() {
+                fs::create_dir_all(parent)
+                    .map_err(|e| AlignError::io(parent, "cannot create the folder", e))?;
+            }
+            write_atomic(&p, text).map_err(|e| AlignError::io(&p, "cannot write", e))?;
+        }
+        Ok(())
     }
 }

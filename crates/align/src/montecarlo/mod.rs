@@ -9,6 +9,10 @@
 pub mod campaign;
 pub mod folder;
 pub mod imu_log;
+pub mod job;
+pub mod journal;
 pub mod metrics;
+pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod trace;

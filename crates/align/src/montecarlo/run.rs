@@ -1,7 +1,8 @@
 //! One alignment run: a plant, an algorithm, the metrics — and optionally the time series.
 
 use super::metrics::{MetricsTracker, RunMetrics};
-use crate::{Algorithm, AlignError, Command, Measurement, Result};
+use super::trace::Trace;
+use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, same_bits};
 use gyroalign_platform::{Draws, Plant};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -9,67 +10,6 @@ use rand::Rng;
 
 /// Arcminutes per radian.
 pub const ARCMIN_PER_RAD: f64 = 180.0 * 60.0 / std::f64::consts::PI;
-
-/// The time series of one run, sampled every `every` steps (and at t = 0).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Trace {
-    /// Record every this many steps (≥ 1).
-    pub every: usize,
-    /// Time \[s\].
-    pub t: Vec<f64>,
-    /// True misalignment `[pitch, roll, heading]` \[arcmin\].
-    pub error_arcmin: Vec<[f64; 3]>,
-    /// Gyro outputs \[rad/s\] (NaN at t = 0).
-    pub gyro: Vec<[f64; 3]>,
-    /// Accelerometer outputs \[m/s²\] (NaN at t = 0).
-    pub accel: Vec<[f64; 3]>,
-    /// Gimbal angle readings \[rad\] (NaN at t = 0).
-    pub gimbal: Vec<[f64; 3]>,
-    /// The command sent after this sample: a rate \[rad/s\] or gimbal angles \[rad\].
-    pub command: Vec<[f64; 3]>,
-    /// `true` where the command is a servo (gimbal angle) command.
-    pub servo: Vec<bool>,
-    /// The algorithm's stage index.
-    pub stage: Vec<u8>,
-    /// The algorithm's iteration counter.
-    pub iteration: Vec<u32>,
-}
-
-impl Trace {
-    /// An empty trace recording every `every` steps (0 is taken as 1).
-    pub fn every(every: usize) -> Self {
-        Self {
-            every: every.max(1),
-            ..Self::default()
-        }
-    }
-
-    fn push(
-        &mut self,
-        t: f64,
-        err: [f64; 3],
-        m: Option<&Measurement>,
-        cmd: &Command,
-        alg: &dyn Algorithm,
-    ) {
-        let nan = [f64::NAN; 3];
-        let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
-        self.t.push(t);
-        self.error_arcmin.push(err);
-        self.gyro.push(m.map_or(nan, |m| arr(&m.gyro)));
-        self.accel.push(m.map_or(nan, |m| arr(&m.accel)));
-        self.gimbal.push(m.map_or(nan, |m| arr(&m.gimbal())));
-        let (c, servo) = match cmd {
-            Command::Stabilized { rate } => (arr(rate), false),
-            Command::Servo { gimbal } => (arr(gimbal), true),
-        };
-        self.command.push(c);
-        self.servo.push(servo);
-        let mk = alg.marker();
-        self.stage.push(mk.stage);
-        self.iteration.push(mk.iteration);
-    }
-}
 
 /// What one run gives.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -304,7 +244,7 @@ pub fn run_together<R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Algorithm, Marker};
+    use crate::{Algorithm, Marker, Measurement};
     use gyroalign_platform::PlantConfig;
     use rand::SeedableRng;
 

@@ -16,9 +16,7 @@
 //! * `bound`: the white-noise bound of SPEC §4 over the run length for the case's white
 //!   gyro and accelerometer noise, and `final_rms / bound`.
 
-use crate::RunRecord;
-use crate::white_noise_bound;
-use crate::Scenario;
+use crate::{Campaign, RunRecord, white_noise_bound};
 use gyroalign_platform::units::{DEG_PER_SQRT_H, M_PER_S_PER_SQRT_H};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
@@ -153,72 +151,90 @@ pub struct Summary {
 
 const CHANNELS: [&str; 3] = ["pitch", "roll", "heading"];
 
+/// One channel of one group: `g` its records in run order, `tol` the band \[arcmin\],
+/// `bound` the channel's white-noise bound (0: none), `none_mean` the mean settle time of
+/// the same algorithm's `none` case (for the increase).
+fn channel_summary(
+    g: &[&RunRecord],
+    ch: usize,
+    tol: f64,
+    bound: f64,
+    none_mean: Option<f64>,
+) -> ChannelSummary {
+    let ok: Vec<_> = g.iter().filter_map(|r| r.metrics).collect();
+    let settle: Vec<f64> = ok
+        .iter()
+        .filter_map(|m| m.channels[ch].settle_time)
+        .collect();
+    let steady: Vec<_> = ok.iter().filter_map(|m| m.channels[ch].steady).collect();
+    let fin: Vec<f64> = ok.iter().map(|m| m.channels[ch].final_error).collect();
+    let fin_stats = Stats::of(&fin);
+    let within = fin.iter().filter(|e| e.abs() <= tol).count();
+    let b = (bound > 0.0).then_some(bound);
+    let sig: Vec<f64> = g
+        .iter()
+        .filter_map(|r| r.reported_sigma_arcmin.map(|v| v[ch]))
+        .collect();
+    let settle_stats = Stats::of(&settle);
+    ChannelSummary {
+        channel: CHANNELS[ch].into(),
+        settled: settle.len(),
+        settle_increase_pct: none_mean
+            .zip(settle_stats.mean)
+            .map(|(base, m)| 100.0 * (m / base - 1.0)),
+        settle_time: settle_stats,
+        steady_std: Stats::of(&steady.iter().map(|x| x.std).collect::<Vec<_>>()).mean,
+        steady_mean: Stats::of(&steady.iter().map(|x| x.mean).collect::<Vec<_>>()).mean,
+        within_tolerance: within as f64 / g.len() as f64,
+        bound: b,
+        rms_over_bound: b.zip(fin_stats.rms).map(|(b, r)| r / b),
+        final_error: fin_stats,
+        reported_sigma: Stats::of(&sig).mean,
+    }
+}
+
+/// The white-noise bound of noise case `case` over the run length, per channel \[arcmin\].
+fn case_bound(c: &Campaign, case: usize) -> [f64; 3] {
+    let s = c.scenario();
+    let site = crate::Site::from_plant(&s.plant);
+    let pc = s.plant_for_case(case);
+    let arw = pc.gyro.noise.arw_deg_per_sqrt_h * DEG_PER_SQRT_H;
+    let vrw = pc.accel.noise.vrw_m_per_s_per_sqrt_h * M_PER_S_PER_SQRT_H;
+    white_noise_bound(arw, vrw, site.omega_north(), site.gravity, s.duration_s)
+}
+
 /// The summary of a complete campaign. `records` must hold every job once, in job order
 /// (as [`crate::Campaign::run_all`] and the merge give them).
-pub fn summarize(s: &Scenario, records: &[RunRecord]) -> Summary {
+pub fn summarize(c: &Campaign, records: &[RunRecord]) -> Summary {
+    let s = c.scenario();
     let cases = s.case_names();
-    let (na, nr) = (s.algorithms.len(), s.runs);
     let none_case = cases.iter().position(|c| c == "none");
-    let site = crate::Site::from_plant(&s.plant);
-    // The records of case c and algorithm a, in run order (jobs `(c·R + r)·A + a`).
-    let group = |c: usize, a: usize| -> Vec<&RunRecord> {
-        records[c * nr * na..(c + 1) * nr * na]
-            .iter()
-            .skip(a)
-            .step_by(na)
+    // The records of case `case` and algorithm `a`, in run order.
+    let group = |case: usize, a: usize| -> Vec<&RunRecord> {
+        c.order()
+            .group(case, a)
+            .map(|g| &records[g as usize])
             .collect()
     };
-    let mean_settle = |c: usize, a: usize, ch: usize| -> Option<f64> {
-        let v: Vec<f64> = group(c, a)
+    let mean_settle = |case: usize, a: usize, ch: usize| -> Option<f64> {
+        let v: Vec<f64> = group(case, a)
             .iter()
             .filter_map(|r| r.metrics.and_then(|m| m.channels[ch].settle_time))
             .collect();
         Stats::of(&v).mean
     };
     let mut groups = Vec::new();
-    for (c, case) in cases.iter().enumerate() {
-        let pc = s.plant_for_case(c);
-        let arw = pc.gyro.noise.arw_deg_per_sqrt_h * DEG_PER_SQRT_H;
-        let vrw = pc.accel.noise.vrw_m_per_s_per_sqrt_h * M_PER_S_PER_SQRT_H;
-        let bound = white_noise_bound(arw, vrw, site.omega_north(), site.gravity, s.duration_s);
+    for (ci, case) in cases.iter().enumerate() {
+        let bound = case_bound(c, ci);
         for (a, alg) in s.algorithms.iter().enumerate() {
-            let g = group(c, a);
+            let g = group(ci, a);
             let ok: Vec<_> = g.iter().filter_map(|r| r.metrics).collect();
             let channels = (0..3)
                 .map(|ch| {
-                    let settle: Vec<f64> = ok
-                        .iter()
-                        .filter_map(|m| m.channels[ch].settle_time)
-                        .collect();
-                    let steady: Vec<_> = ok.iter().filter_map(|m| m.channels[ch].steady).collect();
-                    let fin: Vec<f64> = ok.iter().map(|m| m.channels[ch].final_error).collect();
-                    let fin_stats = Stats::of(&fin);
-                    let within = fin.iter().filter(|e| e.abs() <= s.tolerance_arcmin).count();
-                    let b = (bound[ch] > 0.0).then_some(bound[ch]);
-                    let sig: Vec<f64> = g
-                        .iter()
-                        .filter_map(|r| r.reported_sigma_arcmin.map(|v| v[ch]))
-                        .collect();
-                    let settle_stats = Stats::of(&settle);
-                    ChannelSummary {
-                        channel: CHANNELS[ch].into(),
-                        settled: settle.len(),
-                        settle_increase_pct: none_case
-                            .filter(|&n| n != c)
-                            .and_then(|n| mean_settle(n, a, ch))
-                            .zip(settle_stats.mean)
-                            .map(|(base, m)| 100.0 * (m / base - 1.0)),
-                        settle_time: settle_stats,
-                        steady_std: Stats::of(&steady.iter().map(|x| x.std).collect::<Vec<_>>())
-                            .mean,
-                        steady_mean: Stats::of(&steady.iter().map(|x| x.mean).collect::<Vec<_>>())
-                            .mean,
-                        within_tolerance: within as f64 / g.len() as f64,
-                        bound: b,
-                        rms_over_bound: b.zip(fin_stats.rms).map(|(b, r)| r / b),
-                        final_error: fin_stats,
-                        reported_sigma: Stats::of(&sig).mean,
-                    }
+                    let none_mean = none_case
+                        .filter(|&n| n != ci)
+                        .and_then(|n| mean_settle(n, a, ch));
+                    channel_summary(&g, ch, s.tolerance_arcmin, bound[ch], none_mean)
                 })
                 .collect();
             let all: Vec<f64> = ok.iter().filter_map(|m| m.settle_time_all()).collect();
@@ -245,9 +261,7 @@ pub fn summarize(s: &Scenario, records: &[RunRecord]) -> Summary {
     }
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x}"))
-}
+use super::files::opt;
 
 impl Summary {
     /// Pretty JSON (deterministic: field order fixed, floats in shortest round-trip form).
@@ -293,166 +307,12 @@ impl Summary {
         out
     }
 
-    fn group(&self, case: &str, alg: &str) -> Option<&GroupSummary> {
-        self.groups
-            .iter()
-            .find(|g| g.case == case && g.algorithm == alg)
-    }
-
     /// The paper's Tables 2–5 (for two_stage and optimization) and the same tables for
-    /// every other algorithm, ours beside the paper's where it has a value.
+    /// every other algorithm, ours beside the paper's where it has a value
+    /// ([`super::tables`]).
     pub fn paper_tables(&self) -> String {
-        let mut out = String::new();
-        let mut cases: Vec<&str> = Vec::new();
-        let mut algs: Vec<&str> = Vec::new();
-        for g in &self.groups {
-            if !cases.contains(&g.case.as_str()) {
-                cases.push(&g.case);
-            }
-            if !algs.contains(&g.algorithm.as_str()) {
-                algs.push(&g.algorithm);
-            }
-        }
-        // One table: a title line, a header, then a row per noise case with a cell per
-        // channel.
-        let mut table =
-            |title: String,
-             width: usize,
-             alg: &str,
-             cell: &dyn Fn(&str, &GroupSummary, usize) -> String| {
-                let _ = writeln!(out, "{title}");
-                let _ = write!(out, "  {:<8}", "noise");
-                for ch in ["pitch ν", "roll γ", "heading ψ"] {
-                    let _ = write!(out, " | {ch:^width$}");
-                }
-                out.push('\n');
-                for case in &cases {
-                    let Some(g) = self.group(case, alg) else {
-                        continue;
-                    };
-                    let _ = write!(out, "  {case:<8}");
-                    for ch in 0..g.channels.len() {
-                        let _ = write!(out, " | {}", cell(case, g, ch));
-                    }
-                    out.push('\n');
-                }
-            };
-        let tol = self.tolerance_arcmin;
-        for alg in algs {
-            let paper = super::paper::tables(alg);
-            let (t_settle, t_std) = match alg {
-                "two_stage" => ("paper Table 2", "paper Table 3"),
-                "optimization" => ("paper Table 4", "paper Table 5"),
-                _ => ("not in the paper", "not in the paper"),
-            };
-            table(
-                format!(
-                    "\n{alg} — settle time (last exit from ±{tol}′; none: mean, others: change of the mean), ours [{t_settle}]"
-                ),
-                26,
-                alg,
-                &|case, g, ch| {
-                    let c = &g.channels[ch];
-                    let ours = match (case == "none", c.settle_increase_pct, c.settle_time.mean) {
-                        (false, Some(p), _) => format!("{p:+.1} %"),
-                        (_, _, Some(m)) => format!("{m:.1} s"),
-                        (_, _, None) => "never".into(),
-                    };
-                    let ours = if c.settled < g.runs {
-                        format!("{ours} ({} of {})", c.settled, g.runs)
-                    } else {
-                        ours
-                    };
-                    let theirs =
-                        paper
-                            .and_then(|p| p.settle(case, ch))
-                            .map_or(String::new(), |v| {
-                                if case == "none" {
-                                    format!("[{v} s]")
-                                } else {
-                                    format!("[+{v} %]")
-                                }
-                            });
-                    format!("{ours:>15} {theirs:>10}")
-                },
-            );
-            table(
-                format!(
-                    "{alg} — steady state (last third of the run), std / mean [deg], ours [{t_std}]"
-                ),
-                34,
-                alg,
-                &|case, g, ch| {
-                    let c = &g.channels[ch];
-                    let deg =
-                        |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4}", x / 60.0));
-                    let ours = format!("{} / {}", deg(c.steady_std), deg(c.steady_mean));
-                    let theirs = paper
-                        .and_then(|p| p.steady(case, ch))
-                        .map_or(String::new(), |(s, m)| {
-                            format!("[{} / {m}]", s.map_or("—".into(), |s| s.to_string()))
-                        });
-                    format!("{ours:>17} {theirs:>16}")
-                },
-            );
-            table(
-                format!(
-                    "{alg} — final error across runs: RMS [arcmin] (× white-noise bound), share within ±{tol}′"
-                ),
-                26,
-                alg,
-                &|_, g, ch| {
-                    let c = &g.channels[ch];
-                    let b = c
-                        .rms_over_bound
-                        .map_or(String::new(), |r| format!(" (×{r:.1})"));
-                    let rms = c.final_error.rms.map_or("—".into(), |r| format!("{r:.3}"));
-                    let cell = format!("{rms}{b} {:.0} %", 100.0 * c.within_tolerance);
-                    format!("{cell:>26}")
-                },
-            );
-        }
-        out
+        super::tables::paper_tables(self)
     }
-}
-
-/// One row per run.
-pub fn runs_csv(s: &Scenario, records: &[RunRecord]) -> String {
-    let cases = s.case_names();
-    let mut out = String::from("job,case,algorithm,run,failure,aligned_at_s");
-    for ch in CHANNELS {
-        let _ = write!(
-            out,
-            ",{ch}_settle_s,{ch}_steady_mean_arcmin,{ch}_steady_std_arcmin,{ch}_final_arcmin,{ch}_reported_sigma_arcmin"
-        );
-    }
-    out.push('\n');
-    for r in records {
-        let _ = write!(
-            out,
-            "{},{},{},{},{},{}",
-            r.job,
-            cases[r.case],
-            s.algorithms[r.algorithm].name(),
-            r.run,
-            r.failure.as_deref().unwrap_or("").replace([',', '\n'], ";"),
-            opt(r.aligned_at)
-        );
-        for ch in 0..3 {
-            let m = r.metrics.map(|m| m.channels[ch]);
-            let _ = write!(
-                out,
-                ",{},{},{},{},{}",
-                opt(m.and_then(|c| c.settle_time)),
-                opt(m.and_then(|c| c.steady.map(|x| x.mean))),
-                opt(m.and_then(|c| c.steady.map(|x| x.std))),
-                opt(m.map(|c| c.final_error)),
-                opt(r.reported_sigma_arcmin.map(|v| v[ch]))
-            );
-        }
-        out.push('\n');
-    }
-    out
 }
 
 #[cfg(test)]

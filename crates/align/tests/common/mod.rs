@@ -1,8 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use gyroalign_align::{RunOutcome, Trace, run};
 use gyroalign_align::{Algorithm, AlgorithmConfig, Site};
+use gyroalign_align::{RunOutcome, Trace, run};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
