@@ -1,6 +1,7 @@
 //! The one error type of `gyroalign-align`.
 
 use gyroalign_platform::PlatformError;
+use gyroalign_platform::check::under;
 use std::fmt::Display;
 
 /// What can go wrong in an alignment run: a bad algorithm parameter (named, with its value
@@ -40,9 +41,10 @@ pub enum AlignError {
         /// When \[s\].
         t_s: f64,
     },
-    /// The plant rejected its config or failed during the run (e.g. gimbal lock).
+    /// The plant failed during the run (e.g. gimbal lock), or rejected its config in a way
+    /// that is not one field's range.
     #[error(transparent)]
-    Platform(#[from] PlatformError),
+    Platform(PlatformError),
 }
 
 /// Result alias of this crate.
@@ -73,20 +75,42 @@ impl AlignError {
     }
 }
 
-/// `v` must be finite and > 0.
-pub(crate) fn positive(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(AlignError::invalid(field, v, "must be finite and > 0"))
+impl From<PlatformError> for AlignError {
+    /// A bad parameter stays a bad parameter (the range checks of
+    /// [`gyroalign_platform::check`] serve this crate's configs too); anything else is the
+    /// plant's.
+    fn from(e: PlatformError) -> Self {
+        match e {
+            PlatformError::InvalidParameter {
+                field,
+                value,
+                allowed,
+            } => AlignError::InvalidParameter {
+                field,
+                value,
+                allowed: allowed.into(),
+            },
+            other => AlignError::Platform(other),
+        }
     }
 }
 
-/// `v` must be finite and ≥ 0.
-pub(crate) fn non_negative(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(AlignError::invalid(field, v, "must be finite and >= 0"))
+impl AlignError {
+    /// This error with its field under `parent`, where it crosses from a part of a config
+    /// into the whole (`at("plant")`, `at("algorithms[1]")`): composition, not rewriting.
+    pub fn at(self, parent: &str) -> Self {
+        match self {
+            AlignError::InvalidParameter {
+                field,
+                value,
+                allowed,
+            } => AlignError::InvalidParameter {
+                field: under(parent, &field),
+                value,
+                allowed,
+            },
+            AlignError::Platform(e) => AlignError::Platform(e.at(parent)),
+            other => other,
+        }
     }
 }

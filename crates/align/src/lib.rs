@@ -32,7 +32,8 @@ pub use algorithms::kalman::{Kalman, KalmanConfig, KalmanSensors};
 pub use algorithms::optimization::{JacobianForm, Optimization, OptimizationConfig};
 pub use algorithms::two_stage::{GyrocompassGains, LevelingGains, TwoStage, TwoStageConfig};
 pub use algorithms::{
-    Algorithm, AlgorithmConfig, EARTH_RADIUS, MAX_GYROCOMPASS_LATITUDE_DEG, Marker, Site,
+    Algorithm, AlgorithmConfig, BoxedAlgorithm, CloneAlgorithm, EARTH_RADIUS,
+    MAX_GYROCOMPASS_LATITUDE_DEG, Marker, Site,
 };
 pub use error::{AlignError, Result};
 pub use gyroalign_platform::{Command, Measurement};

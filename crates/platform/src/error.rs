@@ -56,8 +56,42 @@ impl PlatformError {
     }
 }
 
+/// The same error under the path `parent` of the config it came from: `at("plant")` turns
+/// `dt_s` into `plant.dt_s`, `at("noise_cases[2]")` turns `gyro.x` into
+/// `noise_cases[2].gyro.x` (and `[1]` into `noise_cases[2][1]`). Errors without a field
+/// are unchanged.
+pub fn under(parent: &str, field: &str) -> String {
+    if field.starts_with('[') {
+        format!("{parent}{field}")
+    } else {
+        format!("{parent}.{field}")
+    }
+}
+
+impl PlatformError {
+    /// This error with its field under `parent` ([`under`]).
+    pub fn at(self, parent: &str) -> Self {
+        match self {
+            PlatformError::InvalidParameter {
+                field,
+                value,
+                allowed,
+            } => PlatformError::InvalidParameter {
+                field: under(parent, &field),
+                value,
+                allowed,
+            },
+            PlatformError::Noise { field, source } => PlatformError::Noise {
+                field: under(parent, &field),
+                source,
+            },
+            other => other,
+        }
+    }
+}
+
 /// `v` must be finite.
-pub(crate) fn finite(field: impl Into<String>, v: f64) -> Result<f64> {
+pub fn finite(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -66,7 +100,7 @@ pub(crate) fn finite(field: impl Into<String>, v: f64) -> Result<f64> {
 }
 
 /// `v` must be finite and > 0.
-pub(crate) fn positive(field: impl Into<String>, v: f64) -> Result<f64> {
+pub fn positive(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -75,7 +109,7 @@ pub(crate) fn positive(field: impl Into<String>, v: f64) -> Result<f64> {
 }
 
 /// `v` must be finite and ≥ 0.
-pub(crate) fn non_negative(field: impl Into<String>, v: f64) -> Result<f64> {
+pub fn non_negative(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
@@ -84,7 +118,7 @@ pub(crate) fn non_negative(field: impl Into<String>, v: f64) -> Result<f64> {
 }
 
 /// `v` must be > 0 (not NaN); +∞ is allowed and means "no limit".
-pub(crate) fn limit(field: impl Into<String>, v: f64) -> Result<f64> {
+pub fn limit(field: impl Into<String>, v: f64) -> Result<f64> {
     if v > 0.0 {
         Ok(v)
     } else {
@@ -97,7 +131,7 @@ pub(crate) fn limit(field: impl Into<String>, v: f64) -> Result<f64> {
 }
 
 /// `v` must lie in `[lo, hi]`; `allowed` states the range for the message.
-pub(crate) fn within(
+pub fn within(
     field: impl Into<String>,
     v: f64,
     lo: f64,
@@ -112,7 +146,7 @@ pub(crate) fn within(
 }
 
 /// Each element of `v` must be finite; the field is named with its index.
-pub(crate) fn finite3(field: &str, v: &[f64; 3]) -> Result<()> {
+pub fn finite3(field: &str, v: &[f64; 3]) -> Result<()> {
     for (i, &x) in v.iter().enumerate() {
         finite(format!("{field}[{i}]"), x)?;
     }
@@ -120,7 +154,7 @@ pub(crate) fn finite3(field: &str, v: &[f64; 3]) -> Result<()> {
 }
 
 /// Each element of `v` must be finite and ≥ 0; the field is named with its index.
-pub(crate) fn non_negative3(field: &str, v: &[f64; 3]) -> Result<()> {
+pub fn non_negative3(field: &str, v: &[f64; 3]) -> Result<()> {
     for (i, &x) in v.iter().enumerate() {
         non_negative(format!("{field}[{i}]"), x)?;
     }

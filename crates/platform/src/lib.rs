@@ -40,4 +40,14 @@ pub mod sway;
 pub mod units;
 
 pub use error::{PlatformError, Result};
-pub use plant::{BaseConfig, Command, Draws, Measurement, Mode, Plant, PlantConfig, Truth};
+
+/// The range checks every config of the workspace uses: each returns the value, or an
+/// [`PlatformError::InvalidParameter`] naming the field, its value and what is allowed.
+pub mod check {
+    pub use crate::error::{
+        finite, finite3, limit, non_negative, non_negative3, positive, under, within,
+    };
+}
+pub use plant::{
+    BaseConfig, Command, Draws, Measurement, Mode, Plant, PlantConfig, Truth, ValidPlantConfig,
+};

@@ -68,7 +68,7 @@ use crate::frames::{
 };
 use crate::gimbal::{self, AngleSensor, GimbalConfig, Readout, TrueAngles, check_lock};
 use crate::lanes::{Left, Q2, Right};
-use crate::sensor::{AccelConfig, GyroConfig, Triad};
+use crate::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig, Triad};
 use crate::servo::Servo;
 use crate::sway::{Sway, SwayConfig};
 use crate::units::DEG;
@@ -168,6 +168,37 @@ impl PlantConfig {
         self.gimbal.validate()?;
         self.gyro.validate()?;
         self.accel.validate()
+    }
+}
+
+/// A [`PlantConfig`] validated once ([`PlantConfig::checked`]): plants built from it
+/// ([`Plant::from_valid`]) check nothing again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidPlantConfig(PlantConfig);
+
+impl ValidPlantConfig {
+    /// The config.
+    pub fn config(&self) -> &PlantConfig {
+        &self.0
+    }
+
+    /// The same config with other sensor noise, which alone is validated (errors under
+    /// `gyro` and `accel`, the keys of a scenario's noise case).
+    pub fn with_noise(&self, gyro: &GyroNoiseConfig, accel: &AccelNoiseConfig) -> Result<Self> {
+        gyro.validate().map_err(|e| e.at("gyro"))?;
+        accel.validate().map_err(|e| e.at("accel"))?;
+        let mut c = self.0.clone();
+        c.gyro.noise = gyro.clone();
+        c.accel.noise = accel.clone();
+        Ok(Self(c))
+    }
+}
+
+impl PlantConfig {
+    /// The config, validated ([`PlantConfig::validate`]).
+    pub fn checked(self) -> Result<ValidPlantConfig> {
+        self.validate()?;
+        Ok(ValidPlantConfig(self))
     }
 }
 
@@ -376,9 +407,19 @@ impl Plant {
     /// attitude puts the gimbals in lock.
     pub fn new<R: Rng + ?Sized>(config: &PlantConfig, rng: &mut R) -> Result<Self> {
         config.validate()?;
+        Self::assemble(config, rng)
+    }
+
+    /// [`Plant::new`] of a config validated once already ([`ValidPlantConfig`]): the same
+    /// plant, bit for bit, without checking the config again.
+    pub fn from_valid<R: Rng + ?Sized>(config: &ValidPlantConfig, rng: &mut R) -> Result<Self> {
+        Self::assemble(&config.0, rng)
+    }
+
+    fn assemble<R: Rng + ?Sized>(config: &PlantConfig, rng: &mut R) -> Result<Self> {
         let dt = config.dt_s;
-        let gyro = config.gyro.build(1.0 / dt, rng)?;
-        let accel = config.accel.build(1.0 / dt, rng)?;
+        let gyro = config.gyro.triad(1.0 / dt, rng)?;
+        let accel = config.accel.triad(1.0 / dt, rng)?;
         let sway = Sway::new(&config.base.sway, dt, rng)?;
         let earth_rate = config.site.earth_rate_n();
         let b = &config.base;

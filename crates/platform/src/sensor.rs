@@ -190,7 +190,9 @@ impl GyroNoiseConfig {
         }
     }
 
-    fn validate(&self, p: &str) -> Result<()> {
+    /// Checks every field; errors name it by its key (`arw_deg_per_sqrt_h`), to be put
+    /// under the path of the config holding it ([`PlatformError::at`]).
+    pub fn validate(&self) -> Result<()> {
         for (name, v) in [
             ("angle_quantization_arcsec", self.angle_quantization_arcsec),
             ("arw_deg_per_sqrt_h", self.arw_deg_per_sqrt_h),
@@ -205,19 +207,19 @@ impl GyroNoiseConfig {
                 self.flicker_angle_deg_per_h_per_hz,
             ),
         ] {
-            non_negative(format!("{p}.{name}"), v)?;
+            non_negative(name, v)?;
         }
         for (i, g) in self.gauss_markov.iter().enumerate() {
             non_negative(
-                format!("{p}.gauss_markov[{i}].sigma_deg_per_h"),
+                format!("gauss_markov[{i}].sigma_deg_per_h"),
                 g.sigma_deg_per_h,
             )?;
             positive(
-                format!("{p}.gauss_markov[{i}].correlation_time_s"),
+                format!("gauss_markov[{i}].correlation_time_s"),
                 g.correlation_time_s,
             )?;
         }
-        positive(format!("{p}.flicker_low_hz"), self.flicker_low_hz)?;
+        positive("flicker_low_hz", self.flicker_low_hz)?;
         Ok(())
     }
 }
@@ -294,7 +296,9 @@ impl AccelNoiseConfig {
         }
     }
 
-    fn validate(&self, p: &str) -> Result<()> {
+    /// Checks every field; errors name it by its key (`vrw_m_per_s_per_sqrt_h`), to be
+    /// put under the path of the config holding it ([`PlatformError::at`]).
+    pub fn validate(&self) -> Result<()> {
         for (name, v) in [
             (
                 "velocity_quantization_m_per_s",
@@ -312,16 +316,16 @@ impl AccelNoiseConfig {
                 self.flicker_velocity_ug_per_hz,
             ),
         ] {
-            non_negative(format!("{p}.{name}"), v)?;
+            non_negative(name, v)?;
         }
         for (i, g) in self.gauss_markov.iter().enumerate() {
-            non_negative(format!("{p}.gauss_markov[{i}].sigma_ug"), g.sigma_ug)?;
+            non_negative(format!("gauss_markov[{i}].sigma_ug"), g.sigma_ug)?;
             positive(
-                format!("{p}.gauss_markov[{i}].correlation_time_s"),
+                format!("gauss_markov[{i}].correlation_time_s"),
                 g.correlation_time_s,
             )?;
         }
-        positive(format!("{p}.flicker_low_hz"), self.flicker_low_hz)?;
+        positive("flicker_low_hz", self.flicker_low_hz)?;
         Ok(())
     }
 }
@@ -428,7 +432,7 @@ impl GyroConfig {
             "gyro.turn_on_bias_sigma_deg_per_h",
             self.turn_on_bias_sigma_deg_per_h,
         )?;
-        self.noise.validate("gyro.noise")?;
+        self.noise.validate().map_err(|e| e.at("gyro.noise"))?;
         non_negative("gyro.lsb_deg_per_h", self.lsb_deg_per_h)?;
         Ok(())
     }
@@ -437,6 +441,11 @@ impl GyroConfig {
     /// from `rng` (module doc for the order). Outputs in rad/s.
     pub fn build<R: Rng + ?Sized>(&self, fs: f64, rng: &mut R) -> Result<Triad> {
         self.validate()?;
+        self.triad(fs, rng)
+    }
+
+    /// [`Self::build`] of a validated config.
+    pub(crate) fn triad<R: Rng + ?Sized>(&self, fs: f64, rng: &mut R) -> Result<Triad> {
         let errors = TriadErrors {
             scale_factor: self.scale_factor_ppm.map(|v| v * PPM),
             scale_factor_sigma: self.scale_factor_sigma_ppm * PPM,
@@ -461,7 +470,7 @@ impl AccelConfig {
         )?;
         finite3("accel.bias_ug", &self.bias_ug)?;
         non_negative("accel.turn_on_bias_sigma_ug", self.turn_on_bias_sigma_ug)?;
-        self.noise.validate("accel.noise")?;
+        self.noise.validate().map_err(|e| e.at("accel.noise"))?;
         non_negative("accel.lsb_ug", self.lsb_ug)?;
         Ok(())
     }
@@ -470,6 +479,11 @@ impl AccelConfig {
     /// quantities from `rng` (module doc for the order). Outputs in m/s².
     pub fn build<R: Rng + ?Sized>(&self, fs: f64, rng: &mut R) -> Result<Triad> {
         self.validate()?;
+        self.triad(fs, rng)
+    }
+
+    /// [`Self::build`] of a validated config.
+    pub(crate) fn triad<R: Rng + ?Sized>(&self, fs: f64, rng: &mut R) -> Result<Triad> {
         let errors = TriadErrors {
             scale_factor: self.scale_factor_ppm.map(|v| v * PPM),
             scale_factor_sigma: self.scale_factor_sigma_ppm * PPM,

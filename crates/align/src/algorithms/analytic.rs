@@ -23,8 +23,9 @@
 //! the bound of SPEC §4 — tested over 1000 runs.
 
 use super::caged::{Means, Window, turn};
-use crate::error::{Result, non_negative, positive};
+use crate::error::Result;
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_platform::check::{non_negative, positive};
 use gyroalign_platform::frames::rotation_vector;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};

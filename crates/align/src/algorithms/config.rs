@@ -1,14 +1,42 @@
 //! The four algorithms by name, for configs and the Monte Carlo engine.
 
+use super::BoxedAlgorithm;
 use super::analytic::{Analytic, AnalyticConfig};
 use super::kalman::{Kalman, KalmanConfig};
 use super::optimization::{Optimization, OptimizationConfig};
 use super::two_stage::{TwoStage, TwoStageConfig};
-use crate::{Algorithm, Result, Site};
+use crate::{Result, Site};
 use serde::{Deserialize, Serialize};
 
 /// One algorithm with its parameters. In TOML, a table named after the algorithm:
-/// `[two_stage]`, `[optimization]`, `[analytic]` or `[kalman]`.
+/// `[two_stage]`, `[optimization]`, `[analytic]` or `[kalman]` (in a scenario, under
+/// `[[algorithms]]`), every key optional (the defaults are the paper-calibrated ones).
+///
+/// ```
+/// use gyroalign_align::{Algorithm, AlgorithmConfig, BetaRule, Site};
+/// use gyroalign_platform::PlantConfig;
+///
+/// let site = Site::from_plant(&PlantConfig::default());
+/// for (toml_text, name) in [
+///     ("[two_stage]\ncoarse_exit_tilt_arcmin = 5.0", "two_stage"),
+///     ("[optimization]\nbeta = \"fletcher_reeves\"\nwindow_s = 8.0", "optimization"),
+///     ("[analytic]\nsolver = \"wahba\"", "analytic"),
+///     ("[kalman]\ntwo_position = true", "kalman"),
+/// ] {
+///     let cfg: AlgorithmConfig = toml::from_str(toml_text).unwrap();
+///     assert_eq!(cfg.name(), name);
+///     cfg.validate(0.01).unwrap();
+///     let mut alg = cfg.build(&site).unwrap();
+///     alg.start(); // the first command, before any measurement
+///     assert_eq!(alg.stages(), cfg.stages());
+/// }
+/// if let AlgorithmConfig::Optimization(o) = toml::from_str("[optimization]").unwrap() {
+///     assert_eq!(o.beta, BetaRule::PolakRibierePlus); // the default
+/// }
+/// // Out of range: the error names the key.
+/// let bad: AlgorithmConfig = toml::from_str("[kalman]\nupdate_s = -1.0").unwrap();
+/// assert!(bad.validate(0.01).unwrap_err().to_string().starts_with("kalman.update_s = -1"));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum AlgorithmConfig {
@@ -65,7 +93,7 @@ impl AlgorithmConfig {
     }
 
     /// The algorithm, ready to run at `site`.
-    pub fn build(&self, site: &Site) -> Result<Box<dyn Algorithm>> {
+    pub fn build(&self, site: &Site) -> Result<BoxedAlgorithm> {
         Ok(match self {
             AlgorithmConfig::TwoStage(c) => Box::new(TwoStage::new(site, c)?),
             AlgorithmConfig::Optimization(c) => Box::new(Optimization::new(site, c)?),

@@ -40,8 +40,9 @@
 //! reference: the estimate is driven to zero with time constant `correction_time_s`, and
 //! the estimated gyro bias is compensated.
 //!
-use crate::error::{AlignError, Result, positive};
+use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_platform::check::positive;
 use gyroalign_platform::frames::{exp_rotation_vector, rotation_vector};
 use gyroalign_platform::units;
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
@@ -146,7 +147,7 @@ impl KalmanConfig {
             self.initial_heading_sigma_deg,
         )?;
         positive("kalman.correction_time_s", self.correction_time_s)?;
-        crate::error::non_negative("kalman.turn_at_s", self.turn_at_s)?;
+        gyroalign_platform::check::non_negative("kalman.turn_at_s", self.turn_at_s)?;
         positive("kalman.turn_rate_deg_per_s", self.turn_rate_deg_per_s)?;
         if self.turn_substeps == 0 {
             return Err(AlignError::invalid(
@@ -176,7 +177,7 @@ impl KalmanConfig {
                 s.accel_bias_rw_ug_per_sqrt_h,
             ),
         ] {
-            crate::error::non_negative(name, v)?;
+            gyroalign_platform::check::non_negative(name, v)?;
         }
         Ok(())
     }

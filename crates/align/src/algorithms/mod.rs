@@ -101,8 +101,30 @@ pub struct Marker {
     pub iteration: u32,
 }
 
+/// An algorithm behind a box, as [`AlgorithmConfig::build`] makes it; it clones (every
+/// algorithm is plain data), so a campaign builds each once and clones it for every run.
+pub type BoxedAlgorithm = Box<dyn Algorithm + Send + Sync>;
+
+/// Cloning behind a [`BoxedAlgorithm`]; implemented for every `Algorithm + Clone`.
+pub trait CloneAlgorithm {
+    /// A boxed copy.
+    fn clone_box(&self) -> BoxedAlgorithm;
+}
+
+impl<T: Algorithm + Clone + Send + Sync + 'static> CloneAlgorithm for T {
+    fn clone_box(&self) -> BoxedAlgorithm {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for BoxedAlgorithm {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
 /// An alignment algorithm: measurements in, commands out.
-pub trait Algorithm {
+pub trait Algorithm: CloneAlgorithm {
     /// Stage names, indexed by [`Marker::stage`].
     fn stages(&self) -> &'static [&'static str];
     /// The first command, before any measurement.

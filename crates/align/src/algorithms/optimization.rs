@@ -61,8 +61,9 @@
 
 use super::caged::{Means, Window, turn};
 use super::cg::{BetaRule, next_direction};
-use crate::error::{AlignError, Result, non_negative, positive};
+use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_platform::check::{non_negative, positive};
 use nalgebra::{Matrix3, Matrix6x3, Vector3};
 use serde::{Deserialize, Serialize};
 

@@ -67,8 +67,9 @@
 //! pitch 197 s and roll 161 s — the paper's pair — but then gyrocompassing can only start
 //! after ~200 s.)
 
-use crate::error::{AlignError, Result, positive};
+use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, EARTH_RADIUS, Marker, Measurement, Site};
+use gyroalign_platform::check::positive;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -146,8 +147,8 @@ impl TwoStageConfig {
     /// Checks every field; errors name it as `two_stage.<field>`.
     pub fn validate(&self) -> Result<()> {
         for (name, g) in [("coarse", &self.coarse), ("fine", &self.fine)] {
-            positive(&format!("two_stage.{name}.k1_per_s"), g.k1_per_s)?;
-            positive(&format!("two_stage.{name}.k2"), g.k2)?;
+            positive(format!("two_stage.{name}.k1_per_s"), g.k1_per_s)?;
+            positive(format!("two_stage.{name}.k2"), g.k2)?;
         }
         let gc = &self.gyrocompass;
         positive("two_stage.gyrocompass.k1_per_s", gc.k1_per_s)?;

@@ -26,8 +26,9 @@ use super::record::RunRecord;
 use super::run::{Member, RunOutcome, run, run_together};
 use super::scenario::Scenario;
 use super::trace::Trace;
+use crate::{Algorithm, AlignError, BoxedAlgorithm};
 use crate::{Result, Site};
-use gyroalign_platform::Plant;
+use gyroalign_platform::{Plant, PlatformError, ValidPlantConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -35,38 +36,127 @@ use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::OnceLock;
 
+/// A failure to build case `c`'s plant, under the key the user wrote: a check of the
+/// case's own noise against the sample rate (the plant's `gyro.noise.*`, `accel.noise.*`
+/// are the case's `gyro.*`, `accel.*`) under `noise_cases[c]`, anything else (gimbal lock
+/// at the start) under `plant`.
+fn case_error(s: &Scenario, c: usize, e: PlatformError) -> AlignError {
+    let of_case = |field: &str| {
+        !s.noise_cases.is_empty()
+            && (field.starts_with("gyro.noise") || field.starts_with("accel.noise"))
+    };
+    let key = |field: String| field.replacen(".noise", "", 1);
+    let case = format!("noise_cases[{c}]");
+    match e {
+        PlatformError::Noise { field, source } if of_case(&field) => {
+            let field = key(field);
+            AlignError::from(PlatformError::Noise { field, source }).at(&case)
+        }
+        PlatformError::InvalidParameter {
+            field,
+            value,
+            allowed,
+        } if of_case(&field) => {
+            let field = key(field);
+            AlignError::from(PlatformError::InvalidParameter {
+                field,
+                value,
+                allowed,
+            })
+            .at(&case)
+        }
+        other => AlignError::from(other).at("plant"),
+    }
+}
+
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
 
 /// A validated scenario, ready to run.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Campaign {
     scenario: Scenario,
     steps: usize,
     order: JobOrder,
+    /// The site the algorithms are told.
+    site: Site,
+    /// Per case: the plant config with the case's noise, validated.
+    plants: Vec<ValidPlantConfig>,
+    /// Each algorithm, built once (cloned for every run).
+    algorithms: Vec<BoxedAlgorithm>,
     /// Per case: `Some` when its runs are all the same run (no random source), holding
     /// the records of its run 0, all algorithms, once computed.
     same_runs: Vec<Option<OnceLock<Vec<RunRecord>>>>,
 }
 
+impl std::fmt::Debug for Campaign {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Campaign")
+            .field("scenario", &self.scenario.name)
+            .field("order", &self.order)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Campaign {
-    /// Validates `scenario` and prepares its jobs.
+    /// Validates `scenario` — once: nothing downstream checks it again — and prepares its
+    /// jobs: each case's plant config, each algorithm built (and cloned for every run).
+    ///
+    /// ```
+    /// let mut s = gyroalign_align::preset("paper").unwrap();
+    /// s.runs = 2;
+    /// s.duration_s = 10.0;
+    /// let c = gyroalign_align::Campaign::new(s).unwrap();
+    /// assert_eq!(c.jobs(), 6 * 2 * 4); // cases × runs × algorithms
+    /// let records = c.run_all();
+    /// assert!(records.iter().all(|r| r.failure.is_none()));
+    /// ```
     pub fn new(scenario: Scenario) -> Result<Self> {
-        scenario.validate()?;
-        let cases = scenario.case_names().len();
+        scenario.check_run_keys()?;
+        let plant =
+            (scenario.plant.clone().checked()).map_err(|e| AlignError::from(e).at("plant"))?;
+        scenario.check_steps()?;
+        scenario.check_case_names()?;
+        let plants = if scenario.noise_cases.is_empty() {
+            vec![plant]
+        } else {
+            scenario
+                .noise_cases
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    plant
+                        .with_noise(&c.gyro, &c.accel)
+                        .map_err(|e| AlignError::from(e).at(&format!("noise_cases[{i}]")))
+                })
+                .collect::<Result<Vec<_>>>()?
+        };
+        scenario.check_algorithms()?;
+        let site = Site::from_plant(&scenario.plant);
+        let algorithms = scenario
+            .algorithms
+            .iter()
+            // Configs are valid here: only the site can fail (too close to a pole).
+            .map(|a| a.build(&site).map_err(|e| e.at("plant")))
+            .collect::<Result<Vec<_>>>()?;
+        let cases = plants.len();
         let mut me = Self {
             steps: scenario.steps(),
             order: JobOrder::new(cases, scenario.runs, scenario.algorithms.len()),
             scenario,
+            site,
+            plants,
+            algorithms,
             same_runs: Vec::new(),
         };
         me.same_runs = (0..cases)
             .map(|c| {
-                let pc = me.scenario.plant_for_case(c);
-                let random = Plant::new(&pc, &mut me.rng(c, 0)).map_or(true, |p| p.is_random());
-                (!random).then(OnceLock::new)
+                let plant = Plant::from_valid(&me.plants[c], &mut me.rng(c, 0))
+                    .map_err(|e| case_error(&me.scenario, c, e))?;
+                Ok((!plant.is_random()).then(OnceLock::new))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         Ok(me)
     }
 
@@ -88,6 +178,11 @@ impl Campaign {
     /// The job of index `g`.
     pub fn job(&self, g: u64) -> Job {
         self.order.job(g)
+    }
+
+    /// The site the algorithms are told.
+    pub fn site(&self) -> &Site {
+        &self.site
     }
 
     /// Steps per run.
@@ -136,10 +231,9 @@ impl Campaign {
     /// Runs `job` alone, recording its trajectory into `trace` if given (any sampling):
     /// the same outcome as the job's record in the campaign, bit for bit.
     pub fn run_one(&self, job: Job, trace: Option<&mut Trace>) -> Result<RunOutcome> {
-        let pc = self.scenario.plant_for_case(job.case);
         let mut rng = self.rng(job.case, job.run);
-        let mut plant = Plant::new(&pc, &mut rng)?;
-        let mut alg = self.scenario.algorithms[job.algorithm].build(&Site::from_plant(&pc))?;
+        let mut plant = Plant::from_valid(&self.plants[job.case], &mut rng)?;
+        let mut alg = self.algorithms[job.algorithm].clone();
         run(
             &mut plant,
             alg.as_mut(),
@@ -182,16 +276,14 @@ impl Campaign {
             .iter()
             .map(|&algorithm| self.blank(case, algorithm, r))
             .collect();
-        let pc = self.scenario.plant_for_case(case);
-        let site = Site::from_plant(&pc);
         // Every plant would be built from the same RNG state, so they are the same plant:
         // built once and cloned; the source draws for all, from the RNG where the build
         // left it.
         let mut rng = self.rng(case, r);
-        let mut source = match Plant::new(&pc, &mut rng) {
+        let mut source = match Plant::from_valid(&self.plants[case], &mut rng) {
             Ok(p) => p,
             Err(e) => {
-                let e = crate::AlignError::from(e);
+                let e = AlignError::from(e);
                 for rec in &mut recs {
                     rec.finish(Err(e.clone()));
                 }
@@ -199,26 +291,22 @@ impl Campaign {
             }
         };
         let mut plants = vec![source.clone(); recs.len()];
-        let mut algs: Vec<_> = algorithms
+        let mut algs: Vec<BoxedAlgorithm> = algorithms
             .iter()
-            .map(|&a| self.scenario.algorithms[a].build(&site))
+            .map(|&a| self.algorithms[a].clone())
             .collect();
-        let mut slots = Vec::new();
-        let mut members: Vec<Member<'_>> = Vec::new();
-        for (i, ((plant, alg), rec)) in plants
+        let members: Vec<Member<'_>> = plants
             .iter_mut()
             .zip(algs.iter_mut())
             .zip(recs.iter_mut())
-            .enumerate()
-        {
-            match alg {
-                Ok(alg) => {
-                    slots.push(i);
-                    members.push((plant, alg.as_mut(), rec.trace.as_mut()));
-                }
-                Err(e) => rec.finish(Err(e.clone())),
-            }
-        }
+            .map(|((plant, alg), rec)| {
+                (
+                    plant,
+                    alg.as_mut() as &mut dyn Algorithm,
+                    rec.trace.as_mut(),
+                )
+            })
+            .collect();
         let outcomes = run_together(
             &mut source,
             members,
@@ -226,8 +314,8 @@ impl Campaign {
             self.scenario.tolerance_arcmin,
             &mut rng,
         );
-        for (i, outcome) in slots.into_iter().zip(outcomes) {
-            recs[i].finish(outcome);
+        for (rec, outcome) in recs.iter_mut().zip(outcomes) {
+            rec.finish(outcome);
         }
         recs
     }

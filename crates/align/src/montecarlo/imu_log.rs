@@ -196,7 +196,7 @@ pub fn identify_log(
             }
             (1.0 / dt, 1)
         }
-        (6, Some(r)) => (crate::error::positive("rate_hz", r)?, 0),
+        (6, Some(r)) => (gyroalign_platform::check::positive("rate_hz", r)?, 0),
         (6, None) => {
             return Err(AlignError::invalid(
                 "rate_hz",

@@ -185,6 +185,22 @@ impl<'a> Stepper<'a> {
 /// Runs `alg` on `plant` for `steps` steps with a ±`tol_arcmin` settling band, drawing the
 /// plant's noise from `rng`, recording into `trace` if given.
 ///
+/// ```
+/// use gyroalign_align::{AlgorithmConfig, Site, Trace, run};
+/// use gyroalign_platform::{Plant, PlantConfig};
+/// use rand::SeedableRng;
+///
+/// let pc = PlantConfig::default(); // perfect sensors, the paper's 3°, 2°, 1° errors, 100 Hz
+/// let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+/// let mut plant = Plant::new(&pc, &mut rng).unwrap();
+/// let mut alg = AlgorithmConfig::defaults()[2].build(&Site::from_plant(&pc)).unwrap(); // analytic
+/// let mut trace = Trace::every(100); // a sample a second
+/// let out = run(&mut plant, alg.as_mut(), 6000, 3.0, &mut rng, Some(&mut trace)).unwrap();
+/// let heading = out.metrics.channels[2];
+/// assert!(heading.settle_time.unwrap() < 60.0 && heading.final_error.abs() < 0.1); // arcmin
+/// assert_eq!(trace.len(), 61);
+/// ```
+///
 /// The loop: the algorithm's first command; then each step the plant advances under the
 /// command and returns its measurement, the metrics take the true error, the algorithm
 /// answers with the next command. Errors: the plant's (gimbal lock, a non-finite command),
@@ -249,6 +265,7 @@ mod tests {
     use rand::SeedableRng;
 
     /// Torques the platform at an absurd rate: its attitude stops being finite.
+    #[derive(Clone)]
     struct Runaway;
     impl Algorithm for Runaway {
         fn stages(&self) -> &'static [&'static str] {

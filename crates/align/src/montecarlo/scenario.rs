@@ -27,10 +27,11 @@
 //! range-checks every value, naming it by its TOML path.
 
 use crate::AlgorithmConfig;
-use crate::error::{AlignError, Result, positive};
+use crate::error::{AlignError, Result};
 use gyroalign_noise::{Color, NoiseModel};
+use gyroalign_platform::PlantConfig;
+use gyroalign_platform::check::positive;
 use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
-use gyroalign_platform::{PlantConfig, PlatformError};
 use serde::{Deserialize, Serialize};
 
 /// One noise case: the random part of all six sensors.
@@ -187,21 +188,10 @@ pub fn navigation_grade() -> Scenario {
     s
 }
 
-/// A platform error under a path prefix (`plant.`, `noise_cases[2].`).
-fn prefixed(prefix: &str, e: PlatformError) -> AlignError {
-    match e {
-        PlatformError::InvalidParameter {
-            field,
-            value,
-            allowed,
-        } => AlignError::invalid(format!("{prefix}{field}"), value, allowed),
-        other => AlignError::invalid(prefix.trim_end_matches('.'), "invalid", other.to_string()),
-    }
-}
-
 impl Scenario {
     /// Reads a scenario from TOML; unknown keys and type errors are reported by the TOML
-    /// parser with their line; then every value is range-checked ([`Scenario::validate`]).
+    /// parser with their line. Values are range-checked once, as the scenario becomes a
+    /// [`crate::Campaign`].
     pub fn from_toml(text: &str) -> Result<Self> {
         let s: Scenario = toml::from_str(text).map_err(|e| {
             let at = e.span().map_or(String::new(), |sp| {
@@ -212,7 +202,6 @@ impl Scenario {
             });
             AlignError::Config(format!("{at}{}", e.message()))
         })?;
-        s.validate()?;
         Ok(s)
     }
 
@@ -246,8 +235,39 @@ impl Scenario {
         (self.duration_s / self.plant.dt_s).round() as usize
     }
 
-    /// Range-checks every value, naming it by its TOML path.
-    pub fn validate(&self) -> Result<()> {
+    /// Noise case names: non-empty and unique.
+    pub(crate) fn check_case_names(&self) -> Result<()> {
+        let mut names = std::collections::HashSet::new();
+        for (i, c) in self.noise_cases.iter().enumerate() {
+            if c.name.is_empty() || !names.insert(c.name.as_str()) {
+                return Err(AlignError::invalid(
+                    format!("noise_cases[{i}].name"),
+                    format!("{:?}", c.name),
+                    "must be non-empty and unique",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// At least one algorithm, each config valid (under `algorithms[i]`).
+    pub(crate) fn check_algorithms(&self) -> Result<()> {
+        if self.algorithms.is_empty() {
+            return Err(AlignError::invalid(
+                "algorithms",
+                "[]",
+                "must list at least one algorithm",
+            ));
+        }
+        for (i, a) in self.algorithms.iter().enumerate() {
+            a.validate(self.plant.dt_s)
+                .map_err(|e| e.at(&format!("algorithms[{i}]")))?;
+        }
+        Ok(())
+    }
+
+    /// The keys of the campaign itself: name, runs, duration, tolerance, traces.
+    pub(crate) fn check_run_keys(&self) -> Result<()> {
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(AlignError::invalid(
                 "name",
@@ -271,7 +291,11 @@ impl Scenario {
                 format!("must be <= runs = {}", self.runs),
             ));
         }
-        self.plant.validate().map_err(|e| prefixed("plant.", e))?;
+        Ok(())
+    }
+
+    /// The run length: a whole number of plant steps, at most [`MAX_STEPS`].
+    pub(crate) fn check_steps(&self) -> Result<()> {
         let steps = self.duration_s / self.plant.dt_s;
         if steps > MAX_STEPS as f64 {
             return Err(AlignError::invalid(
@@ -293,56 +317,6 @@ impl Scenario {
                 ),
             ));
         }
-        for (i, c) in self.noise_cases.iter().enumerate() {
-            if c.name.is_empty() || self.noise_cases[..i].iter().any(|o| o.name == c.name) {
-                return Err(AlignError::invalid(
-                    format!("noise_cases[{i}].name"),
-                    format!("{:?}", c.name),
-                    "must be non-empty and unique",
-                ));
-            }
-            // The case's noise checked in place: field names come out as
-            // noise_cases[i].gyro.…, as the user wrote them.
-            self.plant_for_case(i).validate().map_err(|e| match e {
-                PlatformError::InvalidParameter {
-                    field,
-                    value,
-                    allowed,
-                } => AlignError::invalid(
-                    format!("noise_cases[{i}].{}", field.replace(".noise.", ".")),
-                    value,
-                    allowed,
-                ),
-                other => prefixed(&format!("noise_cases[{i}]."), other),
-            })?;
-        }
-        if self.algorithms.is_empty() {
-            return Err(AlignError::invalid(
-                "algorithms",
-                "[]",
-                "must list at least one algorithm",
-            ));
-        }
-        let site = crate::Site::from_plant(&self.plant);
-        for (i, a) in self.algorithms.iter().enumerate() {
-            a.validate(self.plant.dt_s).map_err(|e| match e {
-                AlignError::InvalidParameter {
-                    field,
-                    value,
-                    allowed,
-                } => AlignError::invalid(format!("algorithms[{i}].{field}"), value, allowed),
-                other => other,
-            })?;
-            // The site check (gyrocompassing latitudes) names the plant's key.
-            a.build(&site).map_err(|e| match e {
-                AlignError::InvalidParameter {
-                    field,
-                    value,
-                    allowed,
-                } => AlignError::invalid(format!("plant.{field}"), value, allowed),
-                other => other,
-            })?;
-        }
         Ok(())
     }
 }
@@ -355,7 +329,7 @@ mod tests {
     fn presets_are_valid_and_round_trip_through_toml() {
         for name in PRESETS {
             let s = preset(name).unwrap();
-            s.validate().unwrap();
+            crate::Campaign::new(s.clone()).unwrap();
             let back = Scenario::from_toml(&s.to_toml()).unwrap();
             assert_eq!(back, s, "{name}");
         }
@@ -438,7 +412,10 @@ mod tests {
             ),
         ];
         for (toml_text, want) in cases {
-            let e = Scenario::from_toml(toml_text).unwrap_err().to_string();
+            let e = Scenario::from_toml(toml_text)
+                .and_then(crate::Campaign::new)
+                .unwrap_err()
+                .to_string();
             assert!(e.starts_with(want), "{toml_text:?}: {e}");
         }
         let e = Scenario::from_toml("runz = 5").unwrap_err().to_string();

@@ -195,8 +195,7 @@ fn channel_summary(
 
 /// The white-noise bound of noise case `case` over the run length, per channel \[arcmin\].
 fn case_bound(c: &Campaign, case: usize) -> [f64; 3] {
-    let s = c.scenario();
-    let site = crate::Site::from_plant(&s.plant);
+    let (s, site) = (c.scenario(), c.site());
     let pc = s.plant_for_case(case);
     let arw = pc.gyro.noise.arw_deg_per_sqrt_h * DEG_PER_SQRT_H;
     let vrw = pc.accel.noise.vrw_m_per_s_per_sqrt_h * M_PER_S_PER_SQRT_H;
