@@ -35,6 +35,15 @@ pub enum AlignError {
         /// What failed, and the system's reason.
         message: String,
     },
+    /// The campaign was interrupted (Ctrl-C) between two chunks of runs; the finished runs
+    /// are journaled.
+    #[error("interrupted: {kept} of {total} runs are kept")]
+    Interrupted {
+        /// Runs journaled.
+        kept: u64,
+        /// Runs of the folder's range.
+        total: u64,
+    },
     /// The run diverged: the attitude error became non-finite.
     #[error("the run diverged: the misalignment is not finite at t = {t_s} s")]
     Diverged {

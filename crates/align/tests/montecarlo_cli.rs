@@ -161,11 +161,23 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
         !cut.join("summary.json").exists(),
         "killed before the end (done {done} of 96)"
     );
-    // Without --resume the folder is refused, with it the campaign finishes.
-    let o = mc(&["--config", cfg, "--quiet", "--out", cut.to_str().unwrap()]);
+    // Another campaign in the folder is refused, naming --out and --force; a plain rerun
+    // of the same one finishes it (as --resume does).
+    let o = mc(&[
+        "--config",
+        cfg,
+        "--seed",
+        "7",
+        "--quiet",
+        "--out",
+        cut.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--out =") && err.contains("--force"), "{err}");
     ok(&[
-        "--resume",
+        "--config",
+        cfg,
         "--threads",
         "2",
         "--quiet",
@@ -176,7 +188,58 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
         read(&cut.join("summary.json")),
         read(&full.join("summary.json"))
     );
+    // Run again: the tables from the folder, nothing recomputed.
+    let journal_len = read(&journal).len();
+    let o = mc(&["--config", cfg, "--out", cut.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("0 runs to do"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("paper Table 2"));
+    assert_eq!(read(&journal).len(), journal_len);
     assert_eq!(read(&cut.join("runs.csv")), read(&full.join("runs.csv")));
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = small_scenario(d.path(), 4, 600.0);
+    let cfg = cfg.to_str().unwrap();
+    let out = d.path().join("out");
+    let mut child = Command::new(BIN)
+        .args(["--config", cfg, "--threads", "1", "--chunk", "4"])
+        .args(["--quiet", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = out.join("journal.jsonl");
+    let t0 = std::time::Instant::now();
+    while fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 5 {
+        assert!(t0.elapsed().as_secs() < 120, "no progress");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("runs are kept in") && err.contains("--resume --out"),
+        "{err}"
+    );
+    let kept = fs::read_to_string(&journal).unwrap().lines().count() - 1;
+    assert!(
+        kept < 96 && err.contains(&format!("interrupted: {kept} of 96")),
+        "{err}"
+    );
+    ok(&["--resume", "--quiet", "--out", out.to_str().unwrap()]);
+    let whole = d.path().join("whole");
+    ok(&["--config", cfg, "--quiet", "--out", whole.to_str().unwrap()]);
+    assert_eq!(
+        read(&out.join("summary.json")),
+        read(&whole.join("summary.json"))
+    );
 }
 
 #[test]

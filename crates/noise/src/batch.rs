@@ -2,36 +2,24 @@
 //!
 //! Two methods for the power laws ([`Method`]):
 //!
-//! * [`Method::Spectral`] (default) — Timmer & König 1995 ("On generating power law
-//!   noise", A&A 300, 707): Gaussian Fourier coefficients of variance `S₁(f_k) Δf` on the
-//!   grid `f_k = k fs/M`, an inverse real FFT, the first `N` of `M` samples. The PSD is the
-//!   **continuous** law `h f^α` exactly at every grid frequency up to `fs/2`; there is no
-//!   power below the low cut-off `f_min = fs/M`. `M` is the smallest 2^a·3^b·5^c ≥ 2N, so
-//!   the output is not periodic (a plain N-point synthesis, as PyPI `colorednoise` does,
-//!   wraps its end onto its start) and `f_min ≤ fs/(2N)`.
-//! * [`Method::FractionalDifference`] — Kasdin & Walter 1992 ("Discrete simulation of
-//!   power law noise", IEEE FCS): white noise convolved (by FFT) with the impulse response
-//!   of `(1 − z⁻¹)^{−α/2}`: `h_0 = 1`, `h_k = h_{k−1}(k − 1 − α/2)/k`. This is the
-//!   **discrete** law `h (sin(πfT)/(πT))^α` of [`crate::stream`], started from rest at
-//!   `k = 0`: red is exactly a random walk from 0, violet exactly differenced white.
+//! * [`Method::Spectral`] (default) — Timmer & König 1995 (A&A 300, 707): Gaussian Fourier
+//!   coefficients of variance `S₁(f_k) Δf` on `f_k = k fs/M`, inverse real FFT, the first
+//!   `N` of `M ≥ 2N` samples: the **continuous** law `h f^α` exactly at every grid
+//!   frequency up to `fs/2`, no power below `f_min = fs/M ≤ fs/(2N)`, not periodic.
+//! * [`Method::FractionalDifference`] — Kasdin & Walter 1992 (IEEE FCS): white noise
+//!   convolved with the impulse response of `(1 − z⁻¹)^{−α/2}`: the **discrete** law
+//!   `h (sin(πfT)/(πT))^α` of [`crate::stream`], started from rest at `k = 0`.
 //!
-//! **Which to use.** The two agree for `f ≪ fs`, so for white, pink and red noise the
-//! choice hardly matters. Violet and blue have their power at Nyquist, where they differ
-//! by up to `(π/2)^α`: the IEEE quantization coefficient Q is *defined* by the discrete
-//! law (IEEE Std 952-1997 C.1.1: `S₂ = (4Q²/T) sin²(πfT)`), so
-//! [`Method::FractionalDifference`] gives exactly `σ²(τ) = 3Q²/τ²`, while
-//! [`Method::Spectral`] violet data have an Allan variance `2 ln 2` times larger (the
-//! continuous `f²` up to Nyquist, summed into phase sample by sample). Use the
-//! fractional difference to simulate a sensor from its IEEE coefficients, the spectral
-//! method for an exact continuous `h f^α` (what PyPI `colorednoise` produces).
+//! The two agree for `f ≪ fs`; at Nyquist they differ by up to `(π/2)^α`. To simulate a
+//! sensor from its IEEE Std 952 coefficients use the fractional difference (exactly
+//! `σ²(τ) = 3Q²/τ²` for quantization; spectral violet data give `2 ln 2` times that), for
+//! an exact continuous `h f^α` (PyPI `colorednoise`'s) the spectral method.
 //!
 //! Gauss–Markov terms use their exact recursion started stationary, the ramp is `±R·kT`.
+//! A seed pins the output whatever the thread count (blocks of 2¹⁶ draws, each from its
+//! own Xoshiro256++ seeded from the caller's RNG); FFT plans are kept per length.
 //!
-//! **Randomness and speed.** The Gaussian draws of a power law are made in parallel, in
-//! blocks of 2¹⁶, each block from its own Xoshiro256++ seeded by one `u64` the caller's RNG
-//! gives in block order: a seed pins the output whatever the thread count. FFT plans are
-//! made once per length and kept for the process (planning a 2·10⁷-point FFT costs more
-//! than running it).
+//! Methods, the choice between them, and the seeding in full: `docs/noise_generators.md`.
 
 use crate::error::{Result, at_least, positive};
 use crate::gauss::gauss;

@@ -1,16 +1,14 @@
 //! Inertial-sensor noise: generation, Allan deviations, PSD, identification.
 //!
-//! This crate knows nothing of platforms or alignment; it deals in one scalar sensor
-//! channel at a time, in SI units of whatever the channel measures ("unit" below: rad/s for
-//! a gyro, m/s² for an accelerometer).
+//! This crate knows nothing of platforms or alignment; it deals in one scalar sensor channel
+//! at a time, in its SI unit ("unit" below: rad/s for a gyro, m/s² for an accelerometer).
 //!
 //! # Conventions (written once, used everywhere)
 //!
 //! * **PSD.** [`PowerLaw`] and [`psd`] use the **one-sided** density `S₁(f)`, unit²/Hz,
-//!   defined for `f ≥ 0` so that the variance is `∫₀^∞ S₁ df` (NIST SP 1065's `S_y`,
-//!   `S₁(f) = h_α f^α`). The IEEE Std 952 coefficients (Q, N, B, K, R) are defined on the
-//!   **two-sided** density `S₂ = S₁/2`, and paper eq. 5,
-//!   `σ²(τ) = 4 ∫₀^∞ S₂(f) sin⁴(πfτ)/(πfτ)² df`, uses `S₂`. Every function says which.
+//!   `f ≥ 0`, variance `∫₀^∞ S₁ df` (NIST SP 1065's `S_y`, `S₁(f) = h_α f^α`). The IEEE
+//!   Std 952 coefficients (Q, N, B, K, R) are defined on the **two-sided** `S₂ = S₁/2`, as
+//!   is paper eq. 5, `σ²(τ) = 4 ∫₀^∞ S₂(f) sin⁴(πfτ)/(πfτ)² df`. Every function says which.
 //! * **Allan variance** is of the rate ("frequency") signal; phase (angle) input is the
 //!   integral of rate, as in AllanTools (see [`allan`]).
 //! * **Sample value.** Sample `k` of a generated rate is its value at `t = k/fs`

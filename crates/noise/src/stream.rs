@@ -4,39 +4,22 @@
 //! Every generator draws from the caller's RNG (`R: Rng + ?Sized`), one standard normal
 //! per term and sample, so one RNG stream per Monte Carlo run drives all of a run's noise.
 //!
-//! # What each colour is, exactly
+//! With `w_k` unit white noise and `T = 1/fs`, the streaming forms realise the **discrete
+//! power law** `S₁(f) = h · (sin(πfT)/(πT))^α`, equal to `h f^α` for `f ≪ fs` (Kasdin
+//! 1995, Proc. IEEE 83(5), eq. 84):
 //!
-//! Let `w_k` be unit white noise and `T = 1/fs`. The streaming forms realise the
-//! **discrete power law** `S₁(f) = h · (sin(πfT)/(πT))^α`, which equals `h f^α` for
-//! `f ≪ fs` (Kasdin 1995, "Discrete simulation of colored noise and stochastic processes
-//! and 1/f^α power law noise generation", Proc. IEEE 83(5), eq. 84):
+//! * white `y = c w_k`, red `y_k = y_{k−1} + c w_k` (`y_{−1} = 0`) and violet
+//!   `y_k = c (w_k − w_{k−1})`: exact on `(0, fs/2]`;
+//! * pink (flicker) and blue: an IIR of first-order sections approximating
+//!   `(1 − z⁻¹)^{∓1/2}`, within ±0.04 dB (1 %) of the discrete law on `[5 f_low, fs/2]`,
+//!   flat below `f_low`, its states started **stationary** (no hours-long transient).
 //!
-//! | colour | recursion | exact? | valid band |
-//! |---|---|---|---|
-//! | white | `y = c w_k` | exact | `(0, fs/2]` |
-//! | red | `y_k = y_{k−1} + c w_k`, `y_{−1} = 0` | exact (random walk from 0 at t = 0) | `(0, fs/2]` |
-//! | violet | `y_k = c (w_k − w_{k−1})` | exact | `(0, fs/2]` |
-//! | pink | IIR, below | within ±0.04 dB (1 %) of the discrete law | `[5 f_low, fs/2]` |
-//! | blue | inverse of the pink IIR | within ±0.04 dB (1 %) of the discrete law | `[5 f_low, fs/2]` |
-//!
-//! Against the *continuous* law `h f^α` of the batch generators the discrete law differs
-//! by the factor `(sinc(fT))^α`: less than 2.6 % (0.11 dB) for |α| ≤ 1 and 5.2 % for
-//! |α| = 2 below `fs/8`, 1.6 dB (α = ±1) at Nyquist.
-//!
-//! **The flicker IIR.** `(1 − z⁻¹)^{∓1/2}` is approximated by a product of first-order
-//! sections `(x + a_i)/(x + b_i)` in `x = 1 − z⁻¹` with interleaved real corners: the top
-//! eight fitted by least squares against `(2 sin πfT)^{−1}` on `[10⁻⁷ fs/2, fs/2]`
-//! (script `crates/noise/tools/design_flicker.py`), the rest a geometric lattice of 1.5
-//! sections per decade continuing the fit downwards, down to one section below `f_low`
-//! (two per decade would fit to 0.004 dB but cost 30 % more per sample). It runs in
-//! parallel form (partial fractions: `K` independent one-pole recursions and a weighted
-//! sum, no dependency chain across sections). At `fs = 100 Hz`, `f_low = 10⁻⁴ Hz` it has
-//! `K = 10` sections. Its states start from their **stationary** joint distribution
-//! (pivoted Cholesky of `P_ij = 1/(1 − p_i p_j)`), so a run does not begin with a
-//! transient hours long; below `f_low` the PSD is flat (white) at the level it has there.
-//!
+//! Against the continuous `h f^α` of [`crate::batch`] the discrete law differs by
+//! `(sinc(fT))^α`: under 2.6 % for |α| ≤ 1 below `fs/8`, 1.6 dB (α = ±1) at Nyquist.
 //! **Gauss–Markov** is discretised exactly and starts stationary. **Rate ramp** is
 //! `±R·kT`, its sign drawn once.
+//!
+//! The exactness table and the flicker IIR's design: `docs/noise_generators.md`.
 
 use crate::error::{NoiseError, Result, non_negative, positive};
 use crate::gauss::gauss;

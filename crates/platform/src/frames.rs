@@ -1,78 +1,27 @@
 //! Frames, rotations and every sign convention of the crate — written once, here.
 //!
-//! # Frames
+//! **Conventions.** The navigation frame n is **ENU** (x east, y north, z up) at the site
+//! (SPEC §1); the aligned platform has **x_p = E, y_p = N, z_p = U**. `C_p^n` takes
+//! platform to navigation coordinates, `v^n = C_p^n v^p`, held as the unit quaternion
+//! `q_p^n` (Hamilton product). The misalignment `φ = (φ_E, φ_N, φ_U)` is the rotation
+//! vector with `C_p^n = exp([φ×])` (the exact log map, [`rotation_vector`]), reported as
+//! **pitch = φ_E, roll = φ_N, heading = φ_U**, right-handed: positive pitch makes the north
+//! accelerometer read `+g·φ_E`, positive roll the east one `−g·φ_N`, and positive heading
+//! turns the platform counter-clockwise seen from above (opposite to a compass azimuth).
+//! The paper's platform axes (x_П up, y_П north, z_П east) are our (z_p, y_p, x_p).
 //!
-//! | frame | axes | what |
-//! |---|---|---|
-//! | i | inertial | non-rotating; coincides with n at t = 0 |
-//! | n | **ENU**: x east, y north, z up (right-handed) | local level navigation frame at the site (SPEC §1) |
-//! | b | body of the vehicle on the pad | coincides with n when the base heading, pitch and roll are 0 (for a rocket on the pad z_b is the longitudinal axis) |
-//! | p | platform (the sensor triads' axes) | the ideal aligned platform has **x_p = E, y_p = N, z_p = U** |
+//! **Euler angles** (the paper's pitch ϑ, roll γ, heading ψ; [`attitude_from_euler`]):
+//! `C_p^n = R_U(ψ) · R_E(ϑ) · R_N(γ)`, equal to φ to first order.
 //!
-//! **The paper's platform axes** are x_П up (the vehicle's longitudinal axis), y_П north,
-//! z_П east, so paper (x_П, y_П, z_П) = ours (z_p, y_p, x_p): the paper's vertical channel is
-//! our z, its east channel our x. (As printed, up–north–east is a *left*-handed triple —
-//! up × north = west; we read it as a relabelling of our right-handed axes.)
+//! **Kinematics**, exact for a platform rate `ω_ip^p` constant over the step (Savage, JGCD
+//! 21(1), 1998; Titterton & Weston 2nd ed. ch. 3), the exponential [`exp_rotation_vector`]:
 //!
-//! # Attitude
+//! `C_p^n(t+dt) = exp(−[Ω^n×]dt) · C_p^n(t) · exp([ω_ip^p×]dt)`
 //!
-//! `C_p^n` is the direction cosine matrix taking platform coordinates to navigation
-//! coordinates, `v^n = C_p^n v^p`; its columns are the platform axes resolved in n. It is
-//! held as the unit quaternion `q_p^n` (Hamilton product, `q ⊗ v ⊗ q*` rotates `v` from p
-//! to n), so that composing frames is `q_p^n = q_b^n ⊗ q_p^b`. `C_n^p = (C_p^n)ᵀ`.
+//! **Psi-angle equation** of a stationary platform torqued at `ω_cmd = Ω^n`, with gyro
+//! error ε (Titterton & Weston 2nd ed. ch. 12): `φ̇ = −Ω^n × φ − ε`.
 //!
-//! # Misalignment φ (the alignment error)
-//!
-//! `φ = (φ_E, φ_N, φ_U)` is the rotation vector with `C_p^n = exp([φ×])` (`[φ×]` the
-//! cross-product matrix): the platform is n turned by |φ| about φ. Reported as
-//! **pitch = φ_E, roll = φ_N, heading = φ_U**. Signs, by the right-hand rule:
-//! * positive **pitch** (about East) lifts the platform's north axis y_p above the horizon;
-//!   the north accelerometer then reads `+g·φ_E`;
-//! * positive **roll** (about North) dips the platform's east axis x_p below the horizon;
-//!   the east accelerometer then reads `−g·φ_N`;
-//! * positive **heading** (about Up) turns the platform **counter-clockwise seen from
-//!   above**: x_p moves from east towards north. (This is the opposite sense to a compass
-//!   azimuth, which is clockwise from north.)
-//!
-//! For large angles φ is the exact log map ([`rotation_vector`]), never a small-angle
-//! shortcut. To first order `C_n^p f^n = f^n − φ × f^n`.
-//!
-//! # Euler angles (the paper's pitch ϑ, roll γ, heading ψ)
-//!
-//! `C_p^n = R_U(ψ) · R_E(ϑ) · R_N(γ)`: heading first about Up, then pitch about the once
-//! turned east axis, then roll about the twice turned north axis (intrinsic z–x–y), each
-//! `R_a(θ)` a right-handed rotation by θ about axis a. To first order (ϑ, γ, ψ) = φ, so the
-//! same names and signs hold. The base (vehicle) attitude on the pad uses the same sequence
-//! ([`attitude_from_euler`]). At ϑ = ±90° roll and heading are not separable; the
-//! decomposition then returns roll = 0.
-//!
-//! # Kinematics
-//!
-//! `Ċ_p^n = C_p^n [ω_np^p ×]` with `ω_np^p = ω_ip^p − C_n^p Ω^n` on a stationary base
-//! (Titterton & Weston, *Strapdown Inertial Navigation Technology*, 2nd ed., ch. 3: direction
-//! cosine and quaternion propagation). Because n turns at the constant rate `Ω^n` relative to
-//! i, the exact step for a constant platform rate `ω_ip^p` over `dt` is
-//!
-//! `C_p^n(t+dt) = exp(−[Ω^n×]dt) · C_p^n(t) · exp([ω_ip^p×]dt)`,
-//!
-//! the product of the Earth's rotation (a constant, precomputed once) and the platform's
-//! body rotation — the rotation-vector form of Savage, "Strapdown inertial navigation
-//! integration algorithm design, part 1: attitude algorithms", J. Guid. Control Dyn. 21(1),
-//! 1998, which is exact when the rate is constant over the step. The exponential is the
-//! quaternion form of Rodrigues' formula, with a Taylor series in θ² below θ = 0.2 rad that
-//! is exact to round-off ([`exp_rotation_vector`]).
-//!
-//! # Psi-angle error equation
-//!
-//! With the torquing command `ω_cmd = Ω^n` (the command of an aligned platform) and the gyro
-//! error ε, the platform's inertial rate is `ω_ip^p = Ω^n − ε`, so
-//! `ω_np^p = Ω^n − ε − (I − [φ×])Ω^n = −ε − Ω^n × φ` to first order, and since
-//! `Ċ_p^n ≈ [φ̇×]`:
-//!
-//! `φ̇ = −Ω^n × φ − ε`
-//!
-//! — the psi-angle equation of a stationary platform (Titterton & Weston, 2nd ed., ch. 12,
-//! attitude error propagation), with the sign fixed by our `C_p^n = exp([φ×])`.
+//! Frames, the paper's axes, Euler angles and the derivations: `docs/conventions.md`.
 
 use crate::lanes::Q2;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};

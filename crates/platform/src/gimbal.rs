@@ -10,23 +10,18 @@
 //!
 //! So `C_p^b = R_x(α₀) · R_y(α₁) · R_z(α₂)` ([`attitude`]), and with all angles zero the
 //! platform axes are the body axes. Angles are in rad, outer and inner in (−π, π], middle
-//! in [−π/2, π/2] ([`angles`]). The platform's attitude in n is
-//! `C_p^n = C_b^n · C_p^b`; an algorithm that knows the geometry but not the base attitude
-//! can still turn the platform by a wanted rotation `D` (in platform axes) with
-//! `angles(attitude(α) · D)`, and the small-rotation relation is
-//! `ω_bp^p = J(α) · α̇` ([`rate_axes`]).
+//! in [−π/2, π/2] ([`angles`]). The platform's attitude in n is `C_p^n = C_b^n · C_p^b`;
+//! an algorithm that knows the geometry but not the base attitude can still turn the
+//! platform by a wanted rotation `D` (in platform axes) with `angles(attitude(α) · D)`,
+//! and the small-rotation relation is `ω_bp^p = J(α) · α̇` ([`rate_axes`]).
 //!
-//! # Gimbal lock
+//! **Gimbal lock.** At α₁ = ±90° the outer and inner axes line up: one degree of freedom
+//! is lost and α₀, α₂ are no longer separately defined. Every conversion here and every
+//! plant step reports [`PlatformError::GimbalLock`] when |α₁| exceeds
+//! `90° − lock_margin_deg`, instead of returning an ill-defined angle.
 //!
-//! At α₁ = ±90° the outer and inner axes line up: one degree of freedom is lost and α₀, α₂
-//! are no longer separately defined. Every conversion here and every plant step reports
-//! [`PlatformError::GimbalLock`] when |α₁| exceeds `90° − lock_margin_deg`, instead of
-//! returning an ill-defined angle.
-//!
-//! # Angle sensors
-//!
-//! Each axis reads `round((α + bias + σ w) / lsb) · lsb`, wrapped to (−π, π], with w a
-//! standard normal drawn per step (outer, middle, inner) when σ > 0.
+//! **Angle sensors.** Each axis reads `round((α + bias + σ w) / lsb) · lsb`, wrapped to
+//! (−π, π], with w a standard normal drawn per step (outer, middle, inner) when σ > 0.
 
 use crate::error::{PlatformError, Result, finite3, non_negative};
 use crate::frames;

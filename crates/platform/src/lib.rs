@@ -11,14 +11,12 @@
 //! # Map of the crate
 //!
 //! * [`frames`]: **every frame and sign convention** (ENU, platform axes and the paper's,
-//!   misalignment φ, Euler angles), rotation exp/log, the kinematics and psi-angle
-//!   equations;
+//!   misalignment φ, Euler angles), rotation exp/log, the kinematics and psi-angle equations;
 //! * [`earth`]: Earth rate and WGS-84 normal gravity, the site;
 //! * [`sensor`]: the gyro and accelerometer triads of paper eqs. 1–4;
 //! * [`gimbal`]: gimbal geometry (outer x, middle y, inner z = platform vertical), angles ↔
 //!   attitude, gimbal lock, angle sensors;
-//! * [`servo`]: the per-axis gimbal servo of servo mode;
-//! * [`sway`]: base sway;
+//! * [`servo`]: the per-axis gimbal servo of servo mode; [`sway`]: base sway;
 //! * [`plant`]: the plant, its config and its step;
 //! * [`units`]: human units → SI, each factor once.
 //!

@@ -1,64 +1,28 @@
 //! The three-axis gimbal platform plant: what the alignment algorithms drive.
 //!
-//! # State
+//! It holds the full 3-D attitude `C_p^n` (a unit quaternion), the gimbal and servo
+//! states, the base attitude with its sway, and one run's sensor triads (conventions:
+//! [`crate::frames`]). Each step's [`Command`] chooses the drive mode:
 //!
-//! The platform attitude `C_p^n` (a unit quaternion — full 3-D kinematics, never a
-//! small-angle shortcut), the true gimbal angles, the servo states, the stabilization-lag
-//! state (the platform's inertial rate), the base attitude with its sway, and one run's
-//! sensor triads (see [`crate::frames`] for every convention).
+//! * **Stabilized** (`Command::Stabilized { rate }`, ω_cmd in platform axes \[rad/s\]): the
+//!   platform's inertial rate solves the gyro model, `ω* = K⁻¹(ω_cmd − Δ − δ_on − δ(t))`
+//!   (followed through a first-order lag when τ > 0), so the gyro errors become drift; the
+//!   attitude steps exactly, `C_p^n ← exp(−[Ω^n×]dt) · C_p^n · exp([ω_ip^p×]dt)`.
+//! * **Servo / caged** (`Command::Servo { gimbal }`, gimbal angles \[rad\], not wrapped):
+//!   each gimbal follows through [`crate::servo`], and `C_p^n = C_b^n(t) · C_p^b(α)`.
+//! * A Servo command after Stabilized ones **cages** the platform at its current gimbal
+//!   angles; a Stabilized one after Servo ones **frees** it. It starts stabilized.
 //!
-//! # Drive modes, chosen by each step's [`Command`]
+//! Outputs ([`Measurement`], at the step's end): `gyro`, the mean inertial rate over the
+//! step \[rad/s\]; `accel`, the mean specific force \[m/s²\]; `gimbal()`, the angle-sensor
+//! readings \[rad\]. The truth is only in [`Plant::truth`] and [`Plant::attitude`].
 //!
-//! * **Stabilized** (`Command::Stabilized { rate }`, the torquing command ω_cmd in platform
-//!   axes [rad/s]): the stabilization loops null the gyro output against the command, so
-//!   the platform's inertial rate solves the gyro model `m(ω_ip^p) = ω_cmd`:
-//!   `ω* = K⁻¹(ω_cmd − Δ − δ_on − δ(t))` (the step's noise sample held over the step) — the
-//!   gyro errors become platform drift, and with an ideal loop the gyros read exactly the
-//!   command. With a stabilization lag τ > 0 the rate follows ω* as a
-//!   first-order lag, stepped exactly (`ω ← ω* + (ω − ω*)e^{−dt/τ}`), the platform turning
-//!   by the lag's exact mean rate over the step. The attitude steps exactly for a rate
-//!   constant over the step: `C_p^n ← exp(−[Ω^n×]dt) · C_p^n · exp([ω_ip^p×]dt)`, the
-//!   Earth factor precomputed. The base is isolated: its sway changes only the gimbal
-//!   angles (bearing friction and imbalance torques are not modelled).
-//! * **Servo / caged** (`Command::Servo { gimbal }`, commanded gimbal angles \[rad\], absolute
-//!   and not wrapped): each gimbal follows its command through the second-order servo of
-//!   [`crate::servo`]; the platform is carried by the base, `C_p^n = C_b^n(t) · C_p^b(α)`,
-//!   and turns with the Earth, the base sway and the gimbal motion.
-//! * **Switching**: a Servo command after Stabilized ones **cages** the platform — the
-//!   servo engages at the current gimbal angles, at rest relative to the base; a Stabilized
-//!   command after Servo ones **frees** it — the loops take over at the current attitude and
-//!   inertial rate. The plant starts in stabilized mode.
+//! Random draws: at construction ([`Plant::new`]) gyro triad, accelerometer triad
+//! ([`crate::sensor`]), sway ([`crate::sway`]); each step gyro, accelerometer, sway,
+//! angle-sensor noise. A step's [`Draws`] ([`Plant::draw`]) depend only on the config and
+//! the RNG, so one plant can draw for all of a run's algorithms ([`Plant::step_with`]).
 //!
-//! # Outputs ([`Measurement`], at the end of each step)
-//!
-//! * `gyro`: the mean inertial rate of the platform over the step, through the gyro model
-//!   [rad/s] — the angle increment over dt, exactly consistent with the attitude change
-//!   (in servo mode it is built from the gimbal, sway and Earth increments, each small, so
-//!   a platform at rest reads `C_n^p Ω^n` to round-off);
-//! * `accel`: the mean specific force `C_n^p g^n` over the step (trapezoid of its end values,
-//!   error `(ω dt)² g/12`), through the accelerometer model [m/s²]; the platform sits at the
-//!   centre of the sway (no lever arm);
-//! * `gimbal()`: the angle-sensor readings (outer, middle, inner) \[rad\] at the step's end,
-//!   formed when read: in servo mode the servo's angles, in stabilized mode the exact
-//!   angles of `C_p^b = C_n^b C_p^n` (three `atan2`), which a step does not spend for the
-//!   algorithms that never read the gimbals there. Gimbal lock is still tested every step,
-//!   on the middle angle's sine `(C_p^b)₀₂` (a dot product), and reported as before.
-//!
-//! The truth (attitude, misalignment, true gimbal angles) is only in [`Plant::truth`] and
-//! [`Plant::attitude`], for metrics.
-//!
-//! # Random draws
-//!
-//! At construction ([`Plant::new`]): the gyro triad, then the accelerometer triad (each as
-//! in [`crate::sensor`]), then the sway's random parts ([`crate::sway`]). Each step: gyro
-//! noise x, y, z; accelerometer noise x, y, z; sway x, y, z (enabled axes); angle-sensor
-//! noise outer, middle, inner (when σ > 0). Silent sources draw nothing.
-//!
-//! A step's draws ([`Draws`], made by [`Plant::draw`]) depend only on the config and the
-//! RNG, never on the commands or the state of the platform, so plants built from the same
-//! config and the same RNG state (the algorithms of one Monte Carlo run: common random
-//! numbers) draw the same numbers; one of them can draw for all, and each steps with them
-//! ([`Plant::step_with`]) — the noise of a run is generated once, not once per algorithm.
+//! State, modes, outputs and draw order in full: `docs/plant.md`.
 
 use crate::earth::SiteConfig;
 use crate::error::{PlatformError, Result, finite, non_negative, positive};

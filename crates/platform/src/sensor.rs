@@ -1,36 +1,28 @@
 //! Inertial-sensor error model of paper eqs. 1–4, for a gyro triad and an accelerometer
 //! triad.
 //!
-//! Each triad measures a vector `x` in its own axes 1, 2, 3 — which in this crate are the
-//! platform axes x_p, y_p, z_p (E, N, U when aligned; see [`crate::frames`]) — as
+//! Each triad measures a vector `x` in its own axes 1, 2, 3 — the platform axes x_p, y_p,
+//! z_p (E, N, U when aligned; see [`crate::frames`]) — as
 //!
 //! `m = diag(1 + ΔS + δS) · M · x + Δ + δ_on + δ(t)`   (paper eqs. 1–2),
 //!
-//! then optionally rounded to a multiple of the output LSB (an ADC). Here
-//! * the nominal scale factor S is 1: outputs are in SI (gyro rad/s, accelerometer m/s²);
-//! * ΔS is the systematic scale-factor error, δS the random one, drawn once per run;
-//! * M is paper eq. 2's matrix of the six non-orthogonality / mounting angles, **signs as
-//!   printed** in the paper:
-//!   ```text
-//!   M = ⎡  1     Δ_xz  −Δ_xy ⎤
-//!       ⎢ −Δ_yz   1     Δ_yx ⎥
-//!       ⎣  Δ_zy  Δ_zx    1   ⎦
-//!   ```
-//!   (a first-order small-angle matrix; the usual skew-symmetric-like form would have
-//!   `−Δ_zx` in row 3 — the paper's sign only changes which way Δ_zx is counted);
-//! * Δ is the systematic bias, δ_on the turn-on bias drawn once per run (both constant
-//!   during a run), δ(t) the random part of paper eq. 3: a sum of `gyroalign-noise`
-//!   streaming terms, one independent [`NoiseStream`] per axis, all three axes with the
-//!   same [`NoiseModel`].
+//! optionally rounded to the output LSB. Outputs are SI (gyro rad/s, accelerometer m/s²;
+//! nominal scale factor 1). ΔS, Δ are systematic; δS and the turn-on bias δ_on are drawn
+//! once per run; δ(t) (paper eq. 3) is one [`NoiseStream`] per axis, all three with the
+//! same [`NoiseModel`]. M holds the six mounting angles, **signs as printed** (eq. 2):
+//!
+//! ```text
+//! M = ⎡  1     Δ_xz  −Δ_xy ⎤
+//!     ⎢ −Δ_yz   1     Δ_yx ⎥
+//!     ⎣  Δ_zy  Δ_zx    1   ⎦
+//! ```
 //!
 //! After calibration (paper eq. 4) only δS and δ remain: set ΔS, M and Δ to zero.
+//! Per-run draws when a triad is built ([`GyroConfig::build`], [`AccelConfig::build`]):
+//! δS x, y, z, turn-on bias x, y, z (both drawn even at σ = 0), then the noise streams'
+//! initial states x, y, z ([`NoiseStream::new`]'s order); nothing is kept between runs.
 //!
-//! **Per-run draws**, in this fixed order when a triad is built ([`GyroConfig::build`],
-//! [`AccelConfig::build`]): δS for x, y, z (three standard normals, drawn even when their σ
-//! is 0, so that changing a σ does not shift the rest of the stream), turn-on bias for
-//! x, y, z (likewise), then the noise streams' initial states for x, y, z
-//! ([`NoiseStream::new`]'s own order). Nothing else is random and nothing is kept between
-//! runs.
+//! The model term by term, and the draw order: `docs/sensors.md`.
 
 use crate::error::{PlatformError, Result, finite3, non_negative, positive, within};
 use crate::gimbal::round;

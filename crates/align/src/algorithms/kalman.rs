@@ -1,17 +1,9 @@
 //! The industry's fine alignment (not in the paper): a zero-velocity Kalman filter with
 //! closed-loop torquing, in stabilized mode, with an optional two-position schedule.
 //!
-//! # Model (error states, n = ENU; Titterton & Weston 2nd ed. §10.2.3, §12.2)
-//!
-//! The algorithm keeps its own **nominal** platform attitude `Ĉ_p^n`, propagated every
-//! step with the torquing rates it commands (the plant's exact kinematics without the gyro
-//! errors), and the filter estimates the small rotation `δφ` of the true platform about it:
-//! `C_p^n = exp([δφ×]) Ĉ_p^n`. Because the nominal follows every commanded rotation —
-//! the large initial correction, the 180° turn — the error dynamics do not contain the
-//! commands: for a body-fixed error `δθ̇ = −ε` one gets `δφ = Ĉ δθ`,
-//! `δφ̇ = −Ω^n × δφ − Ĉ ε` to first order in δφ. It integrates the specific force resolved
-//! by the nominal, `V̇ = (Ĉ f̃^p)_EN`, whose truth is zero on a stationary base (the
-//! zero-velocity measurement). Ten states, biases in platform axes:
+//! The algorithm propagates its own **nominal** attitude `Ĉ_p^n` with the rates it
+//! commands, and the filter estimates the error `δφ`, `C_p^n = exp([δφ×]) Ĉ_p^n` (n = ENU;
+//! Titterton & Weston 2nd ed. §10.2.3, §12.2). Ten states, biases in platform axes:
 //!
 //! `x = [δφ_E, δφ_N, δφ_U, δV_E, δV_N, ε_x, ε_y, ε_z, ∇_x, ∇_y]`
 //!
@@ -22,24 +14,13 @@
 //! z   = V = δV + v
 //! ```
 //!
-//! with `w_g`, `w_a` the gyro ARW and accelerometer VRW (PSDs `N_g²`, `N_a²`) and
-//! `R = R_U(ψ_c)` the commanded azimuth (0, then π after the turn of the two-position
-//! schedule; the nominal's few-arcminute tilt from it is neglected in the bias
-//! projection). Between updates (every `update_s`) the state and covariance are
-//! propagated exactly for the constant `F` of the interval, Φ = exp(F T) and Van Loan's
-//! `Q_d` (C. F. Van Loan, "Computing integrals involving the matrix exponential", IEEE
-//! TAC 23(3), 1978); during the azimuth turn the interval is cut into `turn_substeps`
-//! pieces, each with its own `R`. After each zero-velocity update the estimated errors are
-//! folded into the nominal (`Ĉ ← exp([δφ̂×]) Ĉ`, `V ← V − δV̂`) and reset to zero
-//! (the multiplicative error-state reset).
+//! with `R = R_U(ψ_c)` the commanded azimuth (0, then π after the turn). Every `update_s`
+//! it propagates exactly (Φ = exp(F T), `Q_d` by Van Loan, IEEE TAC 1978), updates on zero
+//! velocity, and folds the estimate into the nominal (multiplicative reset). The platform
+//! is torqued by `ω_cmd = Ĉᵀ(Ω^n − Φ̂/τ_c) + ε̂`, `Φ̂ = log(Ĉ R_Uᵀ)`, with
+//! `τ_c = correction_time_s`.
 //!
-//! # Closed loop
-//!
-//! The platform is torqued by `ω_cmd = Ĉᵀ(Ω^n − Φ̂/τ_c) + ε̂` (plus the turn rate about
-//! z_p during the turn), `Φ̂ = log(Ĉ R_Uᵀ)` the estimated misalignment from the
-//! reference: the estimate is driven to zero with time constant `correction_time_s`, and
-//! the estimated gyro bias is compensated.
-//!
+//! Model, propagation and closed loop in full: `docs/kalman.md`.
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use gyroalign_platform::check::positive;

@@ -6,58 +6,22 @@
 //!
 //! `ε = ½ [ (f_x/g)² + (f_y/g)² + w (ω_x/(Ω cos L))² ]`
 //!
-//! — horizontal accelerometers and the **east** gyro to zero, each normalised by its
-//! sensitivity to a rotation (g, `Ω cos L`), the east gyro weighted by `w =
-//! gyro_weight`. The paper asks for "north gyro → maximum"; near the optimum the north
-//! gyro changes by `Ω cos L·ψ²/2` (3.5e-6 °/h for ψ = 3′ at 52° N) — no first-order
-//! sensitivity, far below any gyro bias — while the east gyro changes by `Ω cos L·ψ`
-//! (8.1e-3 °/h for 3′), so the east gyro is nulled instead (SPEC §4).
+//! — horizontal accelerometers and the **east** gyro to zero (the paper's "north gyro →
+//! maximum" has no first-order sensitivity; SPEC §4), `w = gyro_weight`.
 //!
-//! **Gradient (paper eq. 20).** The readings depend on a rotation δ of the platform (its
-//! own axes, `C_p^n → C_p^n exp([δ×])`) as `∂f/∂δ = [f×]`, `∂ω/∂δ = [ω×]`
-//! ([`jacobian`]: the 6×3 sensitivity of the six readings A¹…A³, G¹…G³ to the three angles,
-//! whose transpose is the paper's 3×6 form), evaluated at the averaged readings — exact
-//! at the current attitude, whatever its size. The gradient is `g = Jᵣᵀ r` with `r` the
-//! three normalised residuals and `Jᵣ` their rows.
+//! * **Gradient (eq. 20):** `g = Jᵣᵀ r`, from the sensitivities `∂f/∂δ = [f×]`,
+//!   `∂ω/∂δ = [ω×]` to a rotation δ in platform axes ([`jacobian`], 6×3; the 6×6
+//!   `JacobianForm::AnglesRates` adds the gimbal rates).
+//! * **Direction (eq. 18):** `p_k = −g_k + β_k p_{k−1}`, β by a rule of [`super::cg`],
+//!   restarted every three iterations and whenever `p` is not a descent direction.
+//! * **Step:** `μ* = −rᵀJᵣp / |Jᵣp|²`, times `step_scale`, cut to `max_turn_deg`; the
+//!   platform turns by `δ = μ p` (through `caged::turn`).
+//! * **Stop (eq. 19):** every channel's ordered turn below `stop_change_arcmin` for
+//!   `stop_cycles` iterations, or `t ≥ max_time_s`; the platform stays caged.
 //!
-//! **Direction (eq. 18).** `p_k = −g_k + β_k p_{k−1}`, β by any rule of [`super::cg`]
-//! (steepest descent, Fletcher–Reeves, Polak–Ribière(+), Hestenes–Stiefel, Dai–Yuan),
-//! restarted with steepest descent every three iterations (the dimension) and whenever
-//! `p` is not a descent direction.
+//! Noiseless, the defaults give pitch/roll/heading 42.1/42.1/64.1 s (Table 4: 45/42/65 s).
 //!
-//! **Variable step.** `μ_k` minimises the local quadratic model `½|r + μ Jᵣ p|²` along
-//! `p`: `μ* = −rᵀJᵣp / |Jᵣp|²`, scaled by `step_scale` (≤ 1 damps against noise), and cut
-//! to `max_turn_deg` (a trust region: a window spoiled by servo motion must not throw the
-//! platform far away). Each iteration moves the platform by `δ = μ p` (through
-//! `caged::turn`).
-//!
-//! **Why the servo must be still.** Caged, the gyros read the Earth rate plus the
-//! platform's motion, and a window's mean rate is `Δα/T`: a residual servo motion of
-//! 5e-6 rad over a 4 s window is `0.03 Ω cos L`, a 1.7° heading error. Hence the settling
-//! wait, sized to the servo's time constant.
-//!
-//! **The 6×6 form** (`JacobianForm::AnglesRates`) adds the readings' sensitivity to the
-//! platform's angular rate (`∂G/∂α̇ = J(α)`, the gimbal rate axes; `∂A/∂α̇ = 0` without a
-//! lever arm): it lets an iteration average while the servo is still moving and remove
-//! the motion from the gyro mean, so the settling wait can be short or zero. The 9×6 form
-//! of the paper adds angular accelerations, whose rows vanish for a platform at the
-//! centre of rotation (our plant has no lever arm), so it is not offered.
-//!
-//! **Stop (eq. 19).** Aligned when, for `stop_cycles` consecutive iterations, the turn
-//! ordered in each channel (pitch, roll, heading) is below `stop_change_arcmin`, or when
-//! `t ≥ max_time_s`; then the platform is held caged where it is.
-//!
-//! # Calibration against the paper's Table 4 (noiseless: 45 s / 42 s / 65 s)
-//!
-//! Defaults: window 9 s, settling 2 s (the 2 Hz, ζ = 0.7 servo's motion decays as
-//! `e^{−ζω_n t}`, 1e-7 of a move after 2 s), Polak–Ribière+, step scale 1, east-gyro
-//! weight 0.2, trust region 5°, stop at turns < 0.5′ on 2 consecutive iterations. A scan
-//! of window 4–11 s, settling 1–2.5 s, weight 0.1–3, every β rule and step scale 0.7–1
-//! (52° N, noiseless, the paper's 3°/2°/1°) put these closest: pitch 42.1 s, roll 42.1 s,
-//! heading 64.1 s (test `paper_calibration`), against the paper's 45/42/65. Settle times
-//! come in steps of one iteration (11 s), and pitch and roll converge together because
-//! the search moves all three angles at once; the lower gyro weight lets the tilts converge
-//! an iteration or two before the heading, as in the paper.
+//! Derivation, the servo-settling argument and calibration: `docs/optimization.md`.
 
 use super::caged::{Means, Window, turn};
 use super::cg::{BetaRule, next_direction};

@@ -1,71 +1,26 @@
 //! The paper's classical algorithm (eqs. 11–17): coarse leveling, fine leveling, then
 //! gyrocompassing, in stabilized mode.
 //!
-//! # The loops
-//!
-//! The platform is torqued at the Earth rate it would need if it were aligned,
-//! `Ω̂^p = Ω (0, cos L, sin L)`, plus the loop corrections `ω_c`. The leveling loops of
-//! paper eq. 11 integrate the horizontal accelerometers into "velocities" and torque the
-//! platform about the orthogonal horizontal axis (in our axes, x_p = E, y_p = N; the paper's
-//! eq. 11 pairs its own axes the same way):
+//! The platform is torqued at the Earth rate of an aligned platform,
+//! `Ω̂^p = Ω (0, cos L, sin L)`, plus the loop corrections `ω_c` (axes x_p = E, y_p = N):
 //!
 //! ```text
-//! V̇_E = f_x − k1 V_E        ω_c,N = +k2 V_E / R          (roll channel, φ_N)
-//! V̇_N = f_y − k1 V_N        ω_c,E = −k2 V_N / R          (pitch channel, φ_E)
+//! V̇_E = f_x − k1 V_E     ω_c,N = +k2 V_E / R     (roll channel, φ_N; paper eq. 11)
+//! V̇_N = f_y − k1 V_N     ω_c,E = −k2 V_N / R     (pitch channel, φ_E; paper eq. 11)
+//! ψ̂ = −(k2/R) V_N / (Ω cos L)   ω_c,U = −k_ψ ψ̂   (gyrocompassing; paper eqs. 16–17)
 //! ```
 //!
-//! With `f_x = −g φ_N`, `f_y = +g φ_E` (`gyroalign_platform::frames`) and the psi-angle
-//! equation `φ̇ = −Ω×φ − ε + ω_c`, each channel is `s² + k1 s + k2 g/R` — the paper's
-//! loop without the Schuler term (the base does not move, so there is no `V/R` of a real
-//! velocity to feed back; see SPEC §4). Cross-coupling through `−Ω×φ` is kept in the plant.
+//! Each leveling channel is `s² + k1 s + k2 g/R` (no Schuler term: the base does not
+//! move, SPEC §4); gyrocompassing makes the pitch channel the third-order loop
+//! `s³ + k1 s² + (k2 g/R) s + (k2 g/R) k_ψ`, stable for `k_ψ < k1` (Britting, 1971,
+//! ch. 10; Titterton & Weston §10.2.2), with the floors `φ_U = −ε_E/(Ω cos L)`,
+//! `φ_E = −∇_N/g`. Stages: **coarse leveling** until the low-passed tilt `|f̄_h|/g`
+//! (`tilt_filter_s`) is below `coarse_exit_tilt_arcmin`; **fine leveling** until the
+//! low-passed `|ψ̄|` (`heading_filter_s`) is below `gyrocompass_start_heading_deg`, or
+//! `gyrocompass_latest_s` after the fine stage began; then **gyrocompassing** (`k_ψ` on).
+//! The defaults put roll and heading on the paper's Table 2 (163 s, 257 s; pitch faster).
 //!
-//! **Gyrocompassing** (paper eqs. 16–17; the third-order loop of Britting, *Inertial
-//! Navigation Systems Analysis*, 1971, ch. 10, and Titterton & Weston §10.2.2): in the
-//! steady state of the pitch channel the torque `−k2 V_N/R` balances the azimuth term
-//! `−Ω cos L · φ_U` of `φ̇_E` (plus the east gyro bias), so `ψ̂ = −(k2/R) V_N / (Ω cos L)`
-//! is the heading error read from the leveling signal, and the azimuth is torqued by
-//! `ω_c,U = −k_ψ ψ̂`. The pitch channel becomes the third-order loop
-//! `s³ + k1 s² + (k2 g/R) s + (k2 g/R) k_ψ` (stable for `k_ψ < k1`). In steady state with
-//! an east gyro bias ε_E the heading error is `φ_U = −ε_E/(Ω cos L)` and the tilt
-//! `φ_E = −∇_N/g` (∇ the accelerometer bias): the classical floors.
-//!
-//! # Stage switching (documented rule)
-//!
-//! 1. **coarse leveling**, both channels with the paper's large-misalignment gains, until
-//!    the tilt seen by the accelerometers — the horizontal specific force low-passed with
-//!    time constant `tilt_filter_s`, then `|f̄_h|/g` (filtering the components first, so
-//!    that noise does not rectify into a false tilt) — falls below
-//!    `coarse_exit_tilt_arcmin`;
-//! 2. **fine leveling**: the roll channel goes on with the paper's fine gains, the pitch
-//!    channel with the gyrocompass loop's (at first without the azimuth feedback), until the
-//!    heading read from the leveling signal, low-passed with `heading_filter_s`, is credible,
-//!    `|ψ̄| < gyrocompass_start_heading_deg` (while the pitch channel is still levelling,
-//!    `ψ̂` holds its transient, `φ̇_E/(Ω cos L)`: tens of degrees, and feeding it to the
-//!    azimuth would slew the platform that far), or at the latest `gyrocompass_latest_s`
-//!    after the fine stage began (noise can keep `|ψ̄|` above the threshold);
-//! 3. **gyrocompassing**: the azimuth feedback `k_ψ` is switched on.
-//!
-//! At the first switch the roll velocity is rescaled by `k2_old/k2_new`, so that the
-//! torquing command is continuous.
-//!
-//! # Calibration against the paper's Table 2 (noiseless: 191 s / 163 s / 257 s)
-//!
-//! Defaults: coarse `k1 = 0.15 1/s, k2 = 4500` (paper: 0.1–0.2, 4000–5000), exit at 6′;
-//! roll fine `k1 = 0.04, k2 = 280` (paper: 0.01–0.04, 100–300); pitch/gyrocompass loop
-//! `k1 = 0.15, k2 = 4500` (the coarse values kept), `k_ψ = 0.02 1/s`, switched on when
-//! the 10 s low-pass of `ψ̂` is below 3° (at 101.8 s; 120 s after the coarse exit at the
-//! latest). Noiseless, at 52° N from the paper's 3°/2°/1°, they give pitch 57.9 s, roll
-//! 163.6 s, heading 256.7 s (test `paper_calibration`): roll and heading on the paper's
-//! 163 s and 257 s, with the heading overshoot of its Fig. 8 (k2 = 280 rather than 300
-//! because the roll loop's speed also moves the heading through the `Ω_U φ_N` coupling). The pitch channel settles much sooner than
-//! the paper's 191 s, and no choice within the paper's ranges can fix that: in the
-//! third-order gyrocompass loop the heading converges no faster than the pitch channel's
-//! bandwidth allows, and with the fine gains (k1 ≤ 0.04, k2 ≤ 300) its fastest heading
-//! mode decays at 0.0073 1/s (roots of the cubic): 1° → 3′ would take over 400 s. A heading
-//! settling at 257 s needs the pitch channel at coarse-range gains, which level it in under
-//! a minute. (Leveling alone, both channels on the fine gains after the coarse stage, gives
-//! pitch 197 s and roll 161 s — the paper's pair — but then gyrocompassing can only start
-//! after ~200 s.)
+//! Derivation, stage-switching rule and calibration: `docs/two_stage.md`.
 
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, EARTH_RADIUS, Marker, Measurement, Site};

@@ -39,7 +39,9 @@ struct Cli {
     /// Worker threads (default: every core). Results do not depend on it.
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-    /// Output folder (default: montecarlo-out/NAME-seedSEED, NAME the scenario's).
+    /// Output folder (default: montecarlo-out/NAME-seedSEED-runsRUNS, NAME the scenario's,
+    /// with -LOG for an --imu-log). Rerunning the same campaign there prints its tables
+    /// again (finishing it first if it was interrupted); another campaign needs --force.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Run only shard K of N (contiguous ranges of the job list); merge the shards'
@@ -50,13 +52,19 @@ struct Cli {
     /// folders, or journal files (e.g. pyalign.run_shard's bytes saved to a file).
     #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["config", "preset", "resume"])]
     merge: Vec<PathBuf>,
-    /// Finish the interrupted campaign in --out, keeping every run already done.
-    #[arg(long, requires = "out", conflicts_with_all = ["config", "preset", "runs", "seed", "shard"])]
+    /// Finish the interrupted campaign in --out (default: the folder the same --config,
+    /// --preset, --runs, --seed and --imu-log would use), keeping every run already done.
+    /// A plain rerun of the same campaign does the same.
+    #[arg(long, conflicts_with_all = ["force", "print_preset"])]
     resume: bool,
+    /// Replace the campaign the output folder holds (its scenario, journal and results) by
+    /// this one. Without it a folder of another campaign is refused.
+    #[arg(long, conflicts_with = "merge")]
+    force: bool,
     /// Static log of your own IMU (CSV: t, gx, gy, gz, ax, ay, az, or the six sensor
     /// columns with --imu-rate): its noise is identified (Allan deviation, five-term IEEE
     /// fit) and replaces the scenario's noise cases by one case, "imu_log".
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "merge"])]
+    #[arg(long, value_name = "FILE", conflicts_with = "merge")]
     imu_log: Option<PathBuf>,
     /// Sample rate of an --imu-log without a time column, Hz.
     #[arg(long, value_name = "HZ", requires = "imu_log")]
@@ -128,9 +136,25 @@ fn prepare_out(dir: &Path) -> Result<(), Fail> {
         })
 }
 
-/// The default output folder of a campaign.
-fn default_out(s: &Scenario) -> PathBuf {
-    PathBuf::from("montecarlo-out").join(format!("{}-seed{}", s.name, s.seed))
+/// The default output folder of a campaign: what tells the README's commands apart.
+fn default_out(s: &Scenario, imu_log: Option<&Path>) -> PathBuf {
+    let log = imu_log
+        .and_then(|p| p.file_stem())
+        .map_or(String::new(), |n| format!("-{}", n.to_string_lossy()));
+    PathBuf::from("montecarlo-out").join(format!("{}-seed{}-runs{}{log}", s.name, s.seed, s.runs))
+}
+
+/// Set by Ctrl-C: the campaign stops after the chunk of runs in progress.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// The first Ctrl-C stops after the chunk in progress; a second one at once.
+fn on_ctrl_c() {
+    use std::sync::atomic::Ordering;
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
 }
 
 fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
@@ -238,7 +262,23 @@ fn run(folder: &mut CampaignFolder, cli: &Cli) -> Result<(), Fail> {
     let steps = todo as f64 * c.steps() as f64;
     let pb = progress_bar(todo, cli.quiet);
     let start = std::time::Instant::now();
-    folder.run(cli.chunk, &|n| pb.inc(n))?;
+    let interrupted = || INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst);
+    match folder.run(cli.chunk, &|n| pb.inc(n), &interrupted) {
+        Err(AlignError::Interrupted { kept, total }) => {
+            pb.abandon();
+            let exe = std::env::args()
+                .next()
+                .unwrap_or_else(|| "montecarlo".into());
+            let dir = folder.dir().display();
+            return Err(Fail(
+                130,
+                format!(
+                    "interrupted: {kept} of {total} runs are kept in {dir}; finish the campaign with: {exe} --resume --out {dir}"
+                ),
+            ));
+        }
+        other => other?,
+    }
     pb.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     if !cli.quiet {
@@ -276,13 +316,47 @@ fn finish(folder: &CampaignFolder, quiet: bool) -> Result<(), Fail> {
 
 /// `--merge`: the shards into one complete folder.
 fn merge(cli: &Cli) -> Result<(), Fail> {
-    let (campaign, records) = folder::merge_parts(&cli.merge)?;
+    let (campaign, records) = folder::merge_parts(&cli.merge).map_err(|e| {
+        let Fail(code, m) = Fail::from(e);
+        Fail(code.max(2), format!("--merge: {m}"))
+    })?;
     let out = cli
         .out
         .clone()
-        .unwrap_or_else(|| default_out(campaign.scenario()));
+        .unwrap_or_else(|| default_out(campaign.scenario(), None));
     prepare_out(&out)?;
     finish(&CampaignFolder::merged(&out, campaign, records)?, cli.quiet)
+}
+
+/// The folder to run: the one `--resume` names, or the campaign asked for started in its
+/// folder (or resumed there, or replacing what is there with `--force`).
+fn open_folder(cli: &Cli) -> Result<CampaignFolder, Fail> {
+    if let (true, Some(out)) = (cli.resume, &cli.out) {
+        return Ok(CampaignFolder::resume(out)?);
+    }
+    let shard: Option<Shard> = cli
+        .shard
+        .as_deref()
+        .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
+        .transpose()?;
+    let campaign = resolve_campaign(cli)?;
+    let out = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(campaign.scenario(), cli.imu_log.as_deref()));
+    if cli.resume {
+        return Ok(CampaignFolder::resume(&out)?);
+    }
+    prepare_out(&out)?;
+    if cli.force {
+        return Ok(CampaignFolder::replace(&out, campaign, shard)?);
+    }
+    CampaignFolder::start_or_resume(&out, campaign, shard).map_err(|e| match e {
+        AlignError::Folder(m) => bad(format!(
+            "--out = {m}: choose another --out, or --force to replace it"
+        )),
+        other => other.into(),
+    })
 }
 
 fn main_inner(cli: Cli) -> Result<(), Fail> {
@@ -301,26 +375,12 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
     if !cli.merge.is_empty() {
         return merge(&cli);
     }
-    let mut folder = if cli.resume {
-        CampaignFolder::resume(cli.out.as_ref().expect("clap: --resume requires --out"))?
-    } else {
-        let shard: Option<Shard> = cli
-            .shard
-            .as_deref()
-            .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
-            .transpose()?;
-        let campaign = resolve_campaign(&cli)?;
-        if cli.print_preset {
-            print!("{}", campaign.scenario().to_toml());
-            return Ok(());
-        }
-        let out = cli
-            .out
-            .clone()
-            .unwrap_or_else(|| default_out(campaign.scenario()));
-        prepare_out(&out)?;
-        CampaignFolder::start(&out, campaign, shard)?
-    };
+    if cli.print_preset {
+        print!("{}", resolve_campaign(&cli)?.scenario().to_toml());
+        return Ok(());
+    }
+    on_ctrl_c();
+    let mut folder = open_folder(&cli)?;
     run(&mut folder, &cli)?;
     finish(&folder, cli.quiet)
 }

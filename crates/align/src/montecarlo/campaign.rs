@@ -28,46 +28,13 @@ use super::scenario::Scenario;
 use super::trace::Trace;
 use crate::{Algorithm, AlignError, BoxedAlgorithm};
 use crate::{Result, Site};
-use gyroalign_platform::{Plant, PlatformError, ValidPlantConfig};
+use gyroalign_platform::{Plant, ValidPlantConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::OnceLock;
-
-/// A failure to build case `c`'s plant, under the key the user wrote: a check of the
-/// case's own noise against the sample rate (the plant's `gyro.noise.*`, `accel.noise.*`
-/// are the case's `gyro.*`, `accel.*`) under `noise_cases[c]`, anything else (gimbal lock
-/// at the start) under `plant`.
-fn case_error(s: &Scenario, c: usize, e: PlatformError) -> AlignError {
-    let of_case = |field: &str| {
-        !s.noise_cases.is_empty()
-            && (field.starts_with("gyro.noise") || field.starts_with("accel.noise"))
-    };
-    let key = |field: String| field.replacen(".noise", "", 1);
-    let case = format!("noise_cases[{c}]");
-    match e {
-        PlatformError::Noise { field, source } if of_case(&field) => {
-            let field = key(field);
-            AlignError::from(PlatformError::Noise { field, source }).at(&case)
-        }
-        PlatformError::InvalidParameter {
-            field,
-            value,
-            allowed,
-        } if of_case(&field) => {
-            let field = key(field);
-            AlignError::from(PlatformError::InvalidParameter {
-                field,
-                value,
-                allowed,
-            })
-            .at(&case)
-        }
-        other => AlignError::from(other).at("plant"),
-    }
-}
 
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
@@ -150,13 +117,15 @@ impl Campaign {
             algorithms,
             same_runs: Vec::new(),
         };
+        // A plant that cannot be built (gimbal lock at the start, a noise band the sample
+        // rate cannot carry) fails each of its runs, as a run that locks later does.
         me.same_runs = (0..cases)
             .map(|c| {
-                let plant = Plant::from_valid(&me.plants[c], &mut me.rng(c, 0))
-                    .map_err(|e| case_error(&me.scenario, c, e))?;
-                Ok((!plant.is_random()).then(OnceLock::new))
+                let random = Plant::from_valid(&me.plants[c], &mut me.rng(c, 0))
+                    .map_or(true, |p| p.is_random());
+                (!random).then(OnceLock::new)
             })
-            .collect::<Result<_>>()?;
+            .collect();
         Ok(me)
     }
 

@@ -30,6 +30,42 @@ use std::path::{Path, PathBuf};
 pub const SCENARIO_FILE: &str = "scenario.toml";
 /// The journal of a campaign folder.
 pub const JOURNAL_FILE: &str = "journal.jsonl";
+/// The lock file of a campaign folder: held exclusively by the one process writing it.
+pub const LOCK_FILE: &str = ".lock";
+
+/// Takes the folder's writer lock (held until the returned file is dropped, or the
+/// process ends); a folder another process writes is refused.
+fn lock(dir: &Path) -> Result<File> {
+    let path = dir.join(LOCK_FILE);
+    let f = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| AlignError::io(&path, "cannot open the lock file", e))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(AlignError::Folder(format!(
+            "{} is being written by another process (it holds {LOCK_FILE}): wait for it, or choose another folder",
+            dir.display()
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(AlignError::io(&path, "cannot lock", e)),
+    }
+}
+
+/// Removes the temporary files a killed [`write_atomic`] left in `dir`.
+fn remove_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with('.') && name.contains(".tmp-") {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
 
 /// Writes `text` to `path` atomically: a temporary file in the same folder, synced, then
 /// renamed over `path`.
@@ -104,6 +140,8 @@ pub struct CampaignFolder {
     records: Vec<RunRecord>,
     /// Journal lines dropped on resume (cut or malformed; their runs are done again).
     dropped: usize,
+    /// The folder's writer lock, held while this value lives.
+    _lock: File,
 }
 
 impl CampaignFolder {
@@ -111,6 +149,8 @@ impl CampaignFolder {
     /// and the journal's header. Refuses a folder that holds finished runs already.
     pub fn start(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
         fs::create_dir_all(dir).map_err(|e| AlignError::io(dir, "cannot create the folder", e))?;
+        let lock = lock(dir)?;
+        remove_temporaries(dir);
         let journal = dir.join(JOURNAL_FILE);
         if let Ok(bytes) = fs::read(&journal) {
             let done = Journal::decode(&bytes, true).map_or(0, |j| j.records.len());
@@ -134,13 +174,78 @@ impl CampaignFolder {
             shard,
             records: Vec::new(),
             dropped: 0,
+            _lock: lock,
         })
+    }
+
+    /// Starts `campaign` (or its `shard`) in `dir`, or — when `dir` holds the same campaign
+    /// and shard already — opens it to finish it (a rerun goes on where the last one
+    /// stopped, and recomputes nothing once it is done). A folder of another campaign is
+    /// refused.
+    pub fn start_or_resume(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
+        let Ok(bytes) = fs::read(dir.join(JOURNAL_FILE)) else {
+            return Self::start(dir, campaign, shard);
+        };
+        match Journal::decode(&bytes, true) {
+            Ok(j) if j.records.is_empty() => Self::start(dir, campaign, shard),
+            Ok(j) if j.scenario == campaign.scenario().to_toml() && j.shard == shard => {
+                Self::resume(dir)
+            }
+            Ok(j) => Err(AlignError::Folder(format!(
+                "{} holds another campaign ({} runs of {}{})",
+                dir.display(),
+                j.records.len(),
+                Scenario::from_toml(&j.scenario).map_or("an unreadable scenario".into(), |s| {
+                    format!("scenario {} seed {} runs {}", s.name, s.seed, s.runs)
+                }),
+                j.shard.map_or(String::new(), |k| format!(", shard {k}"))
+            ))),
+            Err(e) => Err(AlignError::Folder(format!(
+                "{} holds something that is not a campaign: {}: {e}",
+                dir.display(),
+                JOURNAL_FILE
+            ))),
+        }
+    }
+
+    /// Starts `campaign` in `dir`, first removing the campaign it holds (its scenario,
+    /// journal and result files).
+    pub fn replace(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
+        if dir.join(JOURNAL_FILE).exists() {
+            let _lock = lock(dir)?;
+            for name in [
+                SCENARIO_FILE,
+                JOURNAL_FILE,
+                "runs.csv",
+                "summary.csv",
+                "summary.json",
+            ] {
+                let p = dir.join(name);
+                if p.exists() {
+                    fs::remove_file(&p).map_err(|e| AlignError::io(&p, "cannot remove", e))?;
+                }
+            }
+            let traces = dir.join("traces");
+            if traces.exists() {
+                fs::remove_dir_all(&traces)
+                    .map_err(|e| AlignError::io(&traces, "cannot remove", e))?;
+            }
+        }
+        Self::start(dir, campaign, shard)
     }
 
     /// Opens the campaign in `dir` to finish it: the scenario and range from its journal,
     /// every finished run kept. A line cut by a kill is cut off the journal.
     pub fn resume(dir: &Path) -> Result<Self> {
         let path = dir.join(JOURNAL_FILE);
+        if !path.exists() {
+            return Err(AlignError::Folder(format!(
+                "{} holds no campaign (no {JOURNAL_FILE})",
+                dir.display()
+            )));
+        }
+        let lock = lock(dir)?;
+        remove_temporaries(dir);
         let bytes = fs::read(&path).map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => AlignError::Folder(format!(
                 "{} holds no campaign (no {JOURNAL_FILE})",
@@ -175,6 +280,7 @@ impl CampaignFolder {
             shard: journal.shard,
             records,
             dropped: journal.dropped,
+            _lock: lock,
         })
     }
 
@@ -228,20 +334,35 @@ impl CampaignFolder {
     }
 
     /// Runs the jobs left (in parallel on the current rayon pool), journaling them in
-    /// chunks of about `chunk` jobs; `progress` is told how many jobs finished.
-    pub fn run(&mut self, chunk: usize, progress: &(dyn Fn(u64) + Sync)) -> Result<()> {
+    /// chunks of about `chunk` jobs; `progress` is told how many jobs finished. When
+    /// `interrupted()` is true after a chunk, it stops there with
+    /// [`AlignError::Interrupted`] (every finished run journaled).
+    pub fn run(
+        &mut self,
+        chunk: usize,
+        progress: &(dyn Fn(u64) + Sync),
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<()> {
         let done: Vec<u64> = self.records.iter().map(|r| r.job).collect();
         let path = self.dir.join(JOURNAL_FILE);
+        let total = self.range.end - self.range.start;
         let mut new = Vec::new();
-        self.campaign
-            .run_range(self.range.clone(), &done, chunk, progress, &mut |recs| {
-                append_lines(&path, &recs)?;
-                new.extend(recs);
-                Ok(())
-            })?;
+        let outcome =
+            self.campaign
+                .run_range(self.range.clone(), &done, chunk, progress, &mut |recs| {
+                    append_lines(&path, &recs)?;
+                    new.extend(recs);
+                    if interrupted() {
+                        return Err(AlignError::Interrupted {
+                            kept: (done.len() + new.len()) as u64,
+                            total,
+                        });
+                    }
+                    Ok(())
+                });
         self.records.extend(new);
         self.records.sort_by_key(|r| r.job);
-        Ok(())
+        outcome
     }
 
     /// Writes the result `files` (paths relative to the folder, contents), each

@@ -1,7 +1,8 @@
-//! The Monte Carlo layer: a [`Scenario`] (TOML or preset) becomes a validated
-//! [`Campaign`] of jobs `(case, run, algorithm)`, each run stepped by the [`run`] loop with
-//! its [`metrics`] taken from the truth, its [`RunRecord`] kept in a campaign [`folder`]
-//! (start, resume, shard, merge) through one [`journal`] format.
+//! The Monte Carlo layer: a [`Scenario`](scenario::Scenario) (TOML or preset) becomes a
+//! validated [`Campaign`](campaign::Campaign) of jobs `(case, run, algorithm)`, each run
+//! stepped by the [`run`] loop with its [`metrics`] taken from the truth, its
+//! [`RunRecord`](record::RunRecord) kept in a campaign [`folder`] (start, resume, shard,
+//! merge) through one [`journal`] format.
 //!
 //! It uses the algorithms below it and nothing above it: summaries and tables are
 //! `crate::report`'s.

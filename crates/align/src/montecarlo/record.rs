@@ -1,5 +1,5 @@
 //! What a job leaves behind ([`RunRecord`]) and the one list of the runs table's columns
-//! ([`RUN_COLUMNS`]: runs.csv, the journal's readers and Python's `runs` columns).
+//! ([`run_columns`]: runs.csv, the journal's readers and Python's `runs` columns).
 
 use super::job::Job;
 use super::metrics::{CHANNELS, RunMetrics};

@@ -11,20 +11,18 @@
 //!
 //! [plant]                    # gyroalign_platform::PlantConfig: dt, site, base, errors …
 //! dt_s = 0.01
-//! [plant.site]
-//! latitude_deg = 52.0
+//! site = { latitude_deg = 52.0 }
 //!
 //! [[noise_cases]]            # each replaces the gyro and accelerometer noise of [plant]
 //! name = "white"
 //! gyro = { arw_deg_per_sqrt_h = 1.0e-3 }
 //! accel = { vrw_m_per_s_per_sqrt_h = 1.0e-3 }
-//!
 //! [[algorithms]]
 //! [algorithms.two_stage]     # or optimization, analytic, kalman, with their parameters
 //! ```
 //!
-//! Unknown keys are errors (every table is `deny_unknown_fields`), and [`Scenario::validate`]
-//! range-checks every value, naming it by its TOML path.
+//! Unknown keys are errors (every table is `deny_unknown_fields`); [`crate::Campaign::new`]
+//! range-checks every value, once, naming it by its TOML path.
 
 use crate::AlgorithmConfig;
 use crate::error::{AlignError, Result};
