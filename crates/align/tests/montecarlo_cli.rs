@@ -204,7 +204,7 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish() {
     let cfg = small_scenario(d.path(), 4, 600.0);
     let cfg = cfg.to_str().unwrap();
     let out = d.path().join("out");
-    let mut child = Command::new(BIN)
+    let child = Command::new(BIN)
         .args(["--config", cfg, "--threads", "1", "--chunk", "4"])
         .args(["--quiet", "--out", out.to_str().unwrap()])
         .stderr(std::process::Stdio::piped())

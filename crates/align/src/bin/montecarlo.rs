@@ -364,8 +364,13 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
         return Err(bad("--chunk = 0: must be >= 1"));
     }
     if let Some(t) = cli.threads {
-        if t == 0 {
-            return Err(bad("--threads = 0: must be >= 1"));
+        // More threads than this only add overhead (and a huge count never starts).
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let max = 64 * cores;
+        if t == 0 || t > max {
+            return Err(bad(format!(
+                "--threads = {t}: must be in 1..={max} (64 per core of this machine's {cores})"
+            )));
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)

@@ -36,6 +36,44 @@ use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::OnceLock;
 
+/// The memory a campaign's records need \[bytes\]: every job's record (the front ends keep
+/// them all to summarise) and the traced runs' samples.
+pub fn memory_estimate(s: &Scenario) -> f64 {
+    let cases = s.case_names().len() as f64;
+    let algs = s.algorithms.len() as f64;
+    let jobs = cases * algs * s.runs as f64;
+    let samples = (s.duration_s / s.plant.dt_s) / TRACE_EVERY as f64 + 1.0;
+    let traced = cases * algs * s.trace_runs as f64;
+    jobs * std::mem::size_of::<RunRecord>() as f64
+        + traced * samples * (super::trace::TRACE_WIDTH * 8) as f64
+}
+
+/// Memory this machine has available \[bytes\] (Linux's `MemAvailable`; `None` elsewhere).
+fn available_memory() -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Refuses a campaign whose records would not fit in the memory available, before it
+/// allocates anything.
+fn check_memory(s: &Scenario) -> Result<()> {
+    let need = memory_estimate(s);
+    match available_memory() {
+        Some(have) if need > have => Err(AlignError::invalid(
+            "runs",
+            s.runs,
+            format!(
+                "the campaign's records need about {:.1} GB in memory (cases × algorithms × runs records, and the traces), more than the {:.1} GB this machine has available: fewer runs, cases or trace_runs",
+                need / 1e9,
+                have / 1e9
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
 
@@ -100,6 +138,7 @@ impl Campaign {
                 .collect::<Result<Vec<_>>>()?
         };
         scenario.check_algorithms()?;
+        check_memory(&scenario)?;
         let site = Site::from_plant(&scenario.plant);
         let algorithms = scenario
             .algorithms

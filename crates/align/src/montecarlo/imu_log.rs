@@ -118,7 +118,8 @@ fn parse(text: &str) -> Result<Vec<Vec<f64>>> {
             .split([',', ';', '\t', ' '])
             .filter(|f| !f.is_empty())
             .collect();
-        let Ok(first) = fields[0].parse::<f64>() else {
+        // A line of separators alone has no first field: not a number either.
+        let Some(Ok(first)) = fields.first().map(|f| f.parse::<f64>()) else {
             if rows.is_empty() {
                 continue; // a header
             }
@@ -323,6 +324,20 @@ mod tests {
 
     #[test]
     fn bad_logs_are_named() {
+        // Separators alone: an error naming the line, not a panic.
+        let seps: String = (0..100).map(|i| format!("{i},0,0,0,0,0\n")).collect();
+        let e = identify_log(
+            &format!("{seps},,,,,,\n"),
+            Some(10.0),
+            GyroUnit::RadPerS,
+            AccelUnit::G,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("imu_log line 101 = ,,,,,,: must be numbers"),
+            "{e}"
+        );
         let e = identify_log("1,2,3\n4,5,6\n", None, GyroUnit::RadPerS, AccelUnit::G)
             .unwrap_err()
             .to_string();

@@ -6,47 +6,58 @@
 
 use super::summary::summarize;
 use crate::{Campaign, RunRecord, TRACE_COLUMNS, Trace, run_columns};
-use std::fmt::Write;
 
-/// A number as the files write it (shortest round-trip form), nothing for no value.
+/// A number as the files write it (shortest round-trip form); nothing for no value, and
+/// nothing for a non-finite one (as summary.json's `null`).
 pub(crate) fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x}"))
+    v.filter(|x| x.is_finite())
+        .map_or(String::new(), |x| format!("{x}"))
+}
+
+/// A CSV table of `header` and `rows`, quoted where a cell needs it (RFC 4180).
+pub(crate) fn csv_table<I, R>(header: &[&str], rows: I) -> String
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator<Item = String>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let written = w.write_record(header).and_then(|()| {
+        rows.into_iter()
+            .try_for_each(|r| w.write_record(r.into_iter().collect::<Vec<_>>()))
+    });
+    written.expect("writing CSV to memory cannot fail");
+    let bytes = w.into_inner().expect("writing CSV to memory cannot fail");
+    String::from_utf8(bytes).expect("the cells are UTF-8")
 }
 
 /// One row per run, in the order given.
 pub fn runs_csv(c: &Campaign, records: &[RunRecord]) -> String {
     let s = c.scenario();
     let cases = s.case_names();
-    let mut out = run_columns().collect::<Vec<_>>().join(",");
-    out.push('\n');
-    for r in records {
-        let _ = write!(
-            out,
-            "{},{},{},{},{}",
-            r.job,
-            cases[r.case],
-            s.algorithms[r.algorithm].name(),
-            r.run,
-            r.failure.as_deref().unwrap_or("").replace([',', '\n'], ";"),
-        );
-        for v in r.metric_row() {
-            let _ = write!(out, ",{}", opt(v));
-        }
-        out.push('\n');
-    }
-    out
+    let header: Vec<&str> = run_columns().collect();
+    let rows = records.iter().map(|r| {
+        let id = [
+            r.job.to_string(),
+            cases[r.case].clone(),
+            s.algorithms[r.algorithm].name().to_string(),
+            r.run.to_string(),
+            r.failure.clone().unwrap_or_default(),
+        ];
+        id.into_iter().chain(r.metric_row().into_iter().map(opt))
+    });
+    csv_table(&header, rows)
 }
 
-/// A trajectory as CSV: a header of [`TRACE_COLUMNS`], a row per sample.
+/// A trajectory as CSV: a header of [`TRACE_COLUMNS`], a row per sample (no value where
+/// there is none: the sensor outputs at t = 0).
 pub fn trace_csv(t: &Trace) -> String {
-    let mut out = TRACE_COLUMNS.join(",");
-    out.push('\n');
-    for row in t.rows() {
-        let cells: Vec<String> = row.iter().map(|v| v.to_string()).collect();
-        out.push_str(&cells.join(","));
-        out.push('\n');
-    }
-    out
+    let rows = t
+        .rows()
+        .iter()
+        .map(|row| row.iter().map(|&v| opt(Some(v))).collect::<Vec<_>>());
+    csv_table(&TRACE_COLUMNS, rows)
 }
 
 /// The trace files of `records` that have a trace: (path in the folder, contents).

@@ -19,7 +19,6 @@
 use crate::{Campaign, RunRecord, white_noise_bound};
 use gyroalign_platform::units::{DEG_PER_SQRT_H, M_PER_S_PER_SQRT_H};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write;
 
 /// Order statistics and moments of a sample (`None` when it is empty).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -260,7 +259,31 @@ pub fn summarize(c: &Campaign, records: &[RunRecord]) -> Summary {
     }
 }
 
-use super::files::opt;
+use super::files::{csv_table, opt};
+
+/// The columns of summary.csv: one row per case, algorithm and channel.
+pub const SUMMARY_COLUMNS: [&str; 20] = [
+    "case",
+    "algorithm",
+    "channel",
+    "runs",
+    "failed",
+    "settled",
+    "settle_mean_s",
+    "settle_std_s",
+    "settle_median_s",
+    "settle_p95_s",
+    "settle_increase_pct",
+    "steady_std_arcmin",
+    "steady_mean_arcmin",
+    "final_mean_arcmin",
+    "final_std_arcmin",
+    "final_rms_arcmin",
+    "within_tolerance",
+    "bound_arcmin",
+    "rms_over_bound",
+    "reported_sigma_arcmin",
+];
 
 impl Summary {
     /// Pretty JSON (deterministic: field order fixed, floats in shortest round-trip form).
@@ -270,40 +293,40 @@ impl Summary {
 
     /// One row per case, algorithm and channel.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "case,algorithm,channel,runs,failed,settled,settle_mean_s,settle_std_s,settle_median_s,settle_p95_s,settle_increase_pct,steady_std_arcmin,steady_mean_arcmin,final_mean_arcmin,final_std_arcmin,final_rms_arcmin,within_tolerance,bound_arcmin,rms_over_bound,reported_sigma_arcmin\n",
-        );
-        for g in &self.groups {
-            for c in &g.channels {
-                let st = &c.settle_time;
-                let fe = &c.final_error;
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    g.case,
-                    g.algorithm,
-                    c.channel,
-                    g.runs,
-                    g.failed,
-                    c.settled,
-                    opt(st.mean),
-                    opt(st.std),
-                    opt(st.median),
-                    opt(st.p95),
-                    opt(c.settle_increase_pct),
-                    opt(c.steady_std),
-                    opt(c.steady_mean),
-                    opt(fe.mean),
-                    opt(fe.std),
-                    opt(fe.rms),
-                    c.within_tolerance,
-                    opt(c.bound),
-                    opt(c.rms_over_bound),
-                    opt(c.reported_sigma),
+        let rows = self.groups.iter().flat_map(|g| {
+            g.channels.iter().map(move |c| {
+                let (st, fe) = (&c.settle_time, &c.final_error);
+                let mut row = vec![
+                    g.case.clone(),
+                    g.algorithm.clone(),
+                    c.channel.clone(),
+                    g.runs.to_string(),
+                    g.failed.to_string(),
+                    c.settled.to_string(),
+                ];
+                row.extend(
+                    [
+                        st.mean,
+                        st.std,
+                        st.median,
+                        st.p95,
+                        c.settle_increase_pct,
+                        c.steady_std,
+                        c.steady_mean,
+                        fe.mean,
+                        fe.std,
+                        fe.rms,
+                        Some(c.within_tolerance),
+                        c.bound,
+                        c.rms_over_bound,
+                        c.reported_sigma,
+                    ]
+                    .map(opt),
                 );
-            }
-        }
-        out
+                row
+            })
+        });
+        csv_table(&SUMMARY_COLUMNS, rows)
     }
 
     /// The paper's Tables 2–5 (for two_stage and optimization) and the same tables for
