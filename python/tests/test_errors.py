@@ -270,3 +270,9 @@ def test_edge_cases_return_or_raise_value_error_never_panic(call):
         call()
     except ValueError:
         pass
+
+
+def test_a_campaign_too_big_for_memory_is_refused_before_it_allocates():
+    # 10**7 runs × 6 cases × 4 algorithms: far more records than any memory holds.
+    with pytest.raises(ValueError, match=r"runs = 10000000: the campaign's records need about"):
+        pyalign.Scenario.preset("paper").replace(runs=10**7)
