@@ -5,6 +5,7 @@ pytest); skipped when it is missing or older than the Rust sources.
 """
 
 import csv
+import json
 import os
 import subprocess
 from pathlib import Path
@@ -94,9 +95,15 @@ def test_a_shard_holds_the_cli_journal_of_the_same_jobs(small, tmp_path):
         timeout=300,
     )
     lo, hi = pyalign.shard_range(small.jobs, 2, 3)
-    records = pyalign.run_shard(small, lo, hi).decode().splitlines()[1:]
-    assert len(records) == hi - lo
-    assert (out / "journal.jsonl").read_text().splitlines() == records
+    ours = pyalign.run_shard(small, lo, hi).decode().splitlines()
+    cli = (out / "journal.jsonl").read_text().splitlines()
+    assert len(ours) == 1 + hi - lo
+    # The same format: the same records, line for line, after a header naming the same
+    # scenario, version and jobs (the CLI's names its shard, 2/3, too).
+    assert cli[1:] == ours[1:]
+    header, ours_header = json.loads(cli[0]), json.loads(ours[0])
+    assert header.pop("shard") == "2/3" and ours_header.pop("shard") is None
+    assert header == ours_header and (header["start"], header["stop"]) == (lo, hi)
 
 
 def _files(folder):

@@ -90,12 +90,23 @@ impl PlatformError {
     }
 }
 
+/// A number for a message: as written for usual magnitudes, in exponent form for huge or
+/// tiny ones (`1e160`, not 161 digits).
+pub fn show(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() || (1e-6..1e15).contains(&a) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// `v` must be finite.
 pub fn finite(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(PlatformError::invalid(field, v, "must be finite"))
+        Err(PlatformError::invalid(field, show(v), "must be finite"))
     }
 }
 
@@ -104,7 +115,11 @@ pub fn positive(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(PlatformError::invalid(field, v, "must be finite and > 0"))
+        Err(PlatformError::invalid(
+            field,
+            show(v),
+            "must be finite and > 0",
+        ))
     }
 }
 
@@ -113,7 +128,11 @@ pub fn non_negative(field: impl Into<String>, v: f64) -> Result<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(PlatformError::invalid(field, v, "must be finite and >= 0"))
+        Err(PlatformError::invalid(
+            field,
+            show(v),
+            "must be finite and >= 0",
+        ))
     }
 }
 
@@ -124,7 +143,7 @@ pub fn limit(field: impl Into<String>, v: f64) -> Result<f64> {
     } else {
         Err(PlatformError::invalid(
             field,
-            v,
+            show(v),
             "must be > 0 (inf for no limit)",
         ))
     }
@@ -141,7 +160,7 @@ pub fn within(
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(PlatformError::invalid(field, v, allowed))
+        Err(PlatformError::invalid(field, show(v), allowed))
     }
 }
 

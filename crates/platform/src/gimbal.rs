@@ -113,6 +113,7 @@ pub(crate) fn round(x: f64) -> f64 {
 #[serde(deny_unknown_fields, default)]
 pub struct AngleSensorConfig {
     /// Constant bias per axis \[arcsec\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub bias_arcsec: [f64; 3],
     /// White noise 1σ per reading \[arcsec\].
     pub noise_arcsec: f64,

@@ -130,6 +130,14 @@ impl PlantConfig {
         finite("initial_misalignment_deg.roll", m.roll)?;
         finite("initial_misalignment_deg.heading", m.heading)?;
         self.gimbal.validate()?;
+        // The servo is integrated in ⌈50 ω_n dt⌉ substeps a step: bounded here.
+        if self.gimbal.servo.natural_frequency_hz * self.dt_s > 3.0 {
+            return Err(PlatformError::invalid(
+                "gimbal.servo.natural_frequency_hz",
+                crate::error::show(self.gimbal.servo.natural_frequency_hz),
+                "must be <= 3/dt_s (at most ~950 servo substeps a plant step; 300 Hz at 100 Hz)",
+            ));
+        }
         self.gyro.validate()?;
         self.accel.validate()
     }

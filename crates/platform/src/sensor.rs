@@ -89,6 +89,22 @@ impl NonOrthogonality {
     }
 }
 
+/// The largest noise coefficient accepted, in its key's unit (°/√h, °/h, µg, …): far
+/// beyond any inertial sensor (an ARW of 10⁶ °/√h), and small enough that no power of it
+/// the noise models form overflows (near 10¹⁶⁰ the squares did, and the noise vanished).
+pub const MAX_NOISE_COEFFICIENT: f64 = 1e6;
+
+/// A noise coefficient: within `[0, MAX_NOISE_COEFFICIENT]`.
+fn coefficient(name: impl Into<String>, v: f64) -> Result<f64> {
+    within(
+        name,
+        v,
+        0.0,
+        MAX_NOISE_COEFFICIENT,
+        "must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
+    )
+}
+
 /// One exponentially correlated gyro noise term (paper eq. 10).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,10 +215,10 @@ impl GyroNoiseConfig {
                 self.flicker_angle_deg_per_h_per_hz,
             ),
         ] {
-            non_negative(name, v)?;
+            coefficient(name, v)?;
         }
         for (i, g) in self.gauss_markov.iter().enumerate() {
-            non_negative(
+            coefficient(
                 format!("gauss_markov[{i}].sigma_deg_per_h"),
                 g.sigma_deg_per_h,
             )?;
@@ -308,10 +324,10 @@ impl AccelNoiseConfig {
                 self.flicker_velocity_ug_per_hz,
             ),
         ] {
-            non_negative(name, v)?;
+            coefficient(name, v)?;
         }
         for (i, g) in self.gauss_markov.iter().enumerate() {
-            non_negative(format!("gauss_markov[{i}].sigma_ug"), g.sigma_ug)?;
+            coefficient(format!("gauss_markov[{i}].sigma_ug"), g.sigma_ug)?;
             positive(
                 format!("gauss_markov[{i}].correlation_time_s"),
                 g.correlation_time_s,
@@ -328,12 +344,14 @@ impl AccelNoiseConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct GyroConfig {
     /// Systematic scale-factor errors ΔS per axis \[ppm\], within ±100 000.
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub scale_factor_ppm: [f64; 3],
     /// 1σ of the per-run random scale-factor error δS \[ppm\], within [0, 10 000].
     pub scale_factor_sigma_ppm: f64,
     /// Non-orthogonality / mounting angles of paper eq. 2 \[arcsec\], each within ±3600.
     pub misalignment_arcsec: NonOrthogonality,
     /// Systematic bias Δ per axis [°/h].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub bias_deg_per_h: [f64; 3],
     /// 1σ of the per-run turn-on bias [°/h].
     pub turn_on_bias_sigma_deg_per_h: f64,
@@ -349,12 +367,14 @@ pub struct GyroConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct AccelConfig {
     /// Systematic scale-factor errors ΔS per axis \[ppm\], within ±100 000.
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub scale_factor_ppm: [f64; 3],
     /// 1σ of the per-run random scale-factor error δS \[ppm\], within [0, 10 000].
     pub scale_factor_sigma_ppm: f64,
     /// Non-orthogonality / mounting angles of paper eq. 2 \[arcsec\], each within ±3600.
     pub misalignment_arcsec: NonOrthogonality,
     /// Systematic bias Δ per axis \[µg\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub bias_ug: [f64; 3],
     /// 1σ of the per-run turn-on bias \[µg\].
     pub turn_on_bias_sigma_ug: f64,
@@ -420,7 +440,7 @@ impl GyroConfig {
             &self.misalignment_arcsec,
         )?;
         finite3("gyro.bias_deg_per_h", &self.bias_deg_per_h)?;
-        non_negative(
+        coefficient(
             "gyro.turn_on_bias_sigma_deg_per_h",
             self.turn_on_bias_sigma_deg_per_h,
         )?;
@@ -461,7 +481,7 @@ impl AccelConfig {
             &self.misalignment_arcsec,
         )?;
         finite3("accel.bias_ug", &self.bias_ug)?;
-        non_negative("accel.turn_on_bias_sigma_ug", self.turn_on_bias_sigma_ug)?;
+        coefficient("accel.turn_on_bias_sigma_ug", self.turn_on_bias_sigma_ug)?;
         self.noise.validate().map_err(|e| e.at("accel.noise"))?;
         non_negative("accel.lsb_ug", self.lsb_ug)?;
         Ok(())

@@ -26,14 +26,19 @@ use std::f64::consts::TAU;
 #[serde(deny_unknown_fields, default)]
 pub struct SwayConfig {
     /// Sinusoid amplitude per axis \[deg\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub amplitude_deg: [f64; 3],
     /// Sinusoid frequency per axis \[Hz\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub frequency_hz: [f64; 3],
     /// Sinusoid phase per axis \[deg\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub phase_deg: [f64; 3],
     /// Gauss–Markov angle standard deviation per axis \[deg\].
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub random_sigma_deg: [f64; 3],
     /// Gauss–Markov correlation time per axis \[s\], > 0. Default 1 s.
+    #[serde(deserialize_with = "crate::units::exactly_three")]
     pub random_correlation_time_s: [f64; 3],
 }
 

@@ -23,6 +23,20 @@ fn bad_values_name_their_field() {
             Box::new(|c| c.dt_s = 0.0),
             "dt_s = 0: must be finite and > 0",
         ),
+        // Noise coefficients have a ceiling (near 1e160 their squares overflowed and the
+        // noise vanished), and so does the servo's frequency (1e308 hung the substeps).
+        (
+            Box::new(|c| c.gyro.noise.arw_deg_per_sqrt_h = 1e160),
+            "gyro.noise.arw_deg_per_sqrt_h = 1e160: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
+        ),
+        (
+            Box::new(|c| c.accel.turn_on_bias_sigma_ug = 2e6),
+            "accel.turn_on_bias_sigma_ug = 2000000: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
+        ),
+        (
+            Box::new(|c| c.gimbal.servo.natural_frequency_hz = 1e308),
+            "gimbal.servo.natural_frequency_hz = 1e308: must be <= 3/dt_s (at most ~950 servo substeps a plant step; 300 Hz at 100 Hz)",
+        ),
         (
             Box::new(|c| c.dt_s = -0.01),
             "dt_s = -0.01: must be finite and > 0",
@@ -65,7 +79,7 @@ fn bad_values_name_their_field() {
         ),
         (
             Box::new(|c| c.gyro.noise.arw_deg_per_sqrt_h = f64::NAN),
-            "gyro.noise.arw_deg_per_sqrt_h = NaN: must be finite and >= 0",
+            "gyro.noise.arw_deg_per_sqrt_h = NaN: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
         ),
         (
             Box::new(|c| c.accel.bias_ug[2] = f64::INFINITY),
@@ -145,6 +159,17 @@ fn toml_defaults_and_unknown_keys() {
     );
     let e = toml::from_str::<PlantConfig>("[site]\ngravity = { fixed = 9.81 }\n").unwrap_err();
     assert!(e.to_string().contains("fixed"), "{e}");
+    // A per-axis array takes exactly three numbers (serde's reader dropped a fourth).
+    for text in [
+        "[gyro]\nbias_deg_per_h = [1.0, 2.0, 3.0, 4.0]\n",
+        "[base.sway]\nphase_deg = [1.0]\n",
+    ] {
+        let e = toml::from_str::<PlantConfig>(text).unwrap_err().to_string();
+        assert!(
+            e.contains("where one per axis (x, y, z), 3, belong"),
+            "{text}: {e}"
+        );
+    }
     // What is written reads back the same.
     let mut cfg = PlantConfig::default();
     cfg.site.gravity = gyroalign_platform::earth::GravityModel::Fixed(9.81);

@@ -68,6 +68,11 @@ pub struct Scenario {
     pub noise_cases: Vec<NoiseCase>,
     /// The algorithms compared.
     pub algorithms: Vec<AlgorithmConfig>,
+    /// In a file only: the scenario this one is based on, a preset name or a path to a
+    /// scenario file (its own base followed too); omitted keys take its values, table by
+    /// table. Without it the base is the default preset, `paper`. Resolved as read.
+    #[serde(skip_serializing)]
+    pub extends: Option<String>,
 }
 
 impl Default for Scenario {
@@ -150,6 +155,7 @@ pub fn paper() -> Scenario {
         plant,
         noise_cases: cases,
         algorithms: AlgorithmConfig::defaults().to_vec(),
+        extends: None,
     }
 }
 
@@ -186,21 +192,86 @@ pub fn navigation_grade() -> Scenario {
     s
 }
 
+/// `over` merged into `base` key by key: tables recursively, anything else replaced.
+fn deep_merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => deep_merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// A TOML error as the user reads it: where (line, column), which key (its path, when
+/// known), what.
+fn config_error(text: &str, e: &toml::de::Error, path: &str) -> AlignError {
+    let at = e.span().map_or(String::new(), |sp| {
+        let before = &text[..sp.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        format!("line {line}, column {col}: ")
+    });
+    let key = if path.is_empty() || path == "." {
+        String::new()
+    } else {
+        format!("{path}: ")
+    };
+    AlignError::Config(format!("{at}{key}{}", e.message()))
+}
+
 impl Scenario {
     /// Reads a scenario from TOML; unknown keys and type errors are reported by the TOML
     /// parser with their line. Values are range-checked once, as the scenario becomes a
     /// [`crate::Campaign`].
     pub fn from_toml(text: &str) -> Result<Self> {
-        let s: Scenario = toml::from_str(text).map_err(|e| {
-            let at = e.span().map_or(String::new(), |sp| {
-                let before = &text[..sp.start.min(text.len())];
-                let line = before.matches('\n').count() + 1;
-                let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-                format!("line {line}, column {col}: ")
-            });
-            AlignError::Config(format!("{at}{}", e.message()))
+        Self::from_toml_within(text, 0)
+    }
+
+    /// [`Self::from_toml`] `depth` bases deep (a chain of `extends` stops at 8).
+    fn from_toml_within(text: &str, depth: usize) -> Result<Self> {
+        // Typed first, against the text: type errors and unknown keys with line and path.
+        let de = toml::Deserializer::parse(text).map_err(|e| config_error(text, &e, ""))?;
+        let typed: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            config_error(text, e.inner(), &path)
         })?;
-        Ok(s)
+        let base = match typed.extends.as_deref() {
+            None => paper(),
+            Some(_) if depth >= 8 => {
+                return Err(AlignError::invalid(
+                    "extends",
+                    "a chain of 8 bases",
+                    "must end within 8 files (is it a cycle?)",
+                ));
+            }
+            Some(name) if PRESETS.contains(&name) => preset(name)?,
+            Some(path) => {
+                let base_text = std::fs::read_to_string(path).map_err(|e| {
+                    AlignError::invalid(
+                        "extends",
+                        format!("{path:?}"),
+                        format!(
+                            "must be a preset ({}) or a readable scenario file: {e}",
+                            PRESETS.join(", ")
+                        ),
+                    )
+                })?;
+                Self::from_toml_within(&base_text, depth + 1)
+                    .map_err(|e| AlignError::Config(format!("extends = {path:?}: {e}")))?
+            }
+        };
+        // Then key by key over the base: a table the file gives in part keeps the base's
+        // other keys (arrays, such as noise_cases and algorithms, are replaced whole).
+        let over: toml::Table = toml::from_str(text).map_err(|e| config_error(text, &e, ""))?;
+        let mut merged: toml::Table =
+            toml::from_str(&base.to_toml()).expect("a scenario's TOML reads back");
+        deep_merge(&mut merged, over);
+        merged.remove("extends");
+        toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e: toml::de::Error| AlignError::Config(e.message().to_string()))
     }
 
     /// The scenario as TOML (what `--print-preset` prints; reads back to the same
@@ -416,6 +487,41 @@ mod tests {
                 .to_string();
             assert!(e.starts_with(want), "{toml_text:?}: {e}");
         }
+        for (text, want) in [
+            (
+                "[plant.gyro.noise]\narw_deg_per_sqrt_h = \"abc\"",
+                "line 2, column 22: plant.gyro.noise.arw_deg_per_sqrt_h: invalid type: string \"abc\", expected f64",
+            ),
+            (
+                "[[algorithms]]\n[algorithms.kalman]\nupdate_z = 1.0",
+                "algorithms[0].kalman",
+            ),
+            ("runs = 1\nruns = 2", "line 2, column 1: duplicate key"),
+        ] {
+            let e = Scenario::from_toml(text).unwrap_err().to_string();
+            assert!(e.contains(want), "{text:?}: {e}");
+        }
+        // A partial table keeps the base's other keys; `extends` picks the base.
+        let s = Scenario::from_toml("[plant]\ndt_s = 0.02\nduration_s = 60.0").unwrap_err();
+        assert!(s.to_string().contains("unknown field `duration_s`"), "{s}");
+        let s = Scenario::from_toml("[plant]\ndt_s = 0.02").unwrap();
+        assert_eq!(s.plant.dt_s, 0.02);
+        assert_eq!(
+            s.plant.site,
+            paper().plant.site,
+            "gravity 9.81 and 52° N kept"
+        );
+        let s = Scenario::from_toml("extends = \"navigation_grade\"\nruns = 7").unwrap();
+        let mut want = navigation_grade();
+        want.runs = 7;
+        assert_eq!(s, want);
+        let e = Scenario::from_toml("extends = \"/no/such.toml\"")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("extends = \"/no/such.toml\": must be a preset"),
+            "{e}"
+        );
         let e = Scenario::from_toml("runz = 5").unwrap_err().to_string();
         assert!(e.contains("unknown field `runz`"), "{e}");
         let e = Scenario::from_toml("[plant.gyro.noise]\narw = 1.0")
