@@ -48,6 +48,18 @@ pub const UG_PER_H: f64 = UG / HOUR;
 /// 1 µg/Hz [m/s²/Hz]: √h₁ of blue (flicker velocity) noise.
 pub const UG_PER_HZ: f64 = UG;
 
+/// Serde of a per-axis `[f64; 3]` config key that accepts exactly three numbers (serde's
+/// own array reader stops after three and would silently drop a fourth).
+pub(crate) fn exactly_three<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v: Vec<f64> = serde::Deserialize::deserialize(d)?;
+    let n = v.len();
+    <[f64; 3]>::try_from(v).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "{n} values where one per axis (x, y, z), 3, belong"
+        ))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,16 +73,4 @@ mod tests {
         assert!((UG - 9.806_65e-6).abs() < 1e-20);
         assert_eq!(M_PER_S_PER_SQRT_H * 60.0, 1.0);
     }
-}
-
-/// Serde of a per-axis `[f64; 3]` config key that accepts exactly three numbers (serde's
-/// own array reader stops after three and would silently drop a fourth).
-pub(crate) fn exactly_three<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
-    let v: Vec<f64> = serde::Deserialize::deserialize(d)?;
-    let n = v.len();
-    <[f64; 3]>::try_from(v).map_err(|_| {
-        serde::de::Error::custom(format!(
-            "{n} values where one per axis (x, y, z), 3, belong"
-        ))
-    })
 }
