@@ -23,20 +23,6 @@ fn bad_values_name_their_field() {
             Box::new(|c| c.dt_s = 0.0),
             "dt_s = 0: must be finite and > 0",
         ),
-        // Noise coefficients have a ceiling (near 1e160 their squares overflowed and the
-        // noise vanished), and so does the servo's frequency (1e308 hung the substeps).
-        (
-            Box::new(|c| c.gyro.noise.arw_deg_per_sqrt_h = 1e160),
-            "gyro.noise.arw_deg_per_sqrt_h = 1e160: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
-        ),
-        (
-            Box::new(|c| c.accel.turn_on_bias_sigma_ug = 2e6),
-            "accel.turn_on_bias_sigma_ug = 2000000: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
-        ),
-        (
-            Box::new(|c| c.gimbal.servo.natural_frequency_hz = 1e308),
-            "gimbal.servo.natural_frequency_hz = 1e308: must be <= 3/dt_s (at most ~950 servo substeps a plant step; 300 Hz at 100 Hz)",
-        ),
         (
             Box::new(|c| c.dt_s = -0.01),
             "dt_s = -0.01: must be finite and > 0",
@@ -96,6 +82,29 @@ fn bad_values_name_their_field() {
         (
             Box::new(|c| c.site.gravity = gyroalign_platform::earth::GravityModel::Fixed(0.0)),
             "site.gravity.fixed_m_per_s2 = 0: must be finite and > 0",
+        ),
+    ];
+    for (edit, want) in cases {
+        assert_eq!(error_of(edit), want);
+    }
+}
+
+#[test]
+fn ceilings_name_their_field() {
+    let cases: Vec<(Edit, &str)> = vec![
+        // Noise coefficients have a ceiling (near 1e160 their squares overflowed and the
+        // noise vanished), and so does the servo's frequency (1e308 hung the substeps).
+        (
+            Box::new(|c| c.gyro.noise.arw_deg_per_sqrt_h = 1e160),
+            "gyro.noise.arw_deg_per_sqrt_h = 1e160: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
+        ),
+        (
+            Box::new(|c| c.accel.turn_on_bias_sigma_ug = 2e6),
+            "accel.turn_on_bias_sigma_ug = 2000000: must be finite and >= 0, and <= 1e6 in its unit (no inertial sensor comes near; larger values overflow the noise models)",
+        ),
+        (
+            Box::new(|c| c.gimbal.servo.natural_frequency_hz = 1e308),
+            "gimbal.servo.natural_frequency_hz = 1e308: must be <= 3/dt_s (at most ~950 servo substeps a plant step; 300 Hz at 100 Hz)",
         ),
     ];
     for (edit, want) in cases {

@@ -487,6 +487,16 @@ mod tests {
                 .to_string();
             assert!(e.starts_with(want), "{toml_text:?}: {e}");
         }
+        let e = Scenario::from_toml("runz = 5").unwrap_err().to_string();
+        assert!(e.contains("unknown field `runz`"), "{e}");
+        let e = Scenario::from_toml("[plant.gyro.noise]\narw = 1.0")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `arw`"), "{e}");
+    }
+
+    #[test]
+    fn errors_name_the_key_path_and_bases_fill_what_a_file_omits() {
         for (text, want) in [
             (
                 "[plant.gyro.noise]\narw_deg_per_sqrt_h = \"abc\"",
@@ -522,11 +532,5 @@ mod tests {
             e.starts_with("extends = \"/no/such.toml\": must be a preset"),
             "{e}"
         );
-        let e = Scenario::from_toml("runz = 5").unwrap_err().to_string();
-        assert!(e.contains("unknown field `runz`"), "{e}");
-        let e = Scenario::from_toml("[plant.gyro.noise]\narw = 1.0")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("unknown field `arw`"), "{e}");
     }
 }
