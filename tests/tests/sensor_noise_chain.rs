@@ -19,7 +19,7 @@
 //! The Earth rate and gravity in the outputs are constants (the servo holds the platform
 //! fixed on a static base): the Allan deviation does not see them.
 
-use gyroalign_align::{AccelUnit, GyroUnit, identify_log};
+use gyroalign_align::{AccelUnit, GyroUnit, LogUnits, identify_log};
 use gyroalign_noise::NoiseModel;
 use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use gyroalign_platform::units::{
@@ -85,7 +85,15 @@ fn identification_returns_the_noise_the_plant_sensors_were_given() {
         .map(|s| s.parse().unwrap())
         .unwrap_or(7);
     let text = log_of_a_caged_plant(3600.0, seed);
-    let id = identify_log(&text, None, GyroUnit::DegPerH, AccelUnit::G).unwrap();
+    let id = identify_log(
+        &text,
+        &LogUnits {
+            gyro: GyroUnit::DegPerH,
+            accel: AccelUnit::G,
+            ..LogUnits::default()
+        },
+    )
+    .unwrap();
     assert!((id.rate_hz - 100.0).abs() < 1e-6, "{}", id.rate_hz);
     assert_eq!(id.samples, 360_000);
 

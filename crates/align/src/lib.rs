@@ -39,7 +39,7 @@ pub use error::{AlignError, Result};
 pub use gyroalign_platform::{Command, Measurement};
 pub use montecarlo::campaign::{Campaign, TRACE_EVERY};
 pub use montecarlo::folder::CampaignFolder;
-pub use montecarlo::imu_log::{AccelUnit, GyroUnit, LogNoise, identify_log};
+pub use montecarlo::imu_log::{AccelUnit, GyroUnit, LogNoise, LogUnits, TimeUnit, identify_log};
 pub use montecarlo::job::{Job, JobOrder, Shard};
 pub use montecarlo::journal::{Journal, merge};
 pub use montecarlo::metrics::{

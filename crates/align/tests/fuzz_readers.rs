@@ -3,7 +3,9 @@
 //! error they return says what is wrong (a non-empty message naming a field or a line).
 
 use gyroalign_align::montecarlo::journal::encode;
-use gyroalign_align::{AccelUnit, Campaign, GyroUnit, Journal, Scenario, identify_log, preset};
+use gyroalign_align::{
+    AccelUnit, Campaign, GyroUnit, Journal, LogUnits, Scenario, identify_log, preset,
+};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -89,7 +91,8 @@ proptest! {
         rate in prop_oneof![Just(None), Just(Some(100.0)), Just(Some(-1.0)), Just(Some(f64::NAN))],
     ) {
         let text = lines.join("\n");
-        if let Err(e) = identify_log(&text, rate, GyroUnit::DegPerH, AccelUnit::G) {
+        let units = LogUnits { rate_hz: rate, gyro: GyroUnit::DegPerH, accel: AccelUnit::G, ..LogUnits::default() };
+        if let Err(e) = identify_log(&text, &units) {
             prop_assert!(e.to_string().contains(" = "), "{e}");
         }
     }

@@ -4,8 +4,8 @@
 use clap::Parser;
 use gyroalign_align::montecarlo::folder;
 use gyroalign_align::{
-    AlignError, Campaign, CampaignFolder, NoiseCase, Scenario, Shard, identify_log, outputs,
-    preset, summarize,
+    AlignError, Campaign, CampaignFolder, LogUnits, NoiseCase, Scenario, Shard, identify_log,
+    outputs, preset, summarize,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -66,6 +66,10 @@ struct Cli {
     /// fit) and replaces the scenario's noise cases by one case, "imu_log".
     #[arg(long, value_name = "FILE", conflicts_with = "merge")]
     imu_log: Option<PathBuf>,
+    /// Unit of the --imu-log time column: s, ms, us or ns (the rate it gives must be
+    /// 0.1 Hz..100 kHz).
+    #[arg(long, value_name = "UNIT", default_value = "s", requires = "imu_log")]
+    time_unit: String,
     /// Sample rate of an --imu-log without a time column, Hz.
     #[arg(long, value_name = "HZ", requires = "imu_log")]
     imu_rate: Option<f64>,
@@ -176,10 +180,14 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 fn apply_imu_log(cli: &Cli, path: &Path, s: &mut Scenario) -> Result<(), Fail> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| bad(format!("--imu-log = {}: cannot read: {e}", path.display())))?;
-    let gyro = cli.gyro_unit.parse().map_err(|e| bad(format!("--{e}")))?;
-    let accel = cli.accel_unit.parse().map_err(|e| bad(format!("--{e}")))?;
-    let id = identify_log(&text, cli.imu_rate, gyro, accel)
-        .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    let flag = |e: AlignError| bad(format!("--{}", e.to_string().replacen('_', "-", 1)));
+    let units = LogUnits {
+        rate_hz: cli.imu_rate,
+        time: cli.time_unit.parse().map_err(flag)?,
+        gyro: cli.gyro_unit.parse().map_err(flag)?,
+        accel: cli.accel_unit.parse().map_err(flag)?,
+    };
+    let id = identify_log(&text, &units).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     if !cli.quiet {
         eprintln!(
             "montecarlo: {}: {} samples at {} Hz identified:",

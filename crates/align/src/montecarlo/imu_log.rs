@@ -22,9 +22,10 @@ use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use serde::{Deserialize, Serialize};
 
 /// Unit of the gyro columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum GyroUnit {
     /// rad/s.
+    #[default]
     RadPerS,
     /// °/s.
     DegPerS,
@@ -33,13 +34,72 @@ pub enum GyroUnit {
 }
 
 /// Unit of the accelerometer columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum AccelUnit {
     /// m/s².
+    #[default]
     MPerS2,
     /// g (9.80665 m/s²).
     G,
 }
+
+/// Unit of the time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum TimeUnit {
+    /// Seconds.
+    #[default]
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+    /// Nanoseconds.
+    Ns,
+}
+
+impl TimeUnit {
+    const ALL: [(TimeUnit, &'static str, f64); 4] = [
+        (TimeUnit::S, "s", 1.0),
+        (TimeUnit::Ms, "ms", 1e-3),
+        (TimeUnit::Us, "us", 1e-6),
+        (TimeUnit::Ns, "ns", 1e-9),
+    ];
+
+    fn si(self) -> f64 {
+        Self::ALL
+            .iter()
+            .find(|(u, _, _)| *u == self)
+            .map_or(1.0, |x| x.2)
+    }
+}
+
+impl std::str::FromStr for TimeUnit {
+    type Err = AlignError;
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .iter()
+            .find(|(_, n, _)| *n == s)
+            .map(|x| x.0)
+            .ok_or_else(|| AlignError::invalid("time_unit", s, "must be s, ms, us or ns"))
+    }
+}
+
+/// How to read a log: its sample rate when it has no time column, the time column's unit,
+/// the gyro and accelerometer columns' units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LogUnits {
+    /// Sample rate \[Hz\] of a log without a time column (with one: `None`, or the same).
+    pub rate_hz: Option<f64>,
+    /// Unit of the time column.
+    pub time: TimeUnit,
+    /// Unit of the gyro columns.
+    pub gyro: GyroUnit,
+    /// Unit of the accelerometer columns.
+    pub accel: AccelUnit,
+}
+
+/// Sample rates a log may have \[Hz\]: outside them the time unit is surely wrong.
+pub const LOG_RATES_HZ: (f64, f64) = (0.1, 1e5);
 
 impl std::str::FromStr for GyroUnit {
     type Err = AlignError;
@@ -156,27 +216,14 @@ fn parse(text: &str) -> Result<Vec<Vec<f64>>> {
     Ok(rows)
 }
 
-/// Identifies the noise of a static IMU log (module docs). `rate_hz`: the sample rate
-/// when the log has no time column (6 columns); with a time column (7) it must be `None`
-/// or agree with the time stamps to 1 %.
-pub fn identify_log(
-    text: &str,
-    rate_hz: Option<f64>,
-    gyro: GyroUnit,
-    accel: AccelUnit,
-) -> Result<LogNoise> {
-    let rows = parse(text)?;
-    let cols = rows.first().map_or(0, Vec::len);
-    if rows.len() < 64 {
-        return Err(AlignError::invalid(
-            "imu_log",
-            format!("{} samples", rows.len()),
-            "needs at least 64 samples (hours for the long-term terms)",
-        ));
-    }
-    let (rate, first_sensor) = match (cols, rate_hz) {
+/// The sample rate of a log and the column of its first sensor.
+fn rate_of(rows: &[Vec<f64>], units: &LogUnits) -> Result<(f64, usize)> {
+    match (rows[0].len(), units.rate_hz) {
         (7, r) => {
-            let mut dts: Vec<f64> = rows.windows(2).map(|w| w[1][0] - w[0][0]).collect();
+            let mut dts: Vec<f64> = rows
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]) * units.time.si())
+                .collect();
             dts.sort_by(f64::total_cmp);
             let dt = dts[dts.len() / 2];
             if dt.is_nan() || dt <= 0.0 || dts[0] < 0.99 * dt || dts[dts.len() - 1] > 1.01 * dt {
@@ -186,6 +233,7 @@ pub fn identify_log(
                     "must increase in uniform steps (to 1 %)",
                 ));
             }
+            check_rate(1.0 / dt, units.time)?;
             if let Some(r) = r
                 && (r * dt - 1.0).abs() > 0.01
             {
@@ -195,24 +243,119 @@ pub fn identify_log(
                     format!("must agree with the time column's {} Hz", 1.0 / dt),
                 ));
             }
-            (1.0 / dt, 1)
+            Ok((1.0 / dt, 1))
         }
-        (6, Some(r)) => (gyroalign_platform::check::positive("rate_hz", r)?, 0),
-        (6, None) => {
-            return Err(AlignError::invalid(
-                "rate_hz",
-                "none",
-                "must be given for a log without a time column",
-            ));
-        }
-        (n, _) => {
-            return Err(AlignError::invalid(
-                "imu_log",
-                format!("{n} columns"),
-                "must have 6 (gx gy gz ax ay az) or 7 (t first)",
-            ));
-        }
+        (6, Some(r)) => Ok((gyroalign_platform::check::positive("rate_hz", r)?, 0)),
+        (6, None) => Err(AlignError::invalid(
+            "rate_hz",
+            "none",
+            "must be given for a log without a time column",
+        )),
+        (n, _) => Err(AlignError::invalid(
+            "imu_log",
+            format!("{n} columns"),
+            "must have 6 (gx gy gz ax ay az) or 7 (t first)",
+        )),
+    }
+}
+
+/// A rate from the time column in `unit` must lie in [`LOG_RATES_HZ`]; otherwise the
+/// error names the time unit that would give a plausible one.
+fn check_rate(rate: f64, unit: TimeUnit) -> Result<()> {
+    let (lo, hi) = LOG_RATES_HZ;
+    if (lo..=hi).contains(&rate) {
+        return Ok(());
+    }
+    let hint = TimeUnit::ALL
+        .iter()
+        .map(|&(u, name, _)| (name, rate * unit.si() / u.si()))
+        .find(|(_, r)| (1.0..=1e4).contains(r))
+        .map_or(String::new(), |(name, r)| {
+            // Six significant digits: the stamps' rounding is not the rate's.
+            let r = format!("{r:.6e}").parse::<f64>().unwrap_or(r);
+            format!("; with --time-unit {name} it is {r} Hz")
+        });
+    Err(AlignError::invalid(
+        "time_unit",
+        format!("{:?} (a rate of {rate:e} Hz)", unit),
+        format!("must make the log's rate {lo} Hz..{hi} Hz{hint}"),
+    ))
+}
+
+/// A static log's mean specific force must be ≈ g and its mean rate ≈ Ω in the units it
+/// is read in, wherever another unit would make them so: that unit is named.
+fn check_units(rows: &[Vec<f64>], first: usize, units: &LogUnits) -> Result<()> {
+    let n = rows.len() as f64;
+    let mean = |c: usize| rows.iter().map(|r| r[first + c]).sum::<f64>() / n;
+    let var = |c: usize, m: f64| rows.iter().map(|r| (r[first + c] - m).powi(2)).sum::<f64>() / n;
+    // The norm of a triad's mean, or 0 when it is not significant (five standard errors):
+    // a log of noise alone (no Earth rate, gravity removed) says nothing of its units.
+    let norm = |c0: usize| {
+        let m: Vec<f64> = (c0..c0 + 3).map(mean).collect();
+        let se = ((c0..c0 + 3).zip(&m).map(|(c, &m)| var(c, m)).sum::<f64>() / n).sqrt();
+        let norm = m.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm > 5.0 * se { norm } else { f64::NAN }
     };
+    let (f, w) = (norm(3), norm(0));
+    let g = gyroalign_platform::units::STANDARD_GRAVITY;
+    let omega = gyroalign_platform::earth::EARTH_RATE;
+    // Plausible: within a factor 2 of g (any accelerometer), 30 of Ω (gyro biases up to
+    // ~450 °/h); likely: within 1.25 of g, 3 of Ω, in another unit.
+    let near = |v: f64, of: f64, k: f64| v >= of / k && v <= of * k;
+    if f.is_finite()
+        && !near(f * units.accel.si(), g, 2.0)
+        && let Some(u) = [AccelUnit::MPerS2, AccelUnit::G]
+            .into_iter()
+            .find(|u| near(f * u.si(), g, 1.25))
+    {
+        return Err(AlignError::invalid(
+            "accel_unit",
+            format!(
+                "{:?} (a static mean of {:.4} m/s²)",
+                units.accel,
+                f * units.accel.si()
+            ),
+            format!(
+                "must make the static mean ≈ g = {g} m/s²: the log looks like {u:?} (--accel-unit)"
+            ),
+        ));
+    }
+    if w.is_finite()
+        && !near(w * units.gyro.si(), omega, 30.0)
+        && let Some(u) = [GyroUnit::RadPerS, GyroUnit::DegPerS, GyroUnit::DegPerH]
+            .into_iter()
+            .find(|u| near(w * u.si(), omega, 3.0))
+    {
+        return Err(AlignError::invalid(
+            "gyro_unit",
+            format!(
+                "{:?} (a static mean of {:.3e} rad/s)",
+                units.gyro,
+                w * units.gyro.si()
+            ),
+            format!(
+                "must make the static mean ≈ the Earth rate {omega:.4e} rad/s: the log looks like {u:?} (--gyro-unit)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Identifies the noise of a static IMU log (module docs) read with `units`: its rate from
+/// the time column (which must give 0.1 Hz..100 kHz) or `units.rate_hz`, the units checked
+/// against the static means (|f| ≈ g, |ω| ≈ Ω).
+pub fn identify_log(text: &str, units: &LogUnits) -> Result<LogNoise> {
+    let rows = parse(text)?;
+    if rows.len() < 64 {
+        return Err(AlignError::invalid(
+            "imu_log",
+            format!("{} samples", rows.len()),
+            "needs at least 64 samples (hours for the long-term terms)",
+        ));
+    }
+    let (rate, first_sensor) = rate_of(&rows, units)?;
+    check_units(&rows, first_sensor, units)?;
+    let (gyro, accel) = (units.gyro, units.accel);
     let mut fits = Vec::with_capacity(6);
     for c in 0..6 {
         let scale = if c < 3 { gyro.si() } else { accel.si() };
@@ -292,7 +435,14 @@ mod tests {
     #[test]
     fn a_synthetic_log_gives_back_its_noise() {
         let (text, g, a) = log();
-        let id = identify_log(&text, None, GyroUnit::DegPerH, AccelUnit::MPerS2).unwrap();
+        let id = identify_log(
+            &text,
+            &LogUnits {
+                gyro: GyroUnit::DegPerH,
+                ..LogUnits::default()
+            },
+        )
+        .unwrap();
         assert!((id.rate_hz - 50.0).abs() < 1e-9);
         // Each axis within 5 of its fit's sigmas, doubled for the correlation of
         // neighbouring octave taus (the inflation measured in `identify`'s tests).
@@ -322,15 +472,85 @@ mod tests {
         assert!((id.accel.to_model().random_walk / a.random_walk - 1.0).abs() < 0.03);
     }
 
+    const G_UNITS: LogUnits = LogUnits {
+        rate_hz: None,
+        time: TimeUnit::S,
+        gyro: GyroUnit::RadPerS,
+        accel: AccelUnit::G,
+    };
+
+    /// A static 100 Hz log (t in `t_scale` units, Earth rate in rad/s × `w_scale`, gravity
+    /// in m/s² × `f_scale`) with a little white noise on every column.
+    fn static_log(t_scale: f64, w_scale: f64, f_scale: f64) -> String {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let w = gyroalign_platform::earth::EARTH_RATE * w_scale;
+        let mut noise = || -> f64 { rand::RngExt::random_range(&mut rng, -1.0..1.0) };
+        (0..20_000)
+            .map(|i| {
+                let t = i as f64 / 100.0 * t_scale;
+                format!(
+                    "{t},{},{},{},{},{},{}\n",
+                    1e-3 * w * noise(),
+                    w * 0.6 + 1e-3 * w * noise(),
+                    w * 0.8 + 1e-3 * w * noise(),
+                    1e-3 * noise(),
+                    1e-3 * noise(),
+                    9.81 * f_scale + 1e-3 * noise()
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn time_and_sensor_units_are_checked() {
+        let si = LogUnits::default();
+        assert_eq!(
+            identify_log(&static_log(1.0, 1.0, 1.0), &si)
+                .unwrap()
+                .rate_hz
+                .round(),
+            100.0
+        );
+        // Nanosecond stamps read as seconds: 1e-7 Hz, and the unit that gives 100 Hz.
+        let e = identify_log(&static_log(1e9, 1.0, 1.0), &si)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("time_unit = S (a rate of 1e-7 Hz)"), "{e}");
+        assert!(e.contains("with --time-unit ns it is 100"), "{e}");
+        let ns = LogUnits {
+            time: TimeUnit::Ns,
+            ..si
+        };
+        assert!(identify_log(&static_log(1e9, 1.0, 1.0), &ns).is_ok());
+        // A gyro log in deg/s read as rad/s; an accelerometer log in g read as m/s².
+        let deg_s = 180.0 / std::f64::consts::PI;
+        let e = identify_log(&static_log(1.0, deg_s, 1.0), &si)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("gyro_unit = RadPerS") && e.contains("looks like DegPerS"),
+            "{e}"
+        );
+        let e = identify_log(&static_log(1.0, 1.0, 1.0 / 9.80665), &si)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("accel_unit = MPerS2") && e.contains("looks like G"),
+            "{e}"
+        );
+        assert!("fortnights".parse::<TimeUnit>().is_err());
+    }
+
     #[test]
     fn bad_logs_are_named() {
         // Separators alone: an error naming the line, not a panic.
         let seps: String = (0..100).map(|i| format!("{i},0,0,0,0,0\n")).collect();
         let e = identify_log(
             &format!("{seps},,,,,,\n"),
-            Some(10.0),
-            GyroUnit::RadPerS,
-            AccelUnit::G,
+            &LogUnits {
+                rate_hz: Some(10.0),
+                ..G_UNITS
+            },
         )
         .unwrap_err()
         .to_string();
@@ -338,19 +558,23 @@ mod tests {
             e.starts_with("imu_log line 101 = ,,,,,,: must be numbers"),
             "{e}"
         );
-        let e = identify_log("1,2,3\n4,5,6\n", None, GyroUnit::RadPerS, AccelUnit::G)
+        let e = identify_log("1,2,3\n4,5,6\n", &G_UNITS)
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("imu_log = 2 samples"), "{e}");
         let six: String = (0..100).map(|i| format!("{i},0,0,0,0,0\n")).collect();
-        let e = identify_log(&six, None, GyroUnit::RadPerS, AccelUnit::G)
-            .unwrap_err()
-            .to_string();
+        let e = identify_log(&six, &G_UNITS).unwrap_err().to_string();
         assert!(e.starts_with("rate_hz = none"), "{e}");
         let bad = format!("{six}1,2,x,4,5,6\n");
-        let e = identify_log(&bad, Some(10.0), GyroUnit::RadPerS, AccelUnit::G)
-            .unwrap_err()
-            .to_string();
+        let e = identify_log(
+            &bad,
+            &LogUnits {
+                rate_hz: Some(10.0),
+                ..G_UNITS
+            },
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.starts_with("imu_log line 101 = x: must be a number"),
             "{e}"

@@ -213,6 +213,12 @@ fn config_error(text: &str, e: &toml::de::Error, path: &str) -> AlignError {
         let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
         format!("line {line}, column {col}: ")
     });
+    // An unknown key's path ends in the key itself, which the message names: its table's.
+    let path = if e.message().starts_with("unknown field") {
+        path.rsplit_once('.').map_or("", |(table, _)| table)
+    } else {
+        path
+    };
     let key = if path.is_empty() || path == "." {
         String::new()
     } else {
