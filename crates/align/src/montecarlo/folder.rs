@@ -246,13 +246,7 @@ impl CampaignFolder {
         }
         let lock = lock(dir)?;
         remove_temporaries(dir);
-        let bytes = fs::read(&path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => AlignError::Folder(format!(
-                "{} holds no campaign (no {JOURNAL_FILE})",
-                dir.display()
-            )),
-            _ => AlignError::io(&path, "cannot read", e),
-        })?;
+        let bytes = fs::read(&path).map_err(|e| AlignError::io(&path, "cannot read", e))?;
         let named = |e: AlignError| AlignError::Folder(format!("{}: {e}", path.display()));
         let journal = Journal::decode(&bytes, true).map_err(named)?;
         let campaign =

@@ -288,7 +288,7 @@ fn check_units(rows: &[Vec<f64>], first: usize, units: &LogUnits) -> Result<()> 
     let n = rows.len() as f64;
     let mean = |c: usize| rows.iter().map(|r| r[first + c]).sum::<f64>() / n;
     let var = |c: usize, m: f64| rows.iter().map(|r| (r[first + c] - m).powi(2)).sum::<f64>() / n;
-    // The norm of a triad's mean, or 0 when it is not significant (five standard errors):
+    // The norm of a triad's mean, or NaN when it is not significant (five standard errors):
     // a log of noise alone (no Earth rate, gravity removed) says nothing of its units.
     let norm = |c0: usize| {
         let m: Vec<f64> = (c0..c0 + 3).map(mean).collect();
@@ -296,49 +296,52 @@ fn check_units(rows: &[Vec<f64>], first: usize, units: &LogUnits) -> Result<()> 
         let norm = m.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm > 5.0 * se { norm } else { f64::NAN }
     };
-    let (f, w) = (norm(3), norm(0));
     let g = gyroalign_platform::units::STANDARD_GRAVITY;
     let omega = gyroalign_platform::earth::EARTH_RATE;
     // Plausible: within a factor 2 of g (any accelerometer), 30 of Ω (gyro biases up to
     // ~450 °/h); likely: within 1.25 of g, 3 of Ω, in another unit.
-    let near = |v: f64, of: f64, k: f64| v >= of / k && v <= of * k;
-    if f.is_finite()
-        && !near(f * units.accel.si(), g, 2.0)
-        && let Some(u) = [AccelUnit::MPerS2, AccelUnit::G]
-            .into_iter()
-            .find(|u| near(f * u.si(), g, 1.25))
-    {
-        return Err(AlignError::invalid(
-            "accel_unit",
-            format!(
-                "{:?} (a static mean of {:.4} m/s²)",
-                units.accel,
-                f * units.accel.si()
-            ),
-            format!(
-                "must make the static mean ≈ g = {g} m/s²: the log looks like {u:?} (--accel-unit)"
-            ),
-        ));
+    let accel = [AccelUnit::MPerS2, AccelUnit::G].map(|u| (format!("{u:?}"), u.si()));
+    let given = (format!("{:?}", units.accel), units.accel.si());
+    let reference = (g, "g", 2.0, 1.25);
+    unit_check("accel_unit", norm(3), &given, &accel, reference)?;
+    let gyro = [GyroUnit::RadPerS, GyroUnit::DegPerS, GyroUnit::DegPerH]
+        .map(|u| (format!("{u:?}"), u.si()));
+    let given = (format!("{:?}", units.gyro), units.gyro.si());
+    unit_check(
+        "gyro_unit",
+        norm(0),
+        &given,
+        &gyro,
+        (omega, "the Earth rate", 30.0, 3.0),
+    )
+}
+
+/// The check of one triad: its significant static mean `raw` read in the `given` unit
+/// (name, SI factor) must be within a factor `plausible` of `reference` (SI value, name),
+/// unless no other of `units` puts it within `likely` either; the error names the one
+/// that does.
+fn unit_check(
+    field: &str,
+    raw: f64,
+    given: &(String, f64),
+    units: &[(String, f64)],
+    (reference, what, plausible, likely): (f64, &str, f64, f64),
+) -> Result<()> {
+    let near = |v: f64, k: f64| v >= reference / k && v <= reference * k;
+    if !raw.is_finite() || near(raw * given.1, plausible) {
+        return Ok(());
     }
-    if w.is_finite()
-        && !near(w * units.gyro.si(), omega, 30.0)
-        && let Some(u) = [GyroUnit::RadPerS, GyroUnit::DegPerS, GyroUnit::DegPerH]
-            .into_iter()
-            .find(|u| near(w * u.si(), omega, 3.0))
-    {
-        return Err(AlignError::invalid(
-            "gyro_unit",
+    match units.iter().find(|(_, si)| near(raw * si, likely)) {
+        Some((name, _)) => Err(AlignError::invalid(
+            field,
+            format!("{} (a static mean of {:.4e} SI)", given.0, raw * given.1),
             format!(
-                "{:?} (a static mean of {:.3e} rad/s)",
-                units.gyro,
-                w * units.gyro.si()
+                "must make the static mean ≈ {what} = {reference:.4e} SI: the log looks like {name} (--{})",
+                field.replace('_', "-")
             ),
-            format!(
-                "must make the static mean ≈ the Earth rate {omega:.4e} rad/s: the log looks like {u:?} (--gyro-unit)"
-            ),
-        ));
+        )),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Identifies the noise of a static IMU log (module docs) read with `units`: its rate from
