@@ -1,10 +1,12 @@
 //! Monte Carlo throughput in simulated run-steps per second on one and on two threads
 //! (`Throughput::Elements` = runs × steps): the ratio of the two is the parallel speed-up
-//! (target ≥ 1.8 on two cores).
+//! (target ≥ 1.8 on two cores). `campaign_folder`: the same campaign in memory and
+//! through a campaign folder (its SQLite database of runs, one transaction per chunk),
+//! on one thread: the ratio is the database's cost (issue 13's budget: ≤ 5 %).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_align::Campaign;
 use gyroalign_align::montecarlo::scenario;
+use gyroalign_align::{Campaign, CampaignFolder};
 use std::hint::black_box;
 
 fn throughput(c: &mut Criterion) {
@@ -33,6 +35,29 @@ fn throughput(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("campaign_folder");
+    g.throughput(Throughput::Elements(steps));
+    g.sample_size(10);
+    g.bench_function("in_memory", |b| {
+        b.iter(|| {
+            let campaign = Campaign::new(s.clone()).unwrap();
+            pool.install(|| black_box(campaign.run_all()))
+        })
+    });
+    g.bench_function("folder", |b| {
+        b.iter(|| {
+            let dir = tempfile::tempdir().unwrap();
+            let campaign = Campaign::new(s.clone()).unwrap();
+            let mut f = CampaignFolder::start(dir.path(), campaign, None).unwrap();
+            pool.install(|| f.run(16, &|_| {}, &|| false)).unwrap();
+            black_box(f.records().len())
+        })
+    });
     g.finish();
 }
 

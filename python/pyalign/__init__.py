@@ -18,9 +18,12 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`shard_range` (the CLI's ``--shard k/n`` ranges); :mod:`pyalign.distributed` runs
   campaigns and sweeps on a Dask cluster (``pip install 'pyalign[dask]'``).
 
-Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). Bad arguments raise
-``ValueError`` naming the parameter; domain failures (gimbal lock) raise
-:class:`AlignmentError`. Plots of the paper's figures are in :mod:`pyalign.plot`
+Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). An argument of the
+wrong type raises ``TypeError``, a bad value ``ValueError``, both naming the parameter; a
+request that would not fit in the memory available raises ``MemoryError`` before it
+allocates; domain failures (gimbal lock) raise :class:`AlignmentError`. :func:`simulate`,
+:func:`montecarlo`, :func:`run_shard` and :func:`merge_shards` stop on Ctrl-C
+(``KeyboardInterrupt``). Plots of the paper's figures are in :mod:`pyalign.plot`
 (needs matplotlib); ``python -m pyalign.figures OUTDIR`` renders them all.
 """
 

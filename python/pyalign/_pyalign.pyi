@@ -3,6 +3,11 @@
 Kept honest by ``python -m mypy.stubtest pyalign._pyalign``. Units are SI unless a name
 says otherwise; "unit" is the unit of the rate data (rad/s for a gyro, m/s² for an
 accelerometer).
+
+Errors: an argument of the wrong type raises TypeError, one out of range ValueError, both
+naming the parameter; a request that would not fit in the memory available raises
+MemoryError before it allocates; domain failures (gimbal lock) raise AlignmentError.
+simulate, montecarlo, run_shard and merge_shards stop on Ctrl-C (KeyboardInterrupt).
 """
 
 import os
@@ -189,7 +194,8 @@ def colored_noise(
     method: str = "spectral",
     seed: Optional[int] = None,
 ) -> _F64:
-    """n samples [unit] of power-law noise S₁(f) = h f^α at fs [Hz]."""
+    """n samples [unit] of power-law noise S₁(f) = h f^α at fs [Hz] (MemoryError when they
+    would not fit in memory)."""
 
 def noise(
     model: NoiseModel,
@@ -199,7 +205,8 @@ def noise(
     method: str = "spectral",
     seed: Optional[int] = None,
 ) -> _F64:
-    """n samples [unit] of a NoiseModel at fs [Hz]."""
+    """n samples [unit] of a NoiseModel at fs [Hz] (MemoryError when they would not fit in
+    memory)."""
 
 def welch(data: _ArrayLike, fs: float = 1.0, nperseg: Optional[int] = None) -> Tuple[_F64, _F64]:
     """One-sided PSD → (freqs [Hz], psd [unit²/Hz]), as scipy.signal.welch."""
@@ -255,7 +262,8 @@ class Scenario:
     @staticmethod
     def from_toml(text: str) -> "Scenario": ...
     @staticmethod
-    def from_file(path: Union[str, "os.PathLike[str]"]) -> "Scenario": ...
+    def from_file(path: Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]) -> "Scenario":
+        """A missing or unreadable file raises OSError; a path with a NUL byte ValueError."""
     def to_toml(self) -> str: ...
     def __reduce__(self) -> Tuple[Callable[[str], "Scenario"], Tuple[str]]: ...
     def replace(
@@ -292,7 +300,8 @@ class Scenario:
     @property
     def case_names(self) -> List[str]: ...
     @property
-    def algorithm_names(self) -> List[str]: ...
+    def algorithm_names(self) -> List[str]:
+        """The algorithms' labels, in order (by default the kind: "two_stage", …)."""
     @property
     def jobs(self) -> int: ...
     def __eq__(self, value: object, /) -> bool: ...
@@ -355,16 +364,24 @@ def simulate(
     run: int = 0,
     every: int = 1,
 ) -> Trajectory:
-    """One run of one algorithm: job (case, algorithm, run) of the campaign."""
+    """One run of one algorithm: job (case, algorithm, run) of the campaign; case and
+    algorithm by index or name (an algorithm's name is its label, Scenario.algorithm_names).
+    Ctrl-C stops it; a trajectory beyond the memory available raises MemoryError."""
 
 def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, Any]:
-    """A whole campaign → {"summary", "tables", "runs", "traces"}; Ctrl-C stops it."""
+    """A whole campaign → {"summary", "tables", "runs", "traces"}; Ctrl-C stops it; a result
+    beyond the memory available raises MemoryError before it starts."""
 
 def run_shard(scenario: Scenario, start: int, stop: int, threads: Optional[int] = None) -> bytes:
-    """Jobs start..stop of the campaign → a shard (bytes: JSON lines, picklable)."""
+    """Jobs start..stop of the campaign → a shard (bytes: JSON lines, picklable); Ctrl-C stops
+    it; a shard beyond the memory available raises MemoryError before it starts."""
 
-def merge_shards(scenario: Scenario, shards: Iterable[bytes]) -> Dict[str, Any]:
-    """Every shard of a campaign → exactly what montecarlo(scenario) returns."""
+def merge_shards(
+    scenario: Scenario, shards: Iterable[Union[bytes, str, "os.PathLike[str]"]]
+) -> Dict[str, Any]:
+    """Every shard of a campaign (run_shard's bytes, or the path of a CLI shard folder, its
+    runs.sqlite or a saved shard) → exactly what montecarlo(scenario) returns; Ctrl-C stops
+    it between shards; a result beyond the memory available raises MemoryError."""
 
 def shard_range(jobs: int, k: int, n: int) -> Tuple[int, int]:
     """(start, stop) of shard k of n (1-based k), as the CLI's --shard k/n."""

@@ -4,9 +4,11 @@ Needs the release binary (``cargo build --release``; ./scripts/test.sh builds it
 pytest); skipped when it is missing or older than the Rust sources.
 """
 
+import contextlib
 import csv
 import json
 import os
+import sqlite3
 import subprocess
 from pathlib import Path
 
@@ -83,7 +85,7 @@ def test_runs_and_traces_equal_the_cli(small, tmp_path):
     np.testing.assert_array_equal(col("iteration"), t.iteration)
 
 
-def test_a_shard_holds_the_cli_journal_of_the_same_jobs(small, tmp_path):
+def test_a_shard_holds_the_cli_folders_records_of_the_same_jobs(small, tmp_path):
     exe = _binary()
     cfg = tmp_path / "scenario.toml"
     cfg.write_text(small.to_toml())
@@ -96,22 +98,26 @@ def test_a_shard_holds_the_cli_journal_of_the_same_jobs(small, tmp_path):
     )
     lo, hi = pyalign.shard_range(small.jobs, 2, 3)
     ours = pyalign.run_shard(small, lo, hi).decode().splitlines()
-    cli = (out / "journal.jsonl").read_text().splitlines()
+    with contextlib.closing(sqlite3.connect(out / "runs.sqlite")) as db:
+        cli = [r for (r,) in db.execute("select record from runs order by job")]
+        db.row_factory = sqlite3.Row
+        header = dict(db.execute("select * from campaign").fetchone())
     assert len(ours) == 1 + hi - lo
     # The same format: the same records, line for line, after a header naming the same
     # scenario, version and jobs (the CLI's names its shard, 2/3, too).
-    assert cli[1:] == ours[1:]
-    header, ours_header = json.loads(cli[0]), json.loads(ours[0])
+    assert cli == ours[1:]
+    ours_header = json.loads(ours[0])
     assert header.pop("shard") == "2/3" and ours_header.pop("shard") is None
+    header["gyroalign_journal"] = header.pop("format")
     assert header == ours_header and (header["start"], header["stop"]) == (lo, hi)
 
 
 def _files(folder):
-    """The result files of a campaign folder (its journal aside), by relative path."""
+    """The result files of a campaign folder (its database aside), by relative path."""
     return {
         str(p.relative_to(folder)): p.read_bytes()
         for p in sorted(folder.rglob("*"))
-        if p.is_file() and p.name not in ("journal.jsonl", "scenario.toml")
+        if p.is_file() and p.name not in ("runs.sqlite", ".lock", "scenario.toml")
     }
 
 
@@ -139,10 +145,13 @@ def test_shards_cross_the_front_ends(small, tmp_path, assert_identical):
     cli("--merge", *parts, "--out", str(tmp_path / "merged"))
     assert _files(tmp_path / "merged") == whole
 
-    # The CLI's shard folders, merged by Python.
-    journals = []
+    # The CLI's shard folders, merged by Python (a folder, its database, or both kinds
+    # mixed with a Python shard's bytes).
+    folders = []
     for k in (1, 2, 3):
         d = tmp_path / f"cli{k}"
         cli("--config", str(cfg), "--shard", f"{k}/3", "--out", str(d))
-        journals.append((d / "journal.jsonl").read_bytes())
-    assert_identical(pyalign.merge_shards(s, journals), pyalign.montecarlo(s))
+        folders.append(d)
+    assert_identical(pyalign.merge_shards(s, folders), pyalign.montecarlo(s))
+    mixed = [str(folders[0]), folders[1] / "runs.sqlite", (tmp_path / "py3.jsonl").read_bytes()]
+    assert_identical(pyalign.merge_shards(s, mixed), pyalign.montecarlo(s))

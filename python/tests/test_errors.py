@@ -1,5 +1,8 @@
-"""Bad arguments raise ValueError naming the parameter (one test per kind of bad input);
-no Rust panic ever reaches Python."""
+"""Bad arguments raise ValueError naming the parameter (one test per kind of bad input), an
+argument of the wrong type TypeError naming it (a table of every parameter); no Rust panic
+ever reaches Python (test_fuzz_api.py)."""
+
+import re
 
 import numpy as np
 import pytest
@@ -271,8 +274,102 @@ def test_edge_cases_return_or_raise_value_error_never_panic(call):
     except ValueError:
         pass
 
+# Requests too big for memory (MemoryError): test_huge_requests.py.
 
-def test_a_campaign_too_big_for_memory_is_refused_before_it_allocates():
-    # 10**7 runs × 6 cases × 4 algorithms: far more records than any memory holds.
-    with pytest.raises(ValueError, match=r"runs = 10000000: the campaign's records need about"):
-        pyalign.Scenario.preset("paper").replace(runs=10**7)
+
+# --- wrong types: TypeError naming the parameter -------------------------------------------
+
+S = pyalign.Scenario.preset("paper").replace(
+    runs=1, duration_s=1.0, cases=["white"], algorithms=["two_stage"]
+)
+M = pyalign.NoiseModel(random_walk=1e-3)
+C = pyalign.allan_deviation(X)
+
+# (call taking the bad value, the parameter its message must open with, the bad value).
+# Array-likes (data, taus, freqs, psd) take whatever numpy converts; anything else is a
+# ValueError naming them (above).
+TYPE_ERRORS = [
+    (lambda v: pyalign.oadev(X, rate=v), "rate", "fast"),
+    (lambda v: pyalign.adev(X, data_type=v), "data_type", 3),
+    (lambda v: pyalign.allan_deviation(X, statistic=v), "statistic", None),
+    (lambda v: pyalign.colored_noise(v, 10), "color", 1),
+    (lambda v: pyalign.colored_noise("white", v), "n", 1.5),
+    (lambda v: pyalign.colored_noise("white", 10, h=v), "h", "1"),
+    (lambda v: pyalign.colored_noise("white", 10, fs=v), "fs", None),
+    (lambda v: pyalign.colored_noise("white", 10, method=v), "method", b"spectral"),
+    (lambda v: pyalign.colored_noise("white", 10, seed=v), "seed", 1.0),
+    (lambda v: pyalign.noise(v, 10), "model", "white"),
+    (lambda v: pyalign.welch(X, fs=v), "fs", []),
+    (lambda v: pyalign.welch(X, nperseg=v), "nperseg", 2.5),
+    (lambda v: pyalign.log_bin([1.0], [1.0], v), "bins_per_decade", "10"),
+    (lambda v: pyalign.identify(v), "curve", None),
+    (lambda v: pyalign.identify_from_rate(X, fs=v), "fs", {}),
+    (lambda v: pyalign.slope_readoff(v), "curve", M),
+    (lambda v: pyalign.NoiseModel(random_walk=v), "random_walk", "1e-3"),
+    (lambda v: pyalign.NoiseModel(flicker_low_hz=v), "flicker_low_hz", 1j),
+    (lambda v: pyalign.NoiseModel(gauss_markov=v), "gauss_markov", 3),
+    (lambda v: pyalign.NoiseModel(gauss_markov=v), "gauss_markov[0]", [1.0]),
+    (lambda v: pyalign.NoiseModel(gauss_markov=v), "gauss_markov[0].correlation_time", [(1.0, "a")]),
+    (lambda v: pyalign.NoiseModel.from_color(v, 1.0, 1.0), "color", None),
+    (lambda v: pyalign.NoiseModel.from_color("white", v, 1.0), "h", "x"),
+    (lambda v: pyalign.NoiseModel.color_with_allan_deviation("red", 1.0, v, 1.0), "tau", "1"),
+    (lambda v: pyalign.NoiseModel.color_with_allan_deviation("red", v, 1.0, 1.0), "sigma", []),
+    (lambda v: M.allan_variance([1.0], v), "fs", None),
+    (lambda v: M.psd_one_sided([1.0], v), "fs", "1"),
+    (lambda v: M.scaled(v), "k", "2"),
+    (lambda v: pyalign.Scenario.preset(v), "name", 1),
+    (lambda v: pyalign.Scenario.from_toml(v), "text", b"runs = 1"),
+    (lambda v: pyalign.Scenario.from_file(v), "path", 3),
+    (lambda v: S.replace(name=v), "name", 3),
+    (lambda v: S.replace(seed=v), "seed", "1"),
+    (lambda v: S.replace(runs=v), "runs", 1.0),
+    (lambda v: S.replace(duration_s=v), "duration_s", "60"),
+    (lambda v: S.replace(tolerance_arcmin=v), "tolerance_arcmin", [3.0]),
+    (lambda v: S.replace(trace_runs=v), "trace_runs", 0.5),
+    (lambda v: S.replace(cases=v), "cases", "white"),
+    (lambda v: S.replace(cases=v), "cases", [1.5]),
+    (lambda v: S.replace(algorithms=v), "algorithms", 3),
+    (lambda v: pyalign.simulate(v, 0, 0), "scenario", "paper"),
+    (lambda v: pyalign.simulate(S, v, 0), "case", 0.5),
+    (lambda v: pyalign.simulate(S, 0, v), "algorithm", None),
+    (lambda v: pyalign.simulate(S, 0, 0, run=v), "run", "0"),
+    (lambda v: pyalign.simulate(S, 0, 0, every=v), "every", 1.0),
+    (lambda v: pyalign.montecarlo(v), "scenario", None),
+    (lambda v: pyalign.montecarlo(S, threads=v), "threads", "2"),
+    (lambda v: pyalign.run_shard(v, 0, 1), "scenario", 1),
+    (lambda v: pyalign.run_shard(S, v, 1), "start", 0.0),
+    (lambda v: pyalign.run_shard(S, 0, v), "stop", None),
+    (lambda v: pyalign.run_shard(S, 0, 1, threads=v), "threads", 1.5),
+    (lambda v: pyalign.merge_shards(v, []), "scenario", "paper"),
+    (lambda v: pyalign.merge_shards(S, v), "shards", 3),
+    (lambda v: pyalign.merge_shards(S, v), "shards", b"one shard"),
+    (lambda v: pyalign.merge_shards(S, v), "shards[1]", [b"", 1.5]),
+    (lambda v: pyalign.shard_range(v, 1, 1), "jobs", 1.0),
+    (lambda v: pyalign.shard_range(10, v, 2), "k", "1"),
+    (lambda v: pyalign.shard_range(10, 1, v), "n", None),
+]
+
+
+@pytest.mark.parametrize(
+    "call, param, value", TYPE_ERRORS, ids=[f"{p}={v!r}"[:40] for _, p, v in TYPE_ERRORS]
+)
+def test_a_wrong_type_is_a_type_error_naming_the_parameter(call, param, value):
+    with pytest.raises(TypeError) as e:
+        call(value)
+    # The message itself names it (not only pyo3's note): "rate must be a real number, not str".
+    assert re.match(rf"{re.escape(param)} must be ", str(e.value)), str(e.value)
+
+
+def test_an_int_too_large_for_a_float_is_an_overflow_error_naming_the_parameter():
+    with pytest.raises(OverflowError, match=r"^rate = 1000000.*: too large for a float"):
+        pyalign.oadev(X, rate=10**400)
+
+
+def test_a_path_with_a_nul_byte_is_a_value_error():
+    with pytest.raises(ValueError, match=r"^path = 'a\\x00b': must not contain a NUL byte"):
+        pyalign.Scenario.from_file("a\0b")
+
+
+def test_complex_data_is_refused_not_cast():
+    with pytest.raises(ValueError, match=r"^data = an array of dtype\('complex128'\): must be a 1-D array of real numbers"):
+        pyalign.oadev(np.ones(10, dtype=complex))

@@ -59,6 +59,25 @@ def test_summary_is_computed_from_the_runs(small, result):
             assert c["final_error"]["n"] == 3
 
 
+def test_summary_carries_95_percent_intervals(result):
+    # summary.json's intervals reach Python as [lo, hi] lists, None where 3 runs are too few
+    # (median: 6, p95: 59; docs/statistics.md).
+    runs = result["runs"]
+    for g in result["summary"]["groups"]:
+        sel = (runs["case"] == g["case"]) & (runs["algorithm"] == g["algorithm"])
+        for c in g["channels"]:
+            fe = c["final_error"]
+            for k in ("mean", "std", "rms"):
+                lo, hi = fe[f"{k}_ci"]
+                assert lo <= fe[k] <= hi, k
+            assert fe["median_ci"] is None and fe["p95_ci"] is None
+            assert c["p95_abs_ci"] is None
+            lo, hi = c["within_tolerance_ci"]
+            assert 0.0 <= lo <= c["within_tolerance"] <= hi <= 1.0
+            fin = runs[f"{c['channel']}_final_arcmin"][sel]
+            assert c["p95_abs"] == pytest.approx(np.percentile(np.abs(fin), 95), rel=1e-12)
+
+
 def test_same_result_whatever_the_threads(small, result):
     other = pyalign.montecarlo(small, threads=1)
     assert other["summary"] == result["summary"]

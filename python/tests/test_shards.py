@@ -61,14 +61,20 @@ def test_incomplete_shards_are_refused(traced, shards):
         pyalign.merge_shards(traced, [])
 
 
+def _checksummed(line):
+    """A journal record line with its CRC-32 redone (after an edit)."""
+    body = "{" + line[len('{"crc32":"12345678",') :]
+    return f'{{"crc32":"{zlib.crc32(body.encode()):08x}",' + body[1:]
+
+
 def test_overlapping_shards_count_each_job_once(traced, reference, shards, assert_identical):
     # The engine's one merge rule: a job held twice counts once when both records are the
     # same (a retried shard, overlapping ranges), and is refused when they differ.
     other = pyalign.run_shard(traced, 0, 3)
     assert_identical(pyalign.merge_shards(traced, [other] + shards), reference)
     lines = other.decode().splitlines()
-    lines[1] = lines[1].replace('"run":0', '"run":0,"aligned_at":1.5', 1).replace(
-        '"aligned_at":null,', "", 1
+    lines[1] = _checksummed(
+        lines[1].replace('"run":0', '"run":0,"aligned_at":1.5', 1).replace('"aligned_at":null,', "", 1)
     )
     altered = ("\n".join(lines) + "\n").encode()
     with pytest.raises(ValueError, match=r"shards\[\d\] and shards\[\d\] hold different records of job 0"):
@@ -86,13 +92,20 @@ def test_foreign_or_damaged_bytes_are_refused(traced, shards):
         pyalign.merge_shards(traced, [cut])
     with pytest.raises(ValueError, match=r"shards\[0\]: is not a gyroalign journal \(no header line\)"):
         pyalign.merge_shards(traced, [shards[1][:20]])
-    # A record altered to claim a job of another case.
+    # A record altered: its checksum no longer holds; altered to claim a job of another
+    # case and its checksum redone (a forgery): not one of the shard's jobs.
     lines = shards[1].decode().splitlines()
     lines[1] = lines[1].replace('"case":', '"case":9', 1)
+    with pytest.raises(ValueError, match=r"shards\[0\]: line 2: fails its checksum"):
+        pyalign.merge_shards(traced, [("\n".join(lines) + "\n").encode()])
+    lines[1] = _checksummed(lines[1])
     with pytest.raises(ValueError, match=r"shards\[0\] holds a record of job \d+ \(case 9"):
         pyalign.merge_shards(traced, [("\n".join(lines) + "\n").encode()])
-    with pytest.raises(TypeError, match=r"shards\[0\] must be bytes"):
-        pyalign.merge_shards(traced, ["text"])
+    with pytest.raises(TypeError, match=r"shards\[0\] must be bytes .* or the path"):
+        pyalign.merge_shards(traced, [3])
+    # A str is a path: of a CLI folder, its database or a saved shard.
+    with pytest.raises(ValueError, match=r"shards\[0\]: .*nowhere.*cannot read"):
+        pyalign.merge_shards(traced, ["/nowhere/shard.jsonl"])
     with pytest.raises(TypeError, match="not one bytes object"):
         pyalign.merge_shards(traced, shards[0])
 

@@ -86,7 +86,7 @@ fn identification_returns_the_noise_the_plant_sensors_were_given() {
         .unwrap_or(7);
     let text = log_of_a_caged_plant(3600.0, seed);
     let id = identify_log(
-        &text,
+        text.as_bytes(),
         &LogUnits {
             gyro: GyroUnit::DegPerH,
             accel: AccelUnit::G,

@@ -84,6 +84,19 @@ impl AlignError {
     }
 }
 
+/// `s` cut to about `max` bytes (at a character boundary) and told so, for messages that
+/// echo input: a 10 MB key or value is not printed whole.
+pub fn clip(s: &str, max: usize) -> String {
+    if s.len() <= max {
+        return s.to_string();
+    }
+    let end = (0..=max)
+        .rev()
+        .find(|&i| s.is_char_boundary(i))
+        .unwrap_or(0);
+    format!("{}… ({} bytes in all)", &s[..end], s.len())
+}
+
 impl From<PlatformError> for AlignError {
     /// A bad parameter stays a bad parameter (the range checks of
     /// [`gyroalign_platform::check`] serve this crate's configs too); anything else is the

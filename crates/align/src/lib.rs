@@ -6,7 +6,7 @@
 //!
 //! | layer | what lives there |
 //! |---|---|
-//! | [`algorithms`] | the [`Algorithm`] trait, the [`Site`] an algorithm is told, [`Marker`], the four algorithms and their configs ([`AlgorithmConfig`]) |
+//! | [`algorithms`] | the [`Algorithm`] trait, the [`Site`] an algorithm is told, [`Marker`], the four algorithms and their configs ([`AlgorithmConfig`]; a scenario's labelled entry of one, [`AlgorithmSpec`]) |
 //! | [`montecarlo`] | [`Scenario`], [`Campaign`] and its jobs, the run loop, metrics, run records, the campaign folder |
 //! | [`report`] | [`Summary`] statistics, the paper's Tables 2–5, the CSV and JSON files |
 //!
@@ -32,10 +32,10 @@ pub use algorithms::kalman::{Kalman, KalmanConfig, KalmanSensors};
 pub use algorithms::optimization::{JacobianForm, Optimization, OptimizationConfig};
 pub use algorithms::two_stage::{GyrocompassGains, LevelingGains, TwoStage, TwoStageConfig};
 pub use algorithms::{
-    Algorithm, AlgorithmConfig, BoxedAlgorithm, CloneAlgorithm, EARTH_RADIUS,
-    MAX_GYROCOMPASS_LATITUDE_DEG, Marker, Site,
+    Algorithm, AlgorithmConfig, AlgorithmSpec, BoxedAlgorithm, CloneAlgorithm, EARTH_RADIUS,
+    MAX_GYROCOMPASS_LATITUDE_DEG, MAX_LABEL_LEN, Marker, Site,
 };
-pub use error::{AlignError, Result};
+pub use error::{AlignError, Result, clip};
 pub use gyroalign_platform::{Command, Measurement};
 pub use montecarlo::campaign::{Campaign, TRACE_EVERY};
 pub use montecarlo::folder::CampaignFolder;

@@ -81,3 +81,26 @@ fn resume_refuses_an_edited_scenario_and_cleans_temporaries() {
         .to_string();
     assert!(e.contains("holds no campaign"), "{e}");
 }
+
+#[test]
+fn a_folder_of_an_earlier_version_is_refused_unless_replaced() {
+    let d = tempfile::tempdir().unwrap();
+    fs::write(
+        d.path().join("journal.jsonl"),
+        "{\"gyroalign_journal\":1}\n",
+    )
+    .unwrap();
+    for e in [
+        CampaignFolder::start(d.path(), campaign(1), None).unwrap_err(),
+        CampaignFolder::start_or_resume(d.path(), campaign(1), None).unwrap_err(),
+    ] {
+        let e = e.to_string();
+        assert!(
+            e.contains("a campaign of an earlier gyroalign (journal.jsonl)"),
+            "{e}"
+        );
+    }
+    let f = CampaignFolder::replace(d.path(), campaign(1), None).unwrap();
+    assert_eq!(f.todo(), 48);
+    assert!(!d.path().join("journal.jsonl").exists());
+}

@@ -1,6 +1,7 @@
 //! Contract: the readers of outside data — the journal/shard reader, the scenario parser
-//! and validation, the IMU-log reader — never panic and never hang on any input; every
-//! error they return says what is wrong (a non-empty message naming a field or a line).
+//! and validation (its algorithm entries and labels too), the IMU-log reader — never
+//! panic and never hang on any input; every error they return says what is wrong (a
+//! non-empty message naming a field or a line).
 
 use gyroalign_align::montecarlo::journal::encode;
 use gyroalign_align::{
@@ -23,15 +24,48 @@ fn sample() -> &'static (Campaign, Vec<u8>) {
     })
 }
 
+/// One `[[algorithms]]` entry as TOML: maybe a label (any string, a kind's name, a
+/// repeated one, a number), zero to two algorithm tables (maybe with a bad key), maybe an
+/// unknown key.
+fn entry() -> impl Strategy<Value = String> {
+    let label = prop_oneof![
+        Just(None),
+        "[a-zA-Z0-9_.-]{0,3}".prop_map(|l| Some(toml::Value::String(l).to_string())),
+        any::<String>().prop_map(|l| Some(toml::Value::String(l).to_string())),
+        proptest::sample::select(&["\"kalman\"", "\"Kalman\"", "\"a\"", "\"A\"", "7", "[]"][..])
+            .prop_map(|l| Some(l.to_string())),
+    ];
+    let kinds = proptest::collection::vec(
+        proptest::sample::select(
+            &["two_stage", "optimization", "analytic", "kalman", "kalmann"][..],
+        ),
+        0..3,
+    );
+    let body = proptest::sample::select(
+        &["", "two_position = true\n", "update_s = -1.0\n", "zz = 1\n"][..],
+    );
+    (label, kinds, body, any::<bool>()).prop_map(|(label, kinds, body, unknown)| {
+        let mut e = String::from("[[algorithms]]\n");
+        if let Some(l) = label {
+            e.push_str(&format!("label = {l}\n"));
+        }
+        if unknown {
+            e.push_str("lable = \"x\"\n");
+        }
+        for k in kinds {
+            e.push_str(&format!("[algorithms.{k}]\n{body}"));
+        }
+        e
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
     #[test]
     fn the_journal_reader_survives_any_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
-        for tolerant in [false, true] {
-            if let Err(e) = Journal::decode(&bytes, tolerant) {
-                prop_assert!(!e.to_string().is_empty());
-            }
+        if let Err(e) = Journal::decode(&bytes) {
+            prop_assert!(!e.to_string().is_empty());
         }
     }
 
@@ -45,15 +79,13 @@ proptest! {
         let mut bytes = good[..at].to_vec();
         bytes.extend(&with);
         bytes.extend(&good[end..]);
-        for tolerant in [false, true] {
-            match Journal::decode(&bytes, tolerant) {
-                Ok(j) => {
-                    if let Err(e) = j.check(c) {
-                        prop_assert!(!e.to_string().is_empty());
-                    }
-                }
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
+        // Never a different record trusted: what reads back and checks is the original.
+        match Journal::decode(&bytes).and_then(|j| j.check(c).map(|()| j)) {
+            Ok(j) => {
+                let original = Journal::decode(good).unwrap();
+                prop_assert_eq!(format!("{:?}", j.records), format!("{:?}", original.records));
             }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
     }
 
@@ -86,14 +118,156 @@ proptest! {
     }
 
     #[test]
+    fn the_scenario_reader_survives_any_algorithm_entries(
+        entries in proptest::collection::vec(entry(), 0..5),
+    ) {
+        let mut text = String::from("runs = 1\nduration_s = 1.0\n");
+        for e in &entries {
+            text.push_str(e);
+        }
+        match Scenario::from_toml(&text).and_then(Campaign::new) {
+            Ok(c) => {
+                // What is accepted is well-formed, unique ignoring case, and writes back.
+                let s = c.scenario();
+                let labels: Vec<String> =
+                    s.algorithms.iter().map(|a| a.label().to_ascii_lowercase()).collect();
+                for (i, l) in labels.iter().enumerate() {
+                    prop_assert!(!labels[..i].contains(l), "{text}");
+                    prop_assert!(s.algorithms[i].check_label().is_ok(), "{text}");
+                }
+                prop_assert_eq!(&Scenario::from_toml(&s.to_toml()).unwrap(), s);
+            }
+            // Everything but the entries is valid: the error is about them, by path (or
+            // by line: a table given twice).
+            Err(e) => {
+                let e = e.to_string();
+                prop_assert!(e.contains("algorithms") || e.starts_with("line "), "{text}: {e}");
+            }
+        }
+    }
+
+    #[test]
     fn the_imu_log_reader_survives_any_lines(
         lines in proptest::collection::vec("[0-9eE.+-]{0,6}([,; \t][0-9eE.+,; -]{0,8}){0,8}", 0..120),
         rate in prop_oneof![Just(None), Just(Some(100.0)), Just(Some(-1.0)), Just(Some(f64::NAN))],
     ) {
         let text = lines.join("\n");
         let units = LogUnits { rate_hz: rate, gyro: GyroUnit::DegPerH, accel: AccelUnit::G, ..LogUnits::default() };
-        if let Err(e) = identify_log(&text, &units) {
-            prop_assert!(e.to_string().contains(" = "), "{e}");
+        if let Err(e) = identify_log(text.as_bytes(), &units) {
+            prop_assert!(names_its_field(&e.to_string()), "{e}");
         }
+    }
+
+    #[test]
+    fn the_imu_log_reader_survives_any_bytes(
+        bytes in proptest::collection::vec(any::<u8>(), 0..2000),
+        rate in prop_oneof![Just(None), Just(Some(100.0))],
+    ) {
+        let units = LogUnits { rate_hz: rate, ..LogUnits::default() };
+        if let Err(e) = identify_log(&bytes[..], &units) {
+            prop_assert!(names_its_field(&e.to_string()), "{e}");
+        }
+    }
+
+    #[test]
+    fn the_imu_log_reader_survives_any_edit_of_a_log(
+        delimiter in proptest::sample::select(&[",", ";", "\t", "  ", ", "][..]),
+        time in any::<bool>(),
+        at in 0usize..100_000, len in 0usize..40,
+        with in prop_oneof![
+            proptest::collection::vec(any::<u8>(), 0..12),
+            proptest::sample::select(&[
+                ",", ",,,,,,", "\n", "\r\n", "\n\n#", "NaN", "inf", "-", "1e999", "\"", "\u{00b0}", "\u{fffd}", " ",
+            ][..]).prop_map(|s| s.as_bytes().to_vec()),
+        ],
+        chunk in 1usize..64,
+    ) {
+        let good = imu_log(delimiter, time);
+        let at = at % good.len();
+        let end = (at + len).min(good.len());
+        let mut bytes = good[..at].to_vec();
+        bytes.extend(&with);
+        bytes.extend(&good[end..]);
+        let units = LogUnits { rate_hz: (!time).then_some(100.0), ..LogUnits::default() };
+        let whole = identify_log(&bytes[..], &units);
+        if let Err(e) = &whole {
+            let e = e.to_string();
+            prop_assert!(names_its_field(&e), "{e}");
+            // A line named is one of the input's.
+            if let Some(n) = e.strip_prefix("imu_log line ").and_then(|r| r.split(' ').next()) {
+                let n: usize = n.parse().unwrap();
+                prop_assert!(n >= 1 && n <= bytes.split(|&b| b == b'\n').count(), "{e}");
+            }
+        }
+        // Read in small pieces (the line limit's bookkeeping across reads), the same outcome.
+        let pieces = identify_log(Chunked(&bytes, chunk), &units);
+        prop_assert_eq!(
+            whole.map(|id| (id.samples, id.rate_hz)).map_err(|e| e.to_string()),
+            pieces.map(|id| (id.samples, id.rate_hz)).map_err(|e| e.to_string())
+        );
+    }
+
+    #[test]
+    fn the_imu_log_reader_names_the_line_where_reading_failed(after in 0usize..20_000) {
+        let good = imu_log(",", true);
+        let e = identify_log(Failing(&good[..after.min(good.len())]), &LogUnits::default())
+            .unwrap_err()
+            .to_string();
+        prop_assert!(e.starts_with("imu_log line ") && e.contains("must be readable"), "{e}");
+    }
+}
+
+/// Whether an IMU-log error names what it is about: a line, column or the time column of
+/// the log (`imu_log …`), or an option (`rate_hz`, `time_unit`, `gyro_unit`, `accel_unit`),
+/// then ` = ` its value.
+fn names_its_field(e: &str) -> bool {
+    ["imu_log", "rate_hz", "time_unit", "gyro_unit", "accel_unit"]
+        .iter()
+        .any(|f| e.starts_with(f))
+        && e.contains(" = ")
+}
+
+/// A good 100 Hz static log of 200 rows, with or without its time column, in SI units:
+/// a header, a comment, noise-like values (a deterministic sequence) on gravity.
+fn imu_log(delimiter: &str, time: bool) -> Vec<u8> {
+    let mut s = String::from("# static\nheader line\n");
+    for i in 0..200u64 {
+        let v = |c: u64| ((i * 7919 + c * 104_729) % 1000) as f64 * 1e-6;
+        let mut row: Vec<String> = (0..6)
+            .map(|c| format!("{}", v(c) + if c == 5 { 9.81 } else { 0.0 }))
+            .collect();
+        if time {
+            row.insert(0, format!("{}", i as f64 / 100.0));
+        }
+        s.push_str(&row.join(delimiter));
+        s.push('\n');
+    }
+    s.into_bytes()
+}
+
+/// A reader that hands out at most `.1` bytes per read.
+struct Chunked<'a>(&'a [u8], usize);
+
+impl std::io::Read for Chunked<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.1.min(buf.len()).min(self.0.len());
+        buf[..n].copy_from_slice(&self.0[..n]);
+        self.0 = &self.0[n..];
+        Ok(n)
+    }
+}
+
+/// A reader that fails once its bytes are read.
+struct Failing<'a>(&'a [u8]);
+
+impl std::io::Read for Failing<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.0.is_empty() {
+            return Err(std::io::Error::other("disk on fire"));
+        }
+        let n = buf.len().min(self.0.len());
+        buf[..n].copy_from_slice(&self.0[..n]);
+        self.0 = &self.0[n..];
+        Ok(n)
     }
 }

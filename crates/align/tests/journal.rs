@@ -1,6 +1,6 @@
-//! Contract: a journal (a campaign folder's, or a shard's bytes) reads back every record
-//! bit for bit, traces included; a cut last line is dropped when resuming and refused
-//! when merging; the one merge rule takes a job held twice once if both records are the
+//! Contract: a journal (a shard's bytes) reads back every record bit for bit, traces
+//! included; every record line checks itself, so a cut, altered, glued or foreign line is
+//! refused naming its line; the one merge rule takes a job held twice once if both records are the
 //! same, refuses different ones, other scenarios and missing jobs, naming the part.
 
 use gyroalign_align::montecarlo::journal::encode;
@@ -26,42 +26,69 @@ fn records_and_traces_read_back_bit_for_bit() {
     let all = c.run_all();
     assert!(all.iter().filter(|r| r.trace.is_some()).count() == 24);
     let bytes = encode(&c, 0..c.jobs(), &all);
-    let j = Journal::decode(&bytes, false).unwrap();
+    let j = Journal::decode(&bytes).unwrap();
     j.check(&c).unwrap();
     assert_eq!(j.range, 0..c.jobs());
     assert_eq!(j.records.len(), all.len());
     // Debug prints every float (and NaN) of the records and traces.
     assert_eq!(bits(&j.records), bits(&all));
-    assert_eq!(j.complete_len, bytes.len());
+}
+
+/// The journal `bytes` with record line `i` (0 = the header) replaced by `f` of it.
+fn edit_line(bytes: &[u8], i: usize, f: impl Fn(&str) -> String) -> Vec<u8> {
+    let text = String::from_utf8(bytes.to_vec()).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[i] = f(&lines[i]);
+    (lines.join("\n") + "\n").into_bytes()
+}
+
+fn refusal(bytes: &[u8]) -> String {
+    Journal::decode(bytes).unwrap_err().to_string()
 }
 
 #[test]
-fn a_cut_last_line_is_dropped_on_resume_and_refused_in_a_merge() {
+fn every_record_line_checks_itself() {
     let c = campaign(1);
-    let all = c.run_jobs(0..6);
-    let bytes = encode(&c, 0..6, &all);
-    let cut = &bytes[..bytes.len() - 40];
-    let j = Journal::decode(cut, true).unwrap();
-    assert_eq!((j.records.len(), j.dropped), (5, 1));
-    assert!(j.complete_len < cut.len() && cut[j.complete_len - 1] == b'\n');
-    let e = Journal::decode(cut, false).unwrap_err().to_string();
+    let bytes = encode(&c, 0..6, &c.run_jobs(0..6));
+    assert!(Journal::decode(&bytes).is_ok());
+    // A kill or a full disk cut the last line.
+    let e = refusal(&bytes[..bytes.len() - 40]);
     assert!(e.contains("ends in a cut line"), "{e}");
-    // A corrupt line in the middle: dropped (and its job redone) when resuming, an error
-    // naming its line when merging.
+    // A line cut and the next one glued onto it: the checksum no longer holds.
     let text = String::from_utf8(bytes.clone()).unwrap();
-    let mut lines: Vec<&str> = text.lines().collect();
-    lines[3] = "{\"job\": 2, garbage";
-    let bad = lines.join("\n") + "\n";
-    let j = Journal::decode(bad.as_bytes(), true).unwrap();
-    assert_eq!((j.records.len(), j.dropped), (5, 1));
-    let e = Journal::decode(bad.as_bytes(), false)
-        .unwrap_err()
-        .to_string();
-    assert!(e.starts_with("line 4: not a run record"), "{e}");
-    let e = Journal::decode(b"\x78\x9c junk\n", false)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("zlib"), "{e}");
+    let lines: Vec<&str> = text.lines().collect();
+    let glued = format!("{}\n{}{}\n", lines[0], &lines[1][..100], lines[2]);
+    let e = refusal(glued.as_bytes());
+    assert!(e.starts_with("line 2: fails its checksum"), "{e}");
+    // One digit of a metric changed, keeping valid JSON.
+    let altered = edit_line(&bytes, 3, |l| {
+        let i = l.find("\"final_error\":").unwrap() + 15;
+        let d = if &l[i..=i] == "1" { "2" } else { "1" };
+        format!("{}{d}{}", &l[..i], &l[i + 1..])
+    });
+    assert!(refusal(&altered).starts_with("line 4: fails its checksum"));
+    // A record without its checksum (an older format, or hand-written).
+    let bare = edit_line(&bytes, 2, |l| format!("{{{}", &l[20..]));
+    let e = refusal(&bare);
+    assert!(e.starts_with("line 3: has no checksum"), "{e}");
+    // Garbage, a bad checksum's digits, non-UTF-8 bytes.
+    for (line, why) in [
+        ("{\"job\": 2, garbage", "has no checksum"),
+        (
+            "{\"crc32\":\"zzzzzzzz\",\"job\":2}",
+            "has a malformed checksum",
+        ),
+        ("\u{fffd}\u{fffd}", "has no checksum"),
+        ("{\"crc32\":\"12", "is too short"),
+    ] {
+        let e = refusal(&edit_line(&bytes, 1, |_| line.into()));
+        assert!(e.starts_with(&format!("line 2: {why}")), "{line}: {e}");
+    }
+    let mut raw = bytes.clone();
+    let at = raw.iter().position(|&b| b == b'\n').unwrap() + 30;
+    raw[at] = 0xff;
+    assert!(refusal(&raw).starts_with("line 2: fails its checksum"));
+    assert!(refusal(b"\x78\x9c junk\n").contains("zlib"));
 }
 
 #[test]
@@ -70,7 +97,7 @@ fn the_merge_rule() {
     let jobs = c.jobs();
     let part = |k: u64, n: u64| {
         let r = Shard::new(k, n).unwrap().range(jobs);
-        let j = Journal::decode(&encode(&c, r.clone(), &c.run_jobs(r)), false).unwrap();
+        let j = Journal::decode(&encode(&c, r.clone(), &c.run_jobs(r))).unwrap();
         (format!("part {k}/{n}"), j)
     };
     let whole = c.run_all();
@@ -93,7 +120,7 @@ fn the_merge_rule() {
     );
     // A part of another scenario.
     let other = campaign(2);
-    let foreign = Journal::decode(&encode(&other, 0..3, &other.run_jobs(0..3)), false).unwrap();
+    let foreign = Journal::decode(&encode(&other, 0..3, &other.run_jobs(0..3))).unwrap();
     let e = merge(&c, vec![part(1, 1), ("stranger".into(), foreign)])
         .unwrap_err()
         .to_string();

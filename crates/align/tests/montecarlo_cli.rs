@@ -1,6 +1,7 @@
 //! The `montecarlo` binary: determinism across threads and shards, resume after a kill,
 //! the preset as TOML, and bad input (exit status 2, one line naming field and value).
 
+use gyroalign_align::CampaignFolder;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -119,8 +120,8 @@ fn summary_is_identical_for_1_2_8_threads_and_3_merged_shards() {
 #[test]
 fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
     let d = tempfile::tempdir().unwrap();
-    // 6 × 4 × 4 = 96 runs of 600 s, one thread, a journal flush every 4 runs: a few
-    // seconds in all, killed as soon as the journal holds runs.
+    // 6 × 4 × 4 = 96 runs of 600 s, one thread, a commit every 4 runs: a few
+    // seconds in all, killed as soon as the database holds runs.
     let cfg = small_scenario(d.path(), 4, 600.0);
     let cfg = cfg.to_str().unwrap();
     let full = d.path().join("full");
@@ -148,15 +149,14 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
         ])
         .spawn()
         .unwrap();
-    let journal = cut.join("journal.jsonl");
     let t0 = std::time::Instant::now();
-    while fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 8 {
+    while CampaignFolder::runs_in(&cut).unwrap_or(0) < 8 {
         assert!(t0.elapsed().as_secs() < 120, "no progress");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let done = fs::read_to_string(&journal).unwrap().lines().count();
+    let done = CampaignFolder::runs_in(&cut).unwrap();
     assert!(
         !cut.join("summary.json").exists(),
         "killed before the end (done {done} of 96)"
@@ -189,12 +189,12 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
         read(&full.join("summary.json"))
     );
     // Run again: the tables from the folder, nothing recomputed.
-    let journal_len = read(&journal).len();
+    let db = read(&cut.join("runs.sqlite"));
     let o = mc(&["--config", cfg, "--out", cut.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 runs to do"));
     assert!(String::from_utf8_lossy(&o.stdout).contains("paper Table 2"));
-    assert_eq!(read(&journal).len(), journal_len);
+    assert_eq!(read(&cut.join("runs.sqlite")), db);
     assert_eq!(read(&cut.join("runs.csv")), read(&full.join("runs.csv")));
 }
 
@@ -210,9 +210,8 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let journal = out.join("journal.jsonl");
     let t0 = std::time::Instant::now();
-    while fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 5 {
+    while CampaignFolder::runs_in(&out).unwrap_or(0) < 5 {
         assert!(t0.elapsed().as_secs() < 120, "no progress");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
@@ -228,7 +227,7 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish() {
         err.contains("runs are kept in") && err.contains("--resume --out"),
         "{err}"
     );
-    let kept = fs::read_to_string(&journal).unwrap().lines().count() - 1;
+    let kept = CampaignFolder::runs_in(&out).unwrap();
     assert!(
         kept < 96 && err.contains(&format!("interrupted: {kept} of 96")),
         "{err}"
@@ -262,6 +261,13 @@ fn the_preset_printed_as_toml_reads_back_to_the_same_campaign() {
     assert_eq!(read(&a.join("summary.json")), read(&b.join("summary.json")));
 }
 
+/// Writes `text` to `dir/name`; its path.
+fn file_in(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
 /// Exit status 2 and a single line naming the field, the value and what is allowed.
 fn rejected(args: &[&str], want: &[&str]) {
     let o = mc(args);
@@ -271,19 +277,13 @@ fn rejected(args: &[&str], want: &[&str]) {
     for w in want {
         assert!(line.contains(w), "{args:?}: {line:?} lacks {w:?}");
     }
-    if !args.iter().any(|a| a.starts_with("--s") || *a == "--bogus") {
-        assert_eq!(line.lines().count(), 1, "{args:?}: {line:?}");
-    }
+    assert_eq!(line.lines().count(), 1, "{args:?}: {line:?}");
 }
 
 #[test]
 fn bad_input_exits_2_naming_field_value_and_range() {
     let d = tempfile::tempdir().unwrap();
-    let write = |name: &str, text: &str| {
-        let p = d.path().join(name);
-        fs::write(&p, text).unwrap();
-        p.to_str().unwrap().to_string()
-    };
+    let write = |name: &str, text: &str| file_in(d.path(), name, text);
     let out = d.path().join("out");
     let out = out.to_str().unwrap();
     let malformed = write("malformed.toml", "runs = [1,");
@@ -340,8 +340,35 @@ fn bad_input_exits_2_naming_field_value_and_range() {
         ],
         &["holds no campaign"],
     );
-    let o = mc(&["--bogus"]);
-    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn command_line_errors_huge_input_and_endless_campaigns_are_one_line() {
+    let d = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| file_in(d.path(), name, text);
+    let out = d.path().join("out");
+    let out = out.to_str().unwrap();
+    // Command-line errors in one line too, with clap's tip.
+    rejected(
+        &["--bogus"],
+        &["unexpected argument '--bogus'", "see --help"],
+    );
+    rejected(&["--runz", "3"], &["tip:", "'--runs'"]);
+    rejected(
+        &["--runs", "abc"],
+        &["invalid value 'abc' for '--runs <N>'"],
+    );
+    rejected(&["--shard"], &["a value is required for '--shard <K/N>'"]);
+    // A 10 MB unknown key is not echoed whole.
+    let huge = write("huge.toml", &format!("{} = 1\n", "k".repeat(10 << 20)));
+    rejected(&["--config", &huge, "--out", out], &["bytes in all)"]);
+    assert!(mc(&["--config", &huge]).stderr.len() < 3000);
+    // A campaign that would take months.
+    let long = write("long.toml", "duration_s = 1e6\n");
+    rejected(
+        &["--config", &long, "--runs", "100000", "--out", out],
+        &["runs = 100000", "days on this machine", "at most 1e14"],
+    );
 }
 
 #[test]

@@ -117,7 +117,10 @@ impl Flicker {
                 let k = LATTICE_RATIO.powi((i + 1 - PINK_A.len()) as i32);
                 (PINK_A[7] / k, PINK_B[7] / k)
             };
-            if b < theta_low / LATTICE_RATIO {
+            // The second test ends the design where the first cannot: for an f_low so far
+            // below fs that theta_low / LATTICE_RATIO underflows to 0 (b reaches 0, never
+            // below it).
+            if b < theta_low / LATTICE_RATIO || b < f64::MIN_POSITIVE {
                 break;
             }
             corners.push(if sign < 0 { (a, b) } else { (b, a) });

@@ -1,6 +1,7 @@
 //! The Allan deviation family, in AllanTools' calling convention.
 
 use crate::args;
+use crate::args::named;
 use crate::error::Result;
 use gyroalign_noise::allan::{self, Statistic};
 use numpy::PyArray1;
@@ -161,10 +162,10 @@ fn statistic(name: &str) -> Result<Statistic> {
 pub fn allan_deviation(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,
-    rate: f64,
-    data_type: &str,
+    #[pyo3(from_py_with = named::rate)] rate: f64,
+    #[pyo3(from_py_with = named::data_type)] data_type: &'static str,
     taus: Option<&Bound<'_, PyAny>>,
-    statistic: &str,
+    #[pyo3(from_py_with = named::statistic)] statistic: &'static str,
 ) -> Result<AllanDeviation> {
     let stat = self::statistic(statistic)?;
     let inner = compute(py, data, data_type, taus, |x, dt, t| {
@@ -191,8 +192,8 @@ macro_rules! allantools_fn {
         pub fn $name<'py>(
             py: Python<'py>,
             data: &Bound<'py, PyAny>,
-            rate: f64,
-            data_type: &str,
+            #[pyo3(from_py_with = named::rate)] rate: f64,
+            #[pyo3(from_py_with = named::data_type)] data_type: &'static str,
             taus: Option<&Bound<'py, PyAny>>,
         ) -> Result<Bound<'py, PyTuple>> {
             // Without the edf and noise identification AllanTools does not return either.

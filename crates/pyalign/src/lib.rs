@@ -5,16 +5,22 @@
 //! (`Python::detach`), and converts the result back (numpy arrays, dicts, frozen classes).
 //! No algorithm lives here.
 //!
-//! Errors: bad arguments raise `ValueError` naming the parameter, its value and what is
-//! allowed (the Rust crates' messages); domain failures (gimbal lock) raise
-//! `pyalign.AlignmentError`. The Python package (`python/pyalign`) re-exports everything
-//! and adds plotting; its `_pyalign.pyi` stubs are checked against this module by
-//! `python -m mypy.stubtest pyalign._pyalign`.
+//! Errors: an argument of the wrong type raises `TypeError`, a bad value `ValueError`, each
+//! naming the parameter, its value and what is allowed (the Rust crates' messages; see
+//! `args`); a request that would not fit in the memory available, `MemoryError` before
+//! anything is allocated (`memory`); domain failures (gimbal lock) raise
+//! `pyalign.AlignmentError`. No call raises pyo3's `PanicException` (python/tests/
+//! test_fuzz_api.py). The long calls — simulate, montecarlo, run_shard, merge_shards — stop
+//! on Ctrl-C with `KeyboardInterrupt`. The Python package (`python/pyalign`) re-exports
+//! everything and adds plotting; its `_pyalign.pyi` stubs are checked against this module
+//! by `python -m mypy.stubtest pyalign._pyalign`.
 
 mod allan;
 mod args;
 mod error;
+mod memory;
 mod noise;
+mod numpy_init;
 mod shard;
 mod sim;
 
@@ -57,6 +63,7 @@ mod _pyalign {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        crate::numpy_init::prepare(m.py())?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))
     }
 }

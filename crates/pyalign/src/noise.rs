@@ -2,11 +2,15 @@
 
 use crate::allan::AllanDeviation;
 use crate::args;
-use crate::error::Result;
+use crate::args::named;
+use crate::error::{Result, invalid};
+use crate::memory;
+use gyroalign_noise::Color;
 use gyroalign_noise::identify as ident;
 use gyroalign_noise::psd::{self, Psd};
 use gyroalign_noise::{GaussMarkov, PowerLaw, batch};
 use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -36,6 +40,39 @@ fn estimate(e: &ident::Estimate) -> Estimate {
     (e.value, e.sigma)
 }
 
+/// The `gauss_markov` argument: a sequence of (sigma, correlation_time) pairs of numbers.
+fn gauss_markov_terms(obj: &Bound<'_, PyAny>) -> Result<Vec<(f64, f64)>> {
+    let terms = "a sequence of (sigma, correlation_time) pairs";
+    args::items(obj, "gauss_markov", terms, args::MAX_ITEMS, |i, item| {
+        gauss_markov_term(&item, &format!("gauss_markov[{i}]"))
+    })
+}
+
+/// One term of `gauss_markov`, named `name`: a (sigma, correlation_time) pair of numbers.
+fn gauss_markov_term(item: &Bound<'_, PyAny>, name: &str) -> Result<(f64, f64)> {
+    let pair = "a (sigma, correlation_time) pair of numbers";
+    let not_a_pair = || invalid(name, args::short_repr(item), &format!("must be {pair}"));
+    // Three items at most are read: enough to tell a pair from anything longer.
+    let values = match args::items(item, name, pair, 3, |_, v| Ok(v)) {
+        Ok(v) => v,
+        Err(e) => {
+            let e = PyErr::from(e);
+            return Err(if e.is_instance_of::<PyValueError>(item.py()) {
+                not_a_pair()
+            } else {
+                e.into()
+            });
+        }
+    };
+    match values.as_slice() {
+        [sigma, tau] => Ok((
+            args::float(sigma, &format!("{name}.sigma"))?,
+            args::float(tau, &format!("{name}.correlation_time"))?,
+        )),
+        _ => Err(not_a_pair()),
+    }
+}
+
 /// Evaluates `f` at every point of the array-like `x` (named `name`).
 fn map_array<'py>(
     x: &Bound<'py, PyAny>,
@@ -55,15 +92,16 @@ impl NoiseModel {
     #[pyo3(signature = (*, quantization=0.0, random_walk=0.0, bias_instability=0.0, rate_random_walk=0.0, rate_ramp=0.0, flicker_angle=0.0, gauss_markov=None, flicker_low_hz=1e-4))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        quantization: f64,
-        random_walk: f64,
-        bias_instability: f64,
-        rate_random_walk: f64,
-        rate_ramp: f64,
-        flicker_angle: f64,
-        gauss_markov: Option<Vec<(f64, f64)>>,
-        flicker_low_hz: f64,
+        #[pyo3(from_py_with = named::quantization)] quantization: f64,
+        #[pyo3(from_py_with = named::random_walk)] random_walk: f64,
+        #[pyo3(from_py_with = named::bias_instability)] bias_instability: f64,
+        #[pyo3(from_py_with = named::rate_random_walk)] rate_random_walk: f64,
+        #[pyo3(from_py_with = named::rate_ramp)] rate_ramp: f64,
+        #[pyo3(from_py_with = named::flicker_angle)] flicker_angle: f64,
+        gauss_markov: Option<&Bound<'_, PyAny>>,
+        #[pyo3(from_py_with = named::flicker_low_hz)] flicker_low_hz: f64,
     ) -> Result<Self> {
+        let gauss_markov = gauss_markov.map(gauss_markov_terms).transpose()?;
         let inner = gyroalign_noise::NoiseModel {
             quantization,
             random_walk,
@@ -88,20 +126,27 @@ impl NoiseModel {
     /// One colour at one-sided PSD level h (S₁(f) = h f^α, unit²/Hz^(1+α)) for data
     /// sampled at fs [Hz].
     #[staticmethod]
-    fn from_color(color: &str, h: f64, fs: f64) -> Result<Self> {
-        let c = args::color(color)?;
+    fn from_color(
+        #[pyo3(from_py_with = named::color)] color: Color,
+        #[pyo3(from_py_with = named::h)] h: f64,
+        #[pyo3(from_py_with = named::fs)] fs: f64,
+    ) -> Result<Self> {
         Ok(Self {
-            inner: gyroalign_noise::NoiseModel::color(c, h, fs)?,
+            inner: gyroalign_noise::NoiseModel::color(color, h, fs)?,
         })
     }
 
     /// One colour at the level where its (asymptotic, IEEE Std 952) Allan deviation at tau
     /// [s] is sigma [unit], for data sampled at fs [Hz].
     #[staticmethod]
-    fn color_with_allan_deviation(color: &str, sigma: f64, tau: f64, fs: f64) -> Result<Self> {
-        let c = args::color(color)?;
+    fn color_with_allan_deviation(
+        #[pyo3(from_py_with = named::color)] color: Color,
+        #[pyo3(from_py_with = named::sigma)] sigma: f64,
+        #[pyo3(from_py_with = named::tau)] tau: f64,
+        #[pyo3(from_py_with = named::fs)] fs: f64,
+    ) -> Result<Self> {
         Ok(Self {
-            inner: gyroalign_noise::NoiseModel::color_with_allan_deviation(c, sigma, tau, fs)?,
+            inner: gyroalign_noise::NoiseModel::color_with_allan_deviation(color, sigma, tau, fs)?,
         })
     }
 
@@ -162,7 +207,7 @@ impl NoiseModel {
     fn allan_variance<'py>(
         &self,
         taus: &Bound<'py, PyAny>,
-        fs: f64,
+        #[pyo3(from_py_with = named::fs)] fs: f64,
     ) -> Result<Bound<'py, PyArray1<f64>>> {
         map_array(taus, "taus", |t| self.inner.allan_variance(t, fs))
     }
@@ -172,7 +217,7 @@ impl NoiseModel {
     fn psd_one_sided<'py>(
         &self,
         freqs: &Bound<'py, PyAny>,
-        fs: f64,
+        #[pyo3(from_py_with = named::fs)] fs: f64,
     ) -> Result<Bound<'py, PyArray1<f64>>> {
         map_array(freqs, "freqs", |f| self.inner.psd_one_sided(f, fs))
     }
@@ -183,7 +228,7 @@ impl NoiseModel {
     }
 
     /// A copy with every coefficient multiplied by k ≥ 0 (PSD levels by k²).
-    fn scaled(&self, k: f64) -> Result<Self> {
+    fn scaled(&self, #[pyo3(from_py_with = named::k)] k: f64) -> Result<Self> {
         Ok(Self {
             inner: self.inner.scaled(k)?,
         })
@@ -230,21 +275,23 @@ impl NoiseModel {
 ///     periodic; what colorednoise produces) or "fractional_difference" (Kasdin & Walter:
 ///     the discrete law, from rest; red is exactly a random walk).
 /// seed: an int in [0, 2**64) for a reproducible series, None for fresh entropy.
+/// n samples that would not fit in the memory available raise MemoryError.
 #[pyfunction]
 #[pyo3(signature = (color, n, *, h=1.0, fs=1.0, method="spectral", seed=None))]
 pub fn colored_noise<'py>(
     py: Python<'py>,
-    color: &str,
+    #[pyo3(from_py_with = named::color)] color: Color,
     n: &Bound<'py, PyAny>,
-    h: f64,
-    fs: f64,
-    method: &str,
+    #[pyo3(from_py_with = named::h)] h: f64,
+    #[pyo3(from_py_with = named::fs)] fs: f64,
+    #[pyo3(from_py_with = named::method)] method: &'static str,
     seed: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyArray1<f64>>> {
-    let pl = PowerLaw::new(args::color(color)?, h)?;
+    let pl = PowerLaw::new(color, h)?;
     let n = args::samples(n)?;
     let method = args::method(method)?;
     let mut rng = args::rng(seed)?;
+    memory::check_noise(n)?;
     let x = py.detach(|| batch::power_law(&pl, n, fs, method, &mut rng))?;
     Ok(PyArray1::from_vec(py, x))
 }
@@ -256,20 +303,23 @@ pub fn colored_noise<'py>(
 /// The fractional difference reproduces the IEEE quantization coefficient exactly
 /// (σ²(τ) = 3Q²/τ²); use it to simulate a sensor from its IEEE coefficients.
 /// seed: an int in [0, 2**64) for a reproducible series, None for fresh entropy.
+/// n samples that would not fit in the memory available raise MemoryError.
 #[pyfunction]
 #[pyo3(signature = (model, n, *, fs=1.0, method="spectral", seed=None))]
 pub fn noise<'py>(
     py: Python<'py>,
-    model: &NoiseModel,
+    model: &Bound<'py, PyAny>,
     n: &Bound<'py, PyAny>,
-    fs: f64,
-    method: &str,
+    #[pyo3(from_py_with = named::fs)] fs: f64,
+    #[pyo3(from_py_with = named::method)] method: &'static str,
     seed: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyArray1<f64>>> {
-    let m = model.inner.clone();
+    let model = args::instance::<NoiseModel>(model, "model", "NoiseModel")?;
+    let m = model.get().inner.clone();
     let n = args::samples(n)?;
     let method = args::method(method)?;
     let mut rng = args::rng(seed)?;
+    memory::check_noise(n)?;
     let x = py.detach(|| batch::model(&m, n, fs, method, &mut rng))?;
     Ok(PyArray1::from_vec(py, x))
 }
@@ -296,7 +346,7 @@ fn psd_tuple<'py>(py: Python<'py>, p: Psd) -> Result<Bound<'py, PyTuple>> {
 pub fn welch<'py>(
     py: Python<'py>,
     data: &Bound<'py, PyAny>,
-    fs: f64,
+    #[pyo3(from_py_with = named::fs)] fs: f64,
     nperseg: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyTuple>> {
     let x = args::float_vec(data, "data")?;
@@ -433,8 +483,9 @@ impl NoiseFit {
 /// Fits the five IEEE Std 952 terms (Q, N, B, K, R) to an ADEV or OADEV curve: weighted
 /// (by each point's edf), non-negative, iteratively re-weighted least squares.
 #[pyfunction]
-pub fn identify(py: Python<'_>, curve: &AllanDeviation) -> Result<NoiseFit> {
-    let c = curve.inner.clone();
+pub fn identify(py: Python<'_>, curve: &Bound<'_, PyAny>) -> Result<NoiseFit> {
+    let curve = args::instance::<AllanDeviation>(curve, "curve", "AllanDeviation")?;
+    let c = curve.get().inner.clone();
     Ok(NoiseFit {
         inner: py.detach(|| ident::fit(&c))?,
     })
@@ -446,7 +497,11 @@ pub fn identify(py: Python<'_>, curve: &AllanDeviation) -> Result<NoiseFit> {
 /// data: rate samples [unit, e.g. rad/s], 1-D, finite, ≥ 3. fs: sample rate [Hz].
 #[pyfunction]
 #[pyo3(signature = (data, fs=1.0))]
-pub fn identify_from_rate(py: Python<'_>, data: &Bound<'_, PyAny>, fs: f64) -> Result<NoiseFit> {
+pub fn identify_from_rate(
+    py: Python<'_>,
+    data: &Bound<'_, PyAny>,
+    #[pyo3(from_py_with = named::fs)] fs: f64,
+) -> Result<NoiseFit> {
     let x = args::float_vec(data, "data")?;
     Ok(NoiseFit {
         inner: py.detach(|| ident::from_rate_data(&x, fs))?,
@@ -457,8 +512,12 @@ pub fn identify_from_rate(py: Python<'_>, data: &Bound<'_, PyAny>, fs: f64) -> R
 /// "n" = σ(1 s) [unit·√s], "k" = σ(3 s) [unit/√s], "b" = min σ / 0.6643 [unit]; each None
 /// when outside the curve (b: when the curve has no interior minimum).
 #[pyfunction]
-pub fn slope_readoff<'py>(py: Python<'py>, curve: &AllanDeviation) -> Result<Bound<'py, PyDict>> {
-    let r = ident::slope_readoff(&curve.inner)?;
+pub fn slope_readoff<'py>(
+    py: Python<'py>,
+    curve: &Bound<'py, PyAny>,
+) -> Result<Bound<'py, PyDict>> {
+    let curve = args::instance::<AllanDeviation>(curve, "curve", "AllanDeviation")?;
+    let r = ident::slope_readoff(&curve.get().inner)?;
     let d = PyDict::new(py);
     d.set_item("n", r.n)?;
     d.set_item("k", r.k)?;

@@ -2,13 +2,15 @@
 //! machine), returned as bytes, and merged back into exactly the unsharded result.
 //!
 //! Conversions only: a shard's bytes are a journal in the engine's one format
-//! (`gyroalign_align::montecarlo::journal`), the same as a CLI campaign folder's
-//! `journal.jsonl`, and they merge by the engine's one rule (`gyroalign_align::merge`), so
-//! the CLI merges pyalign's shards and the reverse.
+//! (`gyroalign_align::montecarlo::journal`), whose record lines are the records a CLI
+//! campaign folder's `runs.sqlite` holds, and they merge by the engine's one rule
+//! (`gyroalign_align::merge`), so the CLI merges pyalign's shards and the reverse.
 
 use crate::args;
 use crate::error::{Error, Result, invalid};
-use crate::sim::{Scenario, campaign_result, thread_pool, threads_arg};
+use crate::memory;
+use crate::sim::{Scenario, campaign_result, run_jobs_interruptible, threads_arg};
+use gyroalign_align::montecarlo::folder::{DB_FILE, read_part};
 use gyroalign_align::{AlignError, Journal, Shard, merge};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -52,20 +54,26 @@ fn job_range(start: &Bound<'_, PyAny>, stop: &Bound<'_, PyAny>, jobs: u64) -> Re
 ///
 /// start, stop: the job range, 0 <= start <= stop <= Scenario.jobs.
 /// threads: worker threads (None: one per core). The bytes do not depend on it.
+///
+/// A shard whose records and bytes would not fit in the memory available raises
+/// MemoryError before it starts. Ctrl-C (KeyboardInterrupt) stops it within about half a
+/// second, as montecarlo().
 #[pyfunction]
 #[pyo3(signature = (scenario, start, stop, threads=None))]
 pub fn run_shard<'py>(
     py: Python<'py>,
-    scenario: &Scenario,
+    scenario: &Bound<'py, PyAny>,
     start: &Bound<'py, PyAny>,
     stop: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyBytes>> {
-    let threads = threads_arg(threads)?;
+    let scenario = args::instance::<Scenario>(scenario, "scenario", "Scenario")?.get();
     let campaign = scenario.campaign();
     let range = job_range(start, stop, campaign.jobs())?;
+    let threads = threads_arg(threads)?;
+    memory::check_shard(campaign, &range)?;
     let bytes = py.detach(move || -> Result<Vec<u8>> {
-        let records = thread_pool(threads)?.install(|| campaign.run_jobs(range.clone()));
+        let records = run_jobs_interruptible(campaign, range.clone(), threads)?;
         Ok(gyroalign_align::montecarlo::journal::encode(
             campaign, range, &records,
         ))
@@ -73,47 +81,97 @@ pub fn run_shard<'py>(
     Ok(PyBytes::new(py, &bytes))
 }
 
+/// One of merge_shards' `shards`: a shard's bytes, or the path of a CLI folder, its
+/// database or a saved journal.
+enum Part<'py> {
+    Bytes(Bound<'py, PyBytes>),
+    Path(std::path::PathBuf),
+}
+
+impl Part<'_> {
+    /// Its size in bytes (for the memory check): a folder's database's.
+    fn size(&self) -> usize {
+        match self {
+            Part::Bytes(b) => b.as_bytes().len(),
+            Part::Path(p) => {
+                let file = if p.is_dir() {
+                    p.join(DB_FILE)
+                } else {
+                    p.clone()
+                };
+                std::fs::metadata(file).map_or(0, |m| m.len() as usize)
+            }
+        }
+    }
+}
+
+/// The items of merge_shards' `shards`, each checked to be bytes or a path.
+fn shard_items<'py>(shards: &Bound<'py, PyAny>) -> Result<Vec<Part<'py>>> {
+    if shards.is_instance_of::<PyBytes>() {
+        return Err(Error::from(PyTypeError::new_err(
+            "shards must be an iterable of shards (bytes or paths), not one bytes object: pass [shard]",
+        )));
+    }
+    let what = "an iterable of shards (bytes or paths)";
+    args::items(shards, "shards", what, usize::MAX, |i, item| {
+        let name = format!("shards[{i}]");
+        match item.cast_into::<PyBytes>() {
+            Ok(b) => Ok(Part::Bytes(b)),
+            Err(e) => {
+                let item = e.into_inner();
+                args::path(&item, &name).map(Part::Path).map_err(|_| {
+                    args::wrong_type(
+                        item.as_any(),
+                        &name,
+                        "bytes (as run_shard returns) or the path (str, os.PathLike) of a CLI folder, its runs.sqlite or a saved shard",
+                    )
+                })
+            }
+        }
+    })
+}
+
 /// Merges the shards of the scenario's campaign → exactly what montecarlo(scenario)
 /// returns (summary, tables, runs, traces), bit for bit.
 ///
-/// shards: an iterable of bytes, each what run_shard(scenario, start, stop) returned
-/// (decompressed) or a CLI shard folder's journal.jsonl, in any order. Together they must
-/// cover every job 0..Scenario.jobs. A job held by two shards (a retried shard,
+/// shards: an iterable, in any order, of bytes (each what run_shard(scenario, start,
+/// stop) returned, decompressed) or paths (str or os.PathLike) of CLI shard folders
+/// (`montecarlo --shard K/N --out DIR`), their runs.sqlite, or saved shards. Together they
+/// must cover every job 0..Scenario.jobs. A job held by two shards (a retried shard,
 /// overlapping ranges) counts once if both hold the same record, and is an error
-/// otherwise; a job that no shard holds, and bytes that are not a shard of this scenario
-/// (another scenario or version, cut or altered), raise ValueError naming the shard (its
-/// position in the iterable) and what is wrong.
+/// otherwise; a job that no shard holds, and a shard that is not of this scenario
+/// (another scenario or version, cut or altered: every record carries a checksum), raise
+/// ValueError naming the shard (its position in the iterable) and what is wrong. A merge
+/// whose result would not fit in the memory available raises MemoryError before it
+/// starts; Ctrl-C (KeyboardInterrupt) stops it between two shards.
 #[pyfunction]
 pub fn merge_shards<'py>(
     py: Python<'py>,
-    scenario: &Scenario,
+    scenario: &Bound<'py, PyAny>,
     shards: &Bound<'py, PyAny>,
 ) -> Result<Bound<'py, PyDict>> {
-    if shards.is_instance_of::<PyBytes>() {
-        return Err(Error::from(PyTypeError::new_err(
-            "shards must be an iterable of shards (bytes), not one bytes object: pass [shard]",
-        )));
-    }
+    let scenario = args::instance::<Scenario>(scenario, "scenario", "Scenario")?.get();
     let campaign = scenario.campaign();
-    let mut parts: Vec<(String, Journal)> = Vec::new();
-    for (i, item) in shards.try_iter()?.enumerate() {
-        let item = item?;
-        let bytes = item.cast::<PyBytes>().map_err(|_| {
-            let ty = item
-                .get_type()
-                .name()
-                .map(|n| n.to_string())
-                .unwrap_or_default();
-            Error::from(PyTypeError::new_err(format!(
-                "shards[{i}] must be bytes (as run_shard returns), not {ty}"
-            )))
-        })?;
-        let data = bytes.as_bytes();
+    let items = shard_items(shards)?;
+    memory::check_merge(campaign, items.iter().map(Part::size).sum())?;
+    let mut parts: Vec<(String, Journal)> = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
         let label = format!("shards[{i}]");
-        let journal = py
-            .detach(|| Journal::decode(data, false))
-            .map_err(|e| Error::from(PyValueError::new_err(format!("{label}: {e}"))))?;
+        let journal = match item {
+            Part::Bytes(b) => {
+                let data = b.as_bytes();
+                py.detach(|| Journal::decode(data))
+            }
+            Part::Path(p) => py.detach(|| read_part(p)),
+        }
+        .map_err(|e| match e {
+            AlignError::Io { .. } | AlignError::Folder(_) => {
+                Error::from(PyValueError::new_err(format!("{label}: {e}")))
+            }
+            other => Error::from(other),
+        })?;
         parts.push((label, journal));
+        py.check_signals()?;
     }
     let records = py.detach(|| merge(campaign, parts)).map_err(|e| match e {
         AlignError::Folder(m) => Error::from(PyValueError::new_err(m)),

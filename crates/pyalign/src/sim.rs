@@ -2,23 +2,29 @@
 
 use crate::args;
 use crate::error::{Error, Result, invalid};
+use crate::memory;
+use gyroalign_align::montecarlo::campaign::{available_memory, memory_estimate};
 use gyroalign_align::montecarlo::scenario;
 use gyroalign_align::{
     AlignError, Campaign, Job, MAX_RUNS, METRIC_COLUMNS, RunRecord, TRACE_GROUPS, Trace,
     metric_row, summarize,
 };
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::path::PathBuf;
-use std::sync::Arc;
+use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::{Duration, Instant};
 
 /// A Monte Carlo scenario: site, initial errors, sensors, plant, noise cases, algorithms,
 /// run length and tolerance (a preset, or a TOML file as the montecarlo CLI reads).
 ///
 /// Immutable: replace() returns a modified copy. Every constructor validates the scenario
-/// (unknown TOML keys and out-of-range values raise ValueError naming the key by its path).
+/// (unknown TOML keys and out-of-range values raise ValueError naming the key by its path;
+/// a campaign whose records would not fit in the memory available, MemoryError).
 #[pyclass(frozen, eq, module = "pyalign._pyalign")]
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -44,9 +50,25 @@ impl Scenario {
 }
 
 fn validated(s: scenario::Scenario) -> Result<Scenario> {
-    Ok(Scenario {
-        campaign: Arc::new(Campaign::new(s)?),
-    })
+    // A copy, to tell the engine's memory refusal from its other refusals of `runs`.
+    match Campaign::new(s.clone()) {
+        Ok(c) => Ok(Scenario {
+            campaign: Arc::new(c),
+        }),
+        Err(e) if is_memory_refusal(&e, &s) => {
+            Err(Error::from(PyMemoryError::new_err(e.to_string())))
+        }
+        Err(e) => Err(Error::from(e)),
+    }
+}
+
+/// Whether `e`, an error of `Campaign::new(s)`, is its refusal of a campaign whose records
+/// would not fit in memory (a `runs` error while `runs` is in range and the records do need
+/// more than is available).
+fn is_memory_refusal(e: &AlignError, s: &scenario::Scenario) -> bool {
+    matches!(e, AlignError::InvalidParameter { field, .. } if field == "runs")
+        && (1..=MAX_RUNS).contains(&s.runs)
+        && available_memory().is_some_and(|have| memory_estimate(s) > have)
 }
 
 fn u64_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
@@ -59,6 +81,16 @@ fn u64_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
     )?;
     // In range by the check above.
     Ok(v as u64)
+}
+
+/// The items of a `cases` / `algorithms` argument, if given.
+fn picks<'py>(
+    obj: Option<&Bound<'py, PyAny>>,
+    name: &str,
+) -> Result<Option<Vec<Bound<'py, PyAny>>>> {
+    let what = "a sequence of indices (int) or names (str)";
+    obj.map(|o| args::items(o, name, what, args::MAX_ITEMS, |_, item| Ok(item)))
+        .transpose()
 }
 
 /// Selects items of `all` (whose names are `names`) by index or name, in the order given.
@@ -84,20 +116,22 @@ impl Scenario {
     /// "navigation_grade" (every sensor error at once, one case).
     #[staticmethod]
     #[pyo3(signature = (name="paper"))]
-    fn preset(name: &str) -> Result<Self> {
+    fn preset(#[pyo3(from_py_with = args::named::preset)] name: &'static str) -> Result<Self> {
         validated(scenario::preset(name)?)
     }
 
     /// A scenario from TOML text (the montecarlo CLI's --config format).
     #[staticmethod]
-    fn from_toml(text: &str) -> Result<Self> {
-        validated(scenario::Scenario::from_toml(text)?)
+    fn from_toml(text: &Bound<'_, PyAny>) -> Result<Self> {
+        let text = args::text(text, "text")?;
+        validated(scenario::Scenario::from_toml(&text)?)
     }
 
-    /// A scenario from a TOML file (str or os.PathLike). A missing or unreadable file
-    /// raises the matching OSError.
+    /// A scenario from a TOML file (str, bytes or os.PathLike). A missing or unreadable
+    /// file raises the matching OSError; a path holding a NUL byte, ValueError.
     #[staticmethod]
-    fn from_file(path: PathBuf) -> Result<Self> {
+    fn from_file(path: &Bound<'_, PyAny>) -> Result<Self> {
+        let path = args::path(path, "path")?;
         let text = std::fs::read_to_string(&path).map_err(|e| {
             PyErr::from(std::io::Error::new(
                 e.kind(),
@@ -127,25 +161,25 @@ impl Scenario {
 
     /// A validated copy with the given fields replaced.
     ///
-    /// cases / algorithms: the noise cases / algorithms to keep, each by index or name,
-    /// in the order given. Other arguments: as the TOML keys of the same name
-    /// (duration_s [s], tolerance_arcmin [arcmin]).
+    /// cases / algorithms: the noise cases / algorithms to keep, each by index or name
+    /// (an algorithm's label), in the order given. Other arguments: as the TOML keys of
+    /// the same name (duration_s [s], tolerance_arcmin [arcmin]).
     #[pyo3(signature = (*, name=None, seed=None, runs=None, duration_s=None, tolerance_arcmin=None, trace_runs=None, cases=None, algorithms=None))]
     #[allow(clippy::too_many_arguments)]
     fn replace(
         &self,
-        name: Option<String>,
+        name: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
         runs: Option<&Bound<'_, PyAny>>,
-        duration_s: Option<f64>,
-        tolerance_arcmin: Option<f64>,
+        duration_s: Option<&Bound<'_, PyAny>>,
+        tolerance_arcmin: Option<&Bound<'_, PyAny>>,
         trace_runs: Option<&Bound<'_, PyAny>>,
-        cases: Option<Vec<Bound<'_, PyAny>>>,
-        algorithms: Option<Vec<Bound<'_, PyAny>>>,
+        cases: Option<&Bound<'_, PyAny>>,
+        algorithms: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let mut s = self.inner().clone();
         if let Some(n) = name {
-            s.name = n;
+            s.name = args::text(n, "name")?;
         }
         if let Some(v) = seed {
             s.seed = u64_arg(v, "seed")?;
@@ -155,16 +189,16 @@ impl Scenario {
             s.runs = args::usize_arg(v, "runs", 1, MAX_RUNS, &allowed_runs)?;
         }
         if let Some(v) = duration_s {
-            s.duration_s = v;
+            s.duration_s = args::float(v, "duration_s")?;
         }
         if let Some(v) = tolerance_arcmin {
-            s.tolerance_arcmin = v;
+            s.tolerance_arcmin = args::float(v, "tolerance_arcmin")?;
         }
         if let Some(v) = trace_runs {
             s.trace_runs =
                 args::usize_arg(v, "trace_runs", 0, MAX_RUNS, "must be an int in [0, runs]")?;
         }
-        if let Some(picks) = cases {
+        if let Some(picks) = picks(cases, "cases")? {
             let names = s.case_names();
             if s.noise_cases.is_empty() {
                 // The one implicit case ("plant"): only it can be chosen.
@@ -173,8 +207,8 @@ impl Scenario {
                 s.noise_cases = select(&picks, "cases", &names, &s.noise_cases)?;
             }
         }
-        if let Some(picks) = algorithms {
-            let names: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+        if let Some(picks) = picks(algorithms, "algorithms")? {
+            let names: Vec<String> = s.algorithms.iter().map(|a| a.label().to_string()).collect();
             s.algorithms = select(&picks, "algorithms", &names, &s.algorithms)?;
         }
         validated(s)
@@ -234,10 +268,15 @@ impl Scenario {
         self.inner().case_names()
     }
 
-    /// Algorithm names, in order ("two_stage", "optimization", "analytic", "kalman").
+    /// Algorithm labels, in order: what results call each (by default its kind's name,
+    /// "two_stage", "optimization", "analytic", "kalman"; `label` in its TOML entry).
     #[getter]
-    fn algorithm_names(&self) -> Vec<&'static str> {
-        self.inner().algorithms.iter().map(|a| a.name()).collect()
+    fn algorithm_names(&self) -> Vec<String> {
+        self.inner()
+            .algorithms
+            .iter()
+            .map(|a| a.label().to_string())
+            .collect()
     }
 
     /// Number of jobs: cases × algorithms × runs.
@@ -552,24 +591,29 @@ fn run_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 /// random stream (seed, case, run), plant and algorithm, hence the same metrics as
 /// montecarlo() reports for it, whatever `every` (which only thins the recorded samples).
 ///
-/// case, algorithm: index or name (see Scenario.case_names, Scenario.algorithm_names).
+/// case, algorithm: index or name (see Scenario.case_names, Scenario.algorithm_names: an
+/// algorithm's label).
 /// run: run index in [0, 2**32) (run r is the same whatever the scenario's runs).
 /// every: record every this many plant steps (1: every step; the CLI's traces use 10).
-/// A domain failure (gimbal lock) raises AlignmentError.
+/// A domain failure (gimbal lock) raises AlignmentError; a trajectory that would not fit
+/// in the memory available (a long run, a small every), MemoryError before the run starts.
+///
+/// Ctrl-C (KeyboardInterrupt) stops the run within about a tenth of a second.
 #[pyfunction]
 #[pyo3(signature = (scenario, case, algorithm, run=0, every=1))]
 pub fn simulate(
     py: Python<'_>,
-    scenario: &Scenario,
+    scenario: &Bound<'_, PyAny>,
     case: &Bound<'_, PyAny>,
     algorithm: &Bound<'_, PyAny>,
     #[pyo3(from_py_with = run_arg)] run: usize,
     #[pyo3(from_py_with = every_arg)] every: usize,
 ) -> Result<Trajectory> {
+    let scenario = args::instance::<Scenario>(scenario, "scenario", "Scenario")?.get();
     let campaign = scenario.campaign();
     let s = campaign.scenario();
     let cases = s.case_names();
-    let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+    let algs: Vec<String> = s.algorithms.iter().map(|a| a.label().to_string()).collect();
     let c = args::index_or_name(case, "case", &cases)?;
     let a = args::index_or_name(algorithm, "algorithm", &algs)?;
     let job = Job {
@@ -577,10 +621,13 @@ pub fn simulate(
         run,
         algorithm: a,
     };
+    memory::check_trajectory(campaign.steps(), every)?;
     let mut trace = Trace::every(every);
-    let o = py.detach(|| campaign.run_one(job, Some(&mut trace)))?;
+    let o = py.detach(|| {
+        interruptible(|keep_going| campaign.run_one_until(job, Some(&mut trace), keep_going))
+    })?;
     let labels = Labels {
-        stage_names: names(s.algorithms[a].stages()),
+        stage_names: names(s.algorithms[a].config.stages()),
         case: cases[c].clone(),
         algorithm: algs[a].clone(),
         run,
@@ -591,6 +638,36 @@ pub fn simulate(
         )),
     };
     trajectory(py, trace, labels)
+}
+
+/// How often a long run or campaign checks for Ctrl-C (each check takes the GIL a moment).
+const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(50);
+
+/// Runs `work` (with the GIL released), handing it a `keep_going` that checks for Ctrl-C
+/// (Python's signal handlers, taking the GIL) at most every [`SIGNAL_CHECK_INTERVAL`] and
+/// says stop on a KeyboardInterrupt, which is then the result.
+fn interruptible<T>(
+    work: impl FnOnce(&mut dyn FnMut() -> bool) -> gyroalign_align::Result<T>,
+) -> Result<T> {
+    let mut last = Instant::now();
+    let mut interrupt: Option<PyErr> = None;
+    let out = work(&mut || {
+        if last.elapsed() < SIGNAL_CHECK_INTERVAL {
+            return true;
+        }
+        last = Instant::now();
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => true,
+            Err(e) => {
+                interrupt = Some(e);
+                false
+            }
+        }
+    });
+    match interrupt {
+        Some(e) => Err(Error::from(e)),
+        None => Ok(out?),
+    }
 }
 
 /// A numpy array of str (dtype "<U…") from Rust strings.
@@ -637,38 +714,97 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 ///
 /// threads: worker threads (None: one per core). The result does not depend on it.
 ///
-/// Ctrl-C (KeyboardInterrupt) stops the campaign within about half a second.
+/// A campaign whose result would not fit in the memory available raises MemoryError before
+/// it starts. Ctrl-C (KeyboardInterrupt) stops the campaign as soon as the runs in
+/// progress end (a tenth of a second for the paper's runs of 600 s).
 #[pyfunction]
 #[pyo3(signature = (scenario, threads=None))]
 pub fn montecarlo<'py>(
     py: Python<'py>,
-    scenario: &Scenario,
+    scenario: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyDict>> {
+    let scenario = args::instance::<Scenario>(scenario, "scenario", "Scenario")?.get();
     let threads = threads_arg(threads)?;
     let campaign = scenario.campaign();
-    let records = py.detach(move || -> Result<_> {
-        let pool = thread_pool(threads)?;
-        // In chunks, between which this (the calling) thread takes the GIL to run Python's
-        // signal handlers: Ctrl-C stops a long campaign within a chunk's time (the
-        // handlers run only on the main thread, never inside the pool).
-        let chunk = INTERRUPT_CHUNK_PER_THREAD * pool.current_num_threads() as u64;
-        let jobs = campaign.jobs();
-        let mut records = Vec::with_capacity(jobs as usize);
-        for start in (0..jobs).step_by(chunk as usize) {
-            let range = start..(start + chunk).min(jobs);
-            records.extend(pool.install(|| campaign.run_jobs(range)));
-            Python::attach(|py| py.check_signals())?;
-        }
-        Ok(records)
-    })?;
+    memory::check_campaign(campaign)?;
+    let records = py.detach(|| run_jobs_interruptible(campaign, 0..campaign.jobs(), threads))?;
     campaign_result(py, campaign, records)
 }
 
-/// Jobs per worker thread between two checks for Ctrl-C in [`montecarlo`]: 64 runs of
-/// the paper's 600 s take ~0.4 s, and the wait for the slowest run of each chunk costs
-/// about 1 %.
-const INTERRUPT_CHUNK_PER_THREAD: u64 = 64;
+/// Runs the jobs `range` of `campaign` in parallel on a pool of `threads` workers (None: one
+/// per core) → their records in job order. Call it with the GIL released.
+///
+/// Ctrl-C: the work runs on a helper thread while this (the calling) thread takes the GIL
+/// every [`SIGNAL_CHECK_INTERVAL`] to run Python's signal handlers (they run only on the
+/// main thread, never inside the pool). On a KeyboardInterrupt the workers start no new run
+/// and the interrupt is the result as soon as the runs in progress end.
+pub(crate) fn run_jobs_interruptible(
+    campaign: &Campaign,
+    range: Range<u64>,
+    threads: Option<usize>,
+) -> Result<Vec<RunRecord>> {
+    let pool = thread_pool(threads)?;
+    let stop = AtomicBool::new(false);
+    let mut records = Vec::with_capacity((range.end - range.start) as usize);
+    let mut start = range.start;
+    while start < range.end {
+        let end = (start + CHUNK_JOBS).min(range.end);
+        records.extend(run_chunk(&pool, campaign, start..end, &stop)?);
+        start = end;
+    }
+    Ok(records)
+}
+
+/// Jobs [`run_jobs_interruptible`] collects at a time (their records are gathered run by
+/// run, then moved into the result: a bounded transient copy).
+const CHUNK_JOBS: u64 = 1 << 16;
+
+/// The jobs `range` on `pool`, each run (the jobs of a case and run: they step together on
+/// one noise draw) on its own, skipped once `stop` is set; this thread meanwhile checks for
+/// Ctrl-C, and sets `stop` on a KeyboardInterrupt.
+fn run_chunk(
+    pool: &rayon::ThreadPool,
+    campaign: &Campaign,
+    range: Range<u64>,
+    stop: &AtomicBool,
+) -> Result<Vec<RunRecord>> {
+    let a = campaign.scenario().algorithms.len().max(1) as u64;
+    let runs = range.start / a..(range.end - 1) / a + 1;
+    let (tx, rx) = mpsc::channel();
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let parts: Vec<Vec<RunRecord>> = pool.install(|| {
+                runs.into_par_iter()
+                    .map(|r| {
+                        if stop.load(Ordering::Relaxed) {
+                            return Vec::new();
+                        }
+                        campaign.run_jobs((r * a).max(range.start)..((r + 1) * a).min(range.end))
+                    })
+                    .collect()
+            });
+            // The receiver waits for this unless it returned on a panic of its own.
+            let _ = tx.send(parts);
+        });
+        loop {
+            match rx.recv_timeout(SIGNAL_CHECK_INTERVAL) {
+                Ok(parts) => return Ok(parts.into_iter().flatten().collect()),
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        stop.store(true, Ordering::Relaxed);
+                        return Err(Error::from(e));
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::from(PyRuntimeError::new_err(
+                        "the campaign's worker thread stopped without its results",
+                    )));
+                }
+            }
+        }
+    })
+}
 
 /// The dict montecarlo() returns, from every record of `campaign` in job order (the
 /// summary is computed with the GIL released).
@@ -683,7 +819,7 @@ pub(crate) fn campaign_result<'py>(
     });
     let s = campaign.scenario();
     let cases = s.case_names();
-    let algs: Vec<String> = s.algorithms.iter().map(|a| a.name().to_string()).collect();
+    let algs: Vec<String> = s.algorithms.iter().map(|a| a.label().to_string()).collect();
 
     let out = PyDict::new(py);
     out.set_item(
@@ -734,7 +870,7 @@ pub(crate) fn campaign_result<'py>(
         if let Some(tr) = rec.trace.take() {
             let key = format!("{}-{}-{}", cases[rec.case], algs[rec.algorithm], rec.run);
             let labels = Labels {
-                stage_names: names(s.algorithms[rec.algorithm].stages()),
+                stage_names: names(s.algorithms[rec.algorithm].config.stages()),
                 case: cases[rec.case].clone(),
                 algorithm: algs[rec.algorithm].clone(),
                 run: rec.run,

@@ -9,7 +9,8 @@
 //! | [`analytic`] | servo | average, solve the attitude in one shot (TRIAD / Wahba), rotate there, refine once |
 //! | [`kalman`] | stabilized | zero-velocity Kalman filter with closed-loop torquing, optional two-position schedule |
 //!
-//! [`AlgorithmConfig`] names them in configs and builds them. Conventions are those of
+//! [`AlgorithmConfig`] names them in configs and builds them; [`AlgorithmSpec`] is a
+//! scenario's entry of one, with the label its results go by. Conventions are those of
 //! `gyroalign_platform::frames`: n = ENU, misalignment φ with `C_p^n = exp([φ×])`,
 //! pitch = φ_E, roll = φ_N, heading = φ_U.
 
@@ -21,7 +22,7 @@ pub mod kalman;
 pub mod optimization;
 pub mod two_stage;
 
-pub use config::AlgorithmConfig;
+pub use config::{AlgorithmConfig, AlgorithmSpec, MAX_LABEL_LEN};
 
 use crate::error::{AlignError, Result};
 use gyroalign_platform::{Command, Measurement, PlantConfig};

@@ -2,6 +2,7 @@
 //! and write its tables. `montecarlo --help` explains every option.
 
 use clap::Parser;
+use gyroalign_align::clip;
 use gyroalign_align::montecarlo::folder;
 use gyroalign_align::{
     AlignError, Campaign, CampaignFolder, LogUnits, NoiseCase, Scenario, Shard, identify_log,
@@ -89,7 +90,7 @@ struct Cli {
         requires = "imu_log"
     )]
     accel_unit: String,
-    /// Jobs (runs of one algorithm) per journal flush, rounded up to whole runs of all the
+    /// Jobs (runs of one algorithm) per database commit, rounded up to whole runs of all the
     /// algorithms, which run together: a kill loses at most that much work (default 256).
     #[arg(long, value_name = "N", default_value_t = 256)]
     chunk: usize,
@@ -176,10 +177,12 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Replaces the scenario's noise cases by the one identified from `--imu-log`.
+/// Replaces the scenario's noise cases by the one identified from `--imu-log`, read as a
+/// stream; unless `--quiet`, prints each triad's coefficients with their σ and one line
+/// per term dropped (within 2σ of zero).
 fn apply_imu_log(cli: &Cli, path: &Path, s: &mut Scenario) -> Result<(), Fail> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("--imu-log = {}: cannot read: {e}", path.display())))?;
+    let file = std::fs::File::open(path)
+        .map_err(|e| bad(format!("--imu-log = {}: cannot open: {e}", path.display())))?;
     let flag = |e: AlignError| bad(format!("--{}", e.to_string().replacen('_', "-", 1)));
     let units = LogUnits {
         rate_hz: cli.imu_rate,
@@ -187,23 +190,24 @@ fn apply_imu_log(cli: &Cli, path: &Path, s: &mut Scenario) -> Result<(), Fail> {
         gyro: cli.gyro_unit.parse().map_err(flag)?,
         accel: cli.accel_unit.parse().map_err(flag)?,
     };
-    let id = identify_log(&text, &units).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    let id = identify_log(std::io::BufReader::new(file), &units)
+        .map_err(|e| bad(format!("{}: {e}", path.display())))?;
     if !cli.quiet {
         eprintln!(
-            "montecarlo: {}: {} samples at {} Hz identified:",
+            "montecarlo: {}: {} samples at {} Hz identified (± 1σ):",
             path.display(),
             id.samples,
             id.rate_hz
         );
-        eprintln!(
-            "  gyro  N {:.3e} °/√h  B {:.3e} °/h  K {:.3e} °/h/√h   accel  N {:.3e} m/s/√h  B {:.3e} µg  K {:.3e} µg/√h",
-            id.gyro.arw_deg_per_sqrt_h,
-            id.gyro.bias_instability_deg_per_h,
-            id.gyro.rrw_deg_per_h_per_sqrt_h,
-            id.accel.vrw_m_per_s_per_sqrt_h,
-            id.accel.bias_instability_ug,
-            id.accel.accel_random_walk_ug_per_sqrt_h
-        );
+        for t in [&id.gyro_fit, &id.accel_fit] {
+            let terms: Vec<String> = t.coefficients.iter().map(ToString::to_string).collect();
+            eprintln!("  {:<5} {}", t.triad, terms.join(", "));
+        }
+        for t in [&id.gyro_fit, &id.accel_fit] {
+            for c in t.dropped() {
+                eprintln!("montecarlo: dropped {} {c} (within 2σ of zero)", t.triad);
+            }
+        }
     }
     s.noise_cases = vec![NoiseCase {
         name: "imu_log".into(),
@@ -249,7 +253,7 @@ fn run(folder: &mut CampaignFolder, cli: &Cli) -> Result<(), Fail> {
     if !cli.quiet {
         if folder.dropped() > 0 {
             eprintln!(
-                "montecarlo: {} journal lines were cut or malformed; their runs are done again",
+                "montecarlo: {} run records failed their checksum or were not of this campaign; their runs are done again",
                 folder.dropped()
             );
         }
@@ -398,12 +402,37 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
     finish(&folder, cli.quiet)
 }
 
+/// A command-line error in one line: clap's message and tip, without its usage block.
+fn one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let parts: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more"))
+        .collect();
+    let msg = parts.join("; ");
+    format!(
+        "{} (see --help)",
+        msg.strip_prefix("error: ").unwrap_or(&msg)
+    )
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print(); // --help, --version
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("montecarlo: error: {}", clip(&one_line(&e), 2000));
+            return ExitCode::from(2);
+        }
+    };
     match main_inner(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Fail(code, msg)) => {
-            eprintln!("montecarlo: error: {msg}");
+            eprintln!("montecarlo: error: {}", clip(&msg, 2000));
             ExitCode::from(code)
         }
     }

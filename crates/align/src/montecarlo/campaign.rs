@@ -23,7 +23,7 @@
 
 use super::job::{Job, JobOrder};
 use super::record::RunRecord;
-use super::run::{Member, RunOutcome, run, run_together};
+use super::run::{Member, RunOutcome, run_together, run_until};
 use super::scenario::Scenario;
 use super::trace::Trace;
 use crate::{Algorithm, AlignError, BoxedAlgorithm};
@@ -49,7 +49,7 @@ pub fn memory_estimate(s: &Scenario) -> f64 {
 }
 
 /// Memory this machine has available \[bytes\] (Linux's `MemAvailable`; `None` elsewhere).
-fn available_memory() -> Option<f64> {
+pub fn available_memory() -> Option<f64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -76,6 +76,30 @@ fn check_memory(s: &Scenario) -> Result<()> {
 
 /// Record a trajectory sample every this many steps (0.1 s at 100 Hz).
 pub const TRACE_EVERY: usize = 10;
+
+/// The most plant steps a campaign may take in all (cases × algorithms × runs × steps):
+/// about a month of this 2-core machine's ~3·10⁷ run-steps/s. Beyond it a campaign is
+/// surely a typo (`runs = 10**9`), and would not finish.
+pub const MAX_RUN_STEPS: f64 = 1e14;
+
+/// Refuses a campaign of more than [`MAX_RUN_STEPS`], saying how long it would take.
+fn check_work(s: &Scenario) -> Result<()> {
+    let jobs = (s.case_names().len() * s.algorithms.len()) as f64 * s.runs as f64;
+    let work = jobs * (s.duration_s / s.plant.dt_s);
+    if work <= MAX_RUN_STEPS {
+        return Ok(());
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    // ~1.5·10⁷ run-steps/s per core: docs/README speed table, two-stage with white noise.
+    let days = work / (1.5e7 * cores) / 86_400.0;
+    Err(AlignError::invalid(
+        "runs",
+        s.runs,
+        format!(
+            "the campaign would take {work:.2e} plant steps (cases × algorithms × runs × duration_s / plant.dt_s), about {days:.0} days on this machine's {cores} cores; at most {MAX_RUN_STEPS:e}: fewer runs, cases or algorithms, or a shorter duration_s"
+        ),
+    ))
+}
 
 /// A validated scenario, ready to run.
 #[derive(Clone)]
@@ -139,12 +163,13 @@ impl Campaign {
         };
         scenario.check_algorithms()?;
         check_memory(&scenario)?;
+        check_work(&scenario)?;
         let site = Site::from_plant(&scenario.plant);
         let algorithms = scenario
             .algorithms
             .iter()
             // Configs are valid here: only the site can fail (too close to a pole).
-            .map(|a| a.build(&site).map_err(|e| e.at("plant")))
+            .map(|a| a.config.build(&site).map_err(|e| e.at("plant")))
             .collect::<Result<Vec<_>>>()?;
         let cases = plants.len();
         let mut me = Self {
@@ -239,16 +264,28 @@ impl Campaign {
     /// Runs `job` alone, recording its trajectory into `trace` if given (any sampling):
     /// the same outcome as the job's record in the campaign, bit for bit.
     pub fn run_one(&self, job: Job, trace: Option<&mut Trace>) -> Result<RunOutcome> {
+        self.run_one_until(job, trace, &mut || true)
+    }
+
+    /// [`Self::run_one`], asking `keep_going` every few thousand steps whether to go on
+    /// ([`run_until`]): `false` stops the run with [`AlignError::Interrupted`].
+    pub fn run_one_until(
+        &self,
+        job: Job,
+        trace: Option<&mut Trace>,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<RunOutcome> {
         let mut rng = self.rng(job.case, job.run);
         let mut plant = Plant::from_valid(&self.plants[job.case], &mut rng)?;
         let mut alg = self.algorithms[job.algorithm].clone();
-        run(
+        run_until(
             &mut plant,
             alg.as_mut(),
             self.steps,
             self.scenario.tolerance_arcmin,
             &mut rng,
             trace,
+            keep_going,
         )
     }
 

@@ -1,26 +1,30 @@
 //! A campaign's folder: [`CampaignFolder::start`] (of a whole campaign or of a [`Shard`]),
 //! [`resume`](CampaignFolder::resume), [`run`](CampaignFolder::run),
-//! [`finish`](CampaignFolder::finish), and [`merge_parts`] of finished shards into a
-//! [`merged`](CampaignFolder::merged) folder. Shards cut by pyalign (`run_shard`'s bytes)
-//! are journals too ([`super::journal`]): either front end merges the other's.
+//! [`finish`](CampaignFolder::finish), and [`merge_parts`] of finished shards (folders, or
+//! journals such as pyalign's `run_shard` bytes saved) into a
+//! [`merged`](CampaignFolder::merged) folder.
 //!
 //! | file | written | what |
 //! |---|---|---|
+//! | `runs.sqlite` | at the start, then one transaction per chunk of runs | the truth: table `campaign` (format, version, scenario TOML, job range, shard), table `runs` (the runs.csv columns and each run's self-checking `record`, [`super::journal`]) |
 //! | `scenario.toml` | at the start | the resolved scenario, to read or rerun |
-//! | `journal.jsonl` | header at the start, then after every chunk of runs (appended, synced) | every finished run, traces included ([`super::journal`]) |
-//! | result files | at [`finish`](CampaignFolder::finish) | what the report layer makes of the records (runs.csv, summary.json, summary.csv, traces/) |
+//! | result files | at [`finish`](CampaignFolder::finish) | exports of the runs (runs.csv, summary.json, summary.csv, traces/) |
 //!
-//! Result files go through a temporary file in the same folder and a rename, so a kill
-//! never leaves a half-written one. The journal is the truth: a resume reads the scenario
-//! from its header (and refuses a `scenario.toml` edited since), drops a line cut by a kill
-//! and runs its job again.
+//! SQLite in WAL mode: a chunk is committed whole or not at all, readers (any SQLite tool,
+//! `pandas.read_sql`) may watch a running campaign. The writer holds `.lock` for its
+//! lifetime. A resume reads the scenario from the database (and refuses a `scenario.toml`
+//! edited since), and drops and redoes every run whose record fails its checksum or is not
+//! of the campaign. Result files go through a temporary file and a rename. Decisions and
+//! costs: `docs/campaign_folder.md`.
 
 use super::campaign::Campaign;
 use super::job::Shard;
-use super::journal::{self, Journal};
-use super::record::RunRecord;
+use super::journal::{self, Header, Journal};
+use super::record::{METRIC_COLUMNS, RUN_ID_COLUMNS, RunRecord};
 use super::scenario::Scenario;
 use crate::{AlignError, Result};
+use rusqlite::types::Value;
+use rusqlite::{Connection, OpenFlags, params_from_iter};
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::ops::Range;
@@ -28,10 +32,14 @@ use std::path::{Path, PathBuf};
 
 /// The scenario file of a campaign folder.
 pub const SCENARIO_FILE: &str = "scenario.toml";
-/// The journal of a campaign folder.
-pub const JOURNAL_FILE: &str = "journal.jsonl";
+/// The database of a campaign folder.
+pub const DB_FILE: &str = "runs.sqlite";
 /// The lock file of a campaign folder: held exclusively by the one process writing it.
 pub const LOCK_FILE: &str = ".lock";
+/// The result files [`CampaignFolder::replace`] removes (besides `traces/`).
+const RESULT_FILES: [&str; 3] = ["runs.csv", "summary.csv", "summary.json"];
+/// The journal of a folder written by gyroalign before its database (format 1).
+const OLD_JOURNAL: &str = "journal.jsonl";
 
 /// Takes the folder's writer lock (held until the returned file is dropped, or the
 /// process ends); a folder another process writes is refused.
@@ -53,7 +61,7 @@ fn lock(dir: &Path) -> Result<File> {
     }
 }
 
-/// Removes the temporary files a killed [`write_atomic`] left in `dir`.
+/// Removes the temporary files a killed [`write_atomic`] or start left in `dir`.
 fn remove_temporaries(dir: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
@@ -65,6 +73,213 @@ fn remove_temporaries(dir: &Path) {
             let _ = fs::remove_file(e.path());
         }
     }
+}
+
+/// A database error on `path`, saying what failed.
+fn db_err(path: &Path, what: &str) -> impl Fn(rusqlite::Error) -> AlignError {
+    let path = path.display().to_string();
+    let what = what.to_string();
+    move |e| AlignError::Io {
+        path: path.clone(),
+        message: format!("{what}: {e}"),
+    }
+}
+
+/// The SQL of the `runs` table: the runs.csv columns, then the record.
+fn runs_table_sql() -> String {
+    let mut cols: Vec<String> = RUN_ID_COLUMNS
+        .iter()
+        .map(|c| match *c {
+            "job" => "\"job\" INTEGER PRIMARY KEY".to_string(),
+            "run" => "\"run\" INTEGER NOT NULL".to_string(),
+            "failure" => "\"failure\" TEXT".to_string(),
+            c => format!("\"{c}\" TEXT NOT NULL"),
+        })
+        .collect();
+    cols.extend(METRIC_COLUMNS.iter().map(|c| format!("\"{c}\" REAL")));
+    cols.push("\"record\" TEXT NOT NULL".into());
+    format!("CREATE TABLE runs ({})", cols.join(", "))
+}
+
+/// Opens the database at `path`. A campaign's database is in WAL mode (set when it is
+/// created, kept in the file), where `synchronous = NORMAL` makes each commit durable
+/// against a kill of the process.
+fn open_db(path: &Path, flags: OpenFlags) -> Result<Connection> {
+    let err = db_err(path, "cannot open the database");
+    let conn = Connection::open_with_flags(path, flags).map_err(&err)?;
+    conn.busy_timeout(std::time::Duration::from_secs(10))
+        .map_err(&err)?;
+    conn.pragma_update(None, "synchronous", "NORMAL")
+        .map_err(&err)?;
+    Ok(conn)
+}
+
+/// Column `i` of `r` as a u64 (SQLite's integers are i64).
+fn unsigned(r: &rusqlite::Row, i: usize) -> rusqlite::Result<u64> {
+    let v: i64 = r.get(i)?;
+    u64::try_from(v).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(i, v))
+}
+
+/// The header (`campaign` table) of the database at `path` and its number of runs.
+fn read_header(conn: &Connection, path: &Path) -> Result<(Header, u64)> {
+    let not = |e: rusqlite::Error| {
+        AlignError::Folder(format!(
+            "{} is not a campaign database: {e}",
+            path.display()
+        ))
+    };
+    let h = conn
+        .query_row(
+            "SELECT format, version, scenario, start, stop, shard FROM campaign",
+            [],
+            |r| {
+                Ok(Header {
+                    gyroalign_journal: r.get(0)?,
+                    version: r.get(1)?,
+                    scenario: r.get(2)?,
+                    start: unsigned(r, 3)?,
+                    stop: unsigned(r, 4)?,
+                    shard: r.get(5)?,
+                })
+            },
+        )
+        .map_err(not)?;
+    let n = conn
+        .query_row("SELECT count(*) FROM runs", [], |r| unsigned(r, 0))
+        .map_err(not)?;
+    Ok((h, n))
+}
+
+/// The header and runs count of the folder `dir`'s database, if it has one.
+fn existing(dir: &Path) -> Result<Option<(Header, u64)>> {
+    let path = dir.join(DB_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let conn = open_db(&path, OpenFlags::SQLITE_OPEN_READ_WRITE)?;
+    read_header(&conn, &path).map(Some)
+}
+
+/// Puts a new database of `header` at `dir`/[`DB_FILE`], atomically: built beside it and
+/// renamed over it (after removing a killed writer's write-ahead log, which belongs to the
+/// database being replaced).
+fn create_db(dir: &Path, header: &Header) -> Result<()> {
+    let path = dir.join(DB_FILE);
+    let tmp = dir.join(format!(".{DB_FILE}.tmp-{}", std::process::id()));
+    let _ = fs::remove_file(&tmp);
+    let err = db_err(&tmp, "cannot create the database");
+    {
+        let conn = open_db(&tmp, OpenFlags::default())?;
+        conn.query_row("PRAGMA journal_mode = WAL", [], |_| Ok(()))
+            .map_err(&err)?;
+        conn.execute_batch(&format!(
+            "CREATE TABLE campaign (format INTEGER NOT NULL, version TEXT NOT NULL, \
+             scenario TEXT NOT NULL, start INTEGER NOT NULL, stop INTEGER NOT NULL, shard TEXT); {};",
+            runs_table_sql()
+        ))
+        .map_err(&err)?;
+        conn.execute(
+            "INSERT INTO campaign VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+            rusqlite::params![
+                header.gyroalign_journal,
+                header.version,
+                header.scenario,
+                header.start as i64,
+                header.stop as i64,
+                header.shard
+            ],
+        )
+        .map_err(&err)?;
+        conn.close().map_err(|(_, e)| err(e))?;
+    }
+    for side in ["-wal", "-shm"] {
+        let p = dir.join(format!("{DB_FILE}{side}"));
+        if p.exists() {
+            fs::remove_file(&p).map_err(|e| AlignError::io(&p, "cannot remove", e))?;
+        }
+    }
+    fs::rename(&tmp, &path).map_err(|e| AlignError::io(&path, "cannot create", e))
+}
+
+/// The values of a record's row in the `runs` table.
+fn row(campaign: &Campaign, r: &RunRecord) -> Vec<Value> {
+    let s = campaign.scenario();
+    let mut v = vec![
+        Value::Integer(r.job as i64),
+        Value::Text(s.case_names()[r.case].clone()),
+        Value::Text(s.algorithms[r.algorithm].label().to_string()),
+        Value::Integer(r.run as i64),
+        r.failure.clone().map_or(Value::Null, Value::Text),
+    ];
+    v.extend(
+        r.metric_row()
+            .iter()
+            .map(|m| m.filter(|x| x.is_finite()).map_or(Value::Null, Value::Real)),
+    );
+    v.push(Value::Text(journal::record_line(r)));
+    v
+}
+
+/// Appends `recs` to the database in one transaction.
+fn append_rows(
+    conn: &mut Connection,
+    path: &Path,
+    campaign: &Campaign,
+    recs: &[RunRecord],
+) -> Result<()> {
+    let err = db_err(path, "cannot add runs to the database");
+    let n = RUN_ID_COLUMNS.len() + METRIC_COLUMNS.len() + 1;
+    let sql = format!("INSERT INTO runs VALUES ({})", vec!["?"; n].join(", "));
+    let tx = conn.transaction().map_err(&err)?;
+    {
+        let mut st = tx.prepare_cached(&sql).map_err(&err)?;
+        for r in recs {
+            st.execute(params_from_iter(row(campaign, r)))
+                .map_err(&err)?;
+        }
+    }
+    tx.commit().map_err(&err)
+}
+
+/// The records of a finished part of a merge: a folder (its database), a database file,
+/// or a journal file (a shard's bytes saved); every record checked.
+pub fn read_part(path: &Path) -> Result<Journal> {
+    let file = if path.is_dir() {
+        path.join(DB_FILE)
+    } else {
+        path.to_path_buf()
+    };
+    let named = |e: AlignError| AlignError::Folder(format!("{}: {e}", file.display()));
+    let mut magic = [0u8; 16];
+    let is_db = File::open(&file)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok()
+        && &magic == b"SQLite format 3\0";
+    if !is_db {
+        let bytes = fs::read(&file).map_err(|e| AlignError::io(&file, "cannot read", e))?;
+        return Journal::decode(&bytes).map_err(named);
+    }
+    let conn = open_db(&file, OpenFlags::SQLITE_OPEN_READ_ONLY)?;
+    let (header, _) = read_header(&conn, &file)?;
+    let mut records = Vec::new();
+    for (job, line) in rows_of(&conn, &file)? {
+        let r = journal::decode_record(line.as_bytes())
+            .map_err(|e| named(AlignError::Folder(format!("the record of job {job} {e}"))))?;
+        records.push(r);
+    }
+    Journal::from_header(header, records).map_err(named)
+}
+
+/// Every (job, record line) of the `runs` table, in job order.
+fn rows_of(conn: &Connection, path: &Path) -> Result<Vec<(i64, String)>> {
+    let err = db_err(path, "cannot read the runs (the database is damaged?)");
+    let mut st = conn
+        .prepare("SELECT job, record FROM runs ORDER BY job")
+        .map_err(&err)?;
+    let rows = st
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+        .map_err(&err)?;
+    rows.collect::<std::result::Result<_, _>>().map_err(&err)
 }
 
 /// Writes `text` to `path` atomically: a temporary file in the same folder, synced, then
@@ -87,19 +302,6 @@ pub fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
     renamed
 }
 
-/// The records of a folder's journal or of a journal file (a shard's bytes saved), read
-/// as a part of a merge.
-fn read_part(path: &Path) -> Result<Journal> {
-    let file = if path.is_dir() {
-        path.join(JOURNAL_FILE)
-    } else {
-        path.to_path_buf()
-    };
-    let bytes = fs::read(&file).map_err(|e| AlignError::io(&file, "cannot read", e))?;
-    Journal::decode(&bytes, false)
-        .map_err(|e| AlignError::Folder(format!("{}: {e}", file.display())))
-}
-
 /// The campaign and every record of finished shards — folders, or journal files such as a
 /// shard's bytes saved — by [`journal::merge`]'s rule.
 pub fn merge_parts(parts: &[PathBuf]) -> Result<(Campaign, Vec<RunRecord>)> {
@@ -117,19 +319,7 @@ pub fn merge_parts(parts: &[PathBuf]) -> Result<(Campaign, Vec<RunRecord>)> {
     Ok((campaign, records))
 }
 
-/// Appends `recs` to the journal at `path` and syncs it.
-fn append_lines(path: &Path, recs: &[RunRecord]) -> Result<()> {
-    OpenOptions::new()
-        .append(true)
-        .open(path)
-        .and_then(|mut f| {
-            f.write_all(journal::record_lines(recs).as_bytes())?;
-            f.sync_data()
-        })
-        .map_err(|e| AlignError::io(path, "cannot append to the journal", e))
-}
-
-/// A campaign in its folder: what is done (its journal) and what is left.
+/// A campaign in its folder: what is done (its database) and what is left.
 #[derive(Debug)]
 pub struct CampaignFolder {
     dir: PathBuf,
@@ -138,36 +328,57 @@ pub struct CampaignFolder {
     shard: Option<Shard>,
     /// The finished runs of `range`, by job.
     records: Vec<RunRecord>,
-    /// Journal lines dropped on resume (cut or malformed; their runs are done again).
+    /// Records a resume dropped (failing their checksum, or not of the campaign; their runs
+    /// are done again).
     dropped: usize,
+    /// The database, open for appends.
+    db: Connection,
     /// The folder's writer lock, held while this value lives.
     _lock: File,
 }
 
 impl CampaignFolder {
-    /// Starts `campaign` (or its `shard`) in `dir`, created if needed: writes the scenario
-    /// and the journal's header. Refuses a folder that holds finished runs already.
+    /// Starts `campaign` (or its `shard`) in `dir`, created if needed: writes the database
+    /// (its `campaign` table) and the scenario. Refuses a folder that holds finished runs
+    /// already.
     pub fn start(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
         fs::create_dir_all(dir).map_err(|e| AlignError::io(dir, "cannot create the folder", e))?;
         let lock = lock(dir)?;
         remove_temporaries(dir);
-        let journal = dir.join(JOURNAL_FILE);
-        if let Ok(bytes) = fs::read(&journal) {
-            let done = Journal::decode(&bytes, true).map_or(0, |j| j.records.len());
-            if done > 0 {
+        if dir.join(OLD_JOURNAL).exists() {
+            return Err(AlignError::Folder(format!(
+                "{} holds a campaign of an earlier gyroalign ({OLD_JOURNAL}): finish it with that version, or choose another folder, or --force to replace it",
+                dir.display()
+            )));
+        }
+        match existing(dir) {
+            Ok(Some((_, done))) if done > 0 => {
                 return Err(AlignError::Folder(format!(
                     "{} holds a campaign already ({done} runs done): resume it or choose another folder",
                     dir.display()
                 )));
             }
+            Ok(_) => {}
+            Err(e) => {
+                return Err(AlignError::Folder(format!(
+                    "{} holds something that is not a campaign ({e}): choose another folder, or --force to replace it",
+                    dir.display()
+                )));
+            }
         }
+        Self::create(dir, campaign, shard, lock)
+    }
+
+    /// The new campaign's database, then its scenario file (a kill in between leaves a
+    /// campaign of no runs, which the next start replaces).
+    fn create(dir: &Path, campaign: Campaign, shard: Option<Shard>, lock: File) -> Result<Self> {
         let range = shard.map_or(0..campaign.jobs(), |s| s.range(campaign.jobs()));
+        create_db(dir, &Header::of(&campaign, &range, shard))?;
         let scenario = dir.join(SCENARIO_FILE);
         write_atomic(&scenario, &campaign.scenario().to_toml())
             .map_err(|e| AlignError::io(&scenario, "cannot write", e))?;
-        write_atomic(&journal, &journal::header_line(&campaign, &range, shard))
-            .map_err(|e| AlignError::io(&journal, "cannot write", e))?;
         Ok(Self {
+            db: open_db(&dir.join(DB_FILE), OpenFlags::default())?,
             dir: dir.to_path_buf(),
             campaign,
             range,
@@ -183,97 +394,102 @@ impl CampaignFolder {
     /// stopped, and recomputes nothing once it is done). A folder of another campaign is
     /// refused.
     pub fn start_or_resume(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
-        let Ok(bytes) = fs::read(dir.join(JOURNAL_FILE)) else {
+        let header = existing(dir).map_err(|e| {
+            AlignError::Folder(format!(
+                "{} holds something that is not a campaign: {e}",
+                dir.display()
+            ))
+        })?;
+        let Some((h, done)) = header.filter(|(_, done)| *done > 0) else {
             return Self::start(dir, campaign, shard);
         };
-        match Journal::decode(&bytes, true) {
-            Ok(j) if j.records.is_empty() => Self::start(dir, campaign, shard),
-            Ok(j) if j.scenario == campaign.scenario().to_toml() && j.shard == shard => {
-                Self::resume(dir)
-            }
-            Ok(j) => Err(AlignError::Folder(format!(
-                "{} holds another campaign ({} runs of {}{})",
-                dir.display(),
-                j.records.len(),
-                Scenario::from_toml(&j.scenario).map_or("an unreadable scenario".into(), |s| {
-                    format!("scenario {} seed {} runs {}", s.name, s.seed, s.runs)
-                }),
-                j.shard.map_or(String::new(), |k| format!(", shard {k}"))
-            ))),
-            Err(e) => Err(AlignError::Folder(format!(
-                "{} holds something that is not a campaign: {}: {e}",
-                dir.display(),
-                JOURNAL_FILE
-            ))),
+        let theirs = h
+            .shard
+            .as_deref()
+            .map(str::parse::<Shard>)
+            .transpose()
+            .ok()
+            .flatten();
+        if h.scenario == campaign.scenario().to_toml() && theirs == shard {
+            return Self::resume(dir);
         }
+        Err(AlignError::Folder(format!(
+            "{} holds another campaign ({done} runs of {}{})",
+            dir.display(),
+            Scenario::from_toml(&h.scenario).map_or("an unreadable scenario".into(), |s| {
+                format!("scenario {} seed {} runs {}", s.name, s.seed, s.runs)
+            }),
+            h.shard.map_or(String::new(), |k| format!(", shard {k}"))
+        )))
     }
 
-    /// Starts `campaign` in `dir`, first removing the campaign it holds (its scenario,
-    /// journal and result files).
+    /// Starts `campaign` in `dir` in place of the campaign it holds. Atomic: the result
+    /// files go first (the old campaign stays whole and finishable), then the new database
+    /// is renamed over the old one.
     pub fn replace(dir: &Path, campaign: Campaign, shard: Option<Shard>) -> Result<Self> {
-        if dir.join(JOURNAL_FILE).exists() {
-            let _lock = lock(dir)?;
-            for name in [
-                SCENARIO_FILE,
-                JOURNAL_FILE,
-                "runs.csv",
-                "summary.csv",
-                "summary.json",
-            ] {
-                let p = dir.join(name);
-                if p.exists() {
-                    fs::remove_file(&p).map_err(|e| AlignError::io(&p, "cannot remove", e))?;
-                }
-            }
-            let traces = dir.join("traces");
-            if traces.exists() {
-                fs::remove_dir_all(&traces)
-                    .map_err(|e| AlignError::io(&traces, "cannot remove", e))?;
+        fs::create_dir_all(dir).map_err(|e| AlignError::io(dir, "cannot create the folder", e))?;
+        let lock = lock(dir)?;
+        remove_temporaries(dir);
+        for name in RESULT_FILES.iter().chain(&[OLD_JOURNAL]) {
+            let p = dir.join(name);
+            if p.exists() {
+                fs::remove_file(&p).map_err(|e| AlignError::io(&p, "cannot remove", e))?;
             }
         }
-        Self::start(dir, campaign, shard)
+        let traces = dir.join("traces");
+        if traces.exists() {
+            fs::remove_dir_all(&traces).map_err(|e| AlignError::io(&traces, "cannot remove", e))?;
+        }
+        Self::create(dir, campaign, shard, lock)
     }
 
-    /// Opens the campaign in `dir` to finish it: the scenario and range from its journal,
-    /// every finished run kept. A line cut by a kill is cut off the journal.
+    /// Opens the campaign in `dir` to finish it: the scenario and range from its database,
+    /// every finished run whose record holds kept; the others are deleted, to be run again.
     pub fn resume(dir: &Path) -> Result<Self> {
-        let path = dir.join(JOURNAL_FILE);
+        let path = dir.join(DB_FILE);
         if !path.exists() {
             return Err(AlignError::Folder(format!(
-                "{} holds no campaign (no {JOURNAL_FILE})",
+                "{} holds no campaign (no {DB_FILE})",
                 dir.display()
             )));
         }
         let lock = lock(dir)?;
         remove_temporaries(dir);
-        let bytes = fs::read(&path).map_err(|e| AlignError::io(&path, "cannot read", e))?;
         let named = |e: AlignError| AlignError::Folder(format!("{}: {e}", path.display()));
-        let journal = Journal::decode(&bytes, true).map_err(named)?;
+        let db = open_db(&path, OpenFlags::default())?;
+        let (header, _) = read_header(&db, &path)?;
+        let journal = Journal::from_header(header, Vec::new()).map_err(named)?;
         let campaign =
             Campaign::new(Scenario::from_toml(&journal.scenario).map_err(named)?).map_err(named)?;
         let toml = dir.join(SCENARIO_FILE);
         if fs::read_to_string(&toml).ok().as_deref() != Some(journal.scenario.as_str()) {
             return Err(AlignError::Folder(format!(
-                "{} is not the scenario this campaign started with (edited or missing); the campaign's is in the journal's header: restore it, or start a new campaign in another folder",
+                "{} is not the scenario this campaign started with (edited or missing); the campaign's is in {DB_FILE} (table campaign): restore it, or start a new campaign in another folder",
                 toml.display()
             )));
         }
-        journal.check(&campaign).map_err(named)?;
-        if journal.complete_len < bytes.len() {
-            let f = OpenOptions::new().write(true).open(&path);
-            f.and_then(|f| f.set_len(journal.complete_len as u64))
-                .map_err(|e| AlignError::io(&path, "cannot cut the journal's last line", e))?;
+        journal.check_campaign(&campaign).map_err(named)?;
+        let mut records = Vec::new();
+        let mut bad = Vec::new();
+        for (job, line) in rows_of(&db, &path)? {
+            match journal::decode_record(line.as_bytes()) {
+                Ok(r) if r.job as i64 == job && journal.holds(&campaign, &r) => records.push(r),
+                _ => bad.push(job),
+            }
         }
-        let mut records = journal.records;
-        records.sort_by_key(|r| r.job);
-        records.dedup_by_key(|r| r.job);
+        let err = db_err(&path, "cannot delete the damaged runs");
+        for job in &bad {
+            db.execute("DELETE FROM runs WHERE job = ?1", [job])
+                .map_err(&err)?;
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             campaign,
             range: journal.range,
             shard: journal.shard,
             records,
-            dropped: journal.dropped,
+            dropped: bad.len(),
+            db,
             _lock: lock,
         })
     }
@@ -282,8 +498,23 @@ impl CampaignFolder {
     /// [`merge_parts`]).
     pub fn merged(dir: &Path, campaign: Campaign, records: Vec<RunRecord>) -> Result<Self> {
         let mut me = Self::start(dir, campaign, None)?;
-        me.append(records)?;
+        append_rows(&mut me.db, &dir.join(DB_FILE), &me.campaign, &records)?;
+        me.records = records;
         Ok(me)
+    }
+
+    /// How many runs the database of the folder `dir` holds, read without taking the
+    /// writer's lock (a running campaign may be watched so).
+    pub fn runs_in(dir: &Path) -> Result<u64> {
+        let path = dir.join(DB_FILE);
+        if !path.exists() {
+            return Err(AlignError::Folder(format!(
+                "{} holds no campaign (no {DB_FILE})",
+                dir.display()
+            )));
+        }
+        let conn = open_db(&path, OpenFlags::SQLITE_OPEN_READ_ONLY)?;
+        Ok(read_header(&conn, &path)?.1)
     }
 
     /// The campaign.
@@ -306,7 +537,8 @@ impl CampaignFolder {
         self.range.clone()
     }
 
-    /// Journal lines a resume dropped (cut or malformed); their runs are done again.
+    /// Records a resume dropped (failing their checksum, or not of the campaign); their
+    /// runs are done again.
     pub fn dropped(&self) -> usize {
         self.dropped
     }
@@ -321,16 +553,10 @@ impl CampaignFolder {
         &self.records
     }
 
-    fn append(&mut self, recs: Vec<RunRecord>) -> Result<()> {
-        append_lines(&self.dir.join(JOURNAL_FILE), &recs)?;
-        self.records.extend(recs);
-        Ok(())
-    }
-
-    /// Runs the jobs left (in parallel on the current rayon pool), journaling them in
-    /// chunks of about `chunk` jobs; `progress` is told how many jobs finished. When
-    /// `interrupted()` is true after a chunk, it stops there with
-    /// [`AlignError::Interrupted`] (every finished run journaled).
+    /// Runs the jobs left (in parallel on the current rayon pool), committing them to the
+    /// database in chunks of about `chunk` jobs; `progress` is told how many jobs finished.
+    /// When `interrupted()` is true after a chunk, it stops there with
+    /// [`AlignError::Interrupted`] (every finished run committed).
     pub fn run(
         &mut self,
         chunk: usize,
@@ -338,22 +564,21 @@ impl CampaignFolder {
         interrupted: &dyn Fn() -> bool,
     ) -> Result<()> {
         let done: Vec<u64> = self.records.iter().map(|r| r.job).collect();
-        let path = self.dir.join(JOURNAL_FILE);
+        let path = self.dir.join(DB_FILE);
         let total = self.range.end - self.range.start;
         let mut new = Vec::new();
-        let outcome =
-            self.campaign
-                .run_range(self.range.clone(), &done, chunk, progress, &mut |recs| {
-                    append_lines(&path, &recs)?;
-                    new.extend(recs);
-                    if interrupted() {
-                        return Err(AlignError::Interrupted {
-                            kept: (done.len() + new.len()) as u64,
-                            total,
-                        });
-                    }
-                    Ok(())
+        let (campaign, db) = (&self.campaign, &mut self.db);
+        let outcome = campaign.run_range(self.range.clone(), &done, chunk, progress, &mut |recs| {
+            append_rows(db, &path, campaign, &recs)?;
+            new.extend(recs);
+            if interrupted() {
+                return Err(AlignError::Interrupted {
+                    kept: (done.len() + new.len()) as u64,
+                    total,
                 });
+            }
+            Ok(())
+        });
         self.records.extend(new);
         self.records.sort_by_key(|r| r.job);
         outcome

@@ -1,13 +1,13 @@
-//! The one journal format, for a campaign folder's `journal.jsonl` and for a shard's bytes
-//! alike, and the one merge rule.
+//! The one journal format, for a shard's bytes and for every record a campaign folder's
+//! database holds, and the one merge rule.
 //!
-//! UTF-8 JSON lines: a header `{"gyroalign_journal": 1, "version", "scenario" (its TOML),
+//! UTF-8 JSON lines: a header `{"gyroalign_journal": 2, "version", "scenario" (its TOML),
 //! "start", "stop", "shard"}` naming the campaign and the job range the journal is of,
 //! then one [`RunRecord`] per line (serde_json with `float_roundtrip`: every f64 read back
 //! bit for bit; a traced run's trajectory in its `trace` field, floats as IEEE-754 bits).
-//! Records come in the order they finished (job order within a chunk). A folder's journal
-//! is appended to as chunks of runs finish; a kill can cut its last line, which a resume
-//! drops (and redoes).
+//! **Every record line checks itself**: it opens with `{"crc32":"hhhhhhhh",` — the CRC-32
+//! (IEEE 802.3) of the record's JSON that follows the field — so a cut, altered or glued
+//! line is detected, never trusted ([`decode_record`]).
 //!
 //! **Merge** ([`merge`]): every part must be of the same scenario and version; records are
 //! keyed by job; a job found twice (a retried shard, overlapping ranges) must be the same
@@ -21,23 +21,37 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::ops::Range;
 
-/// The journal format this build writes and reads.
-pub const FORMAT: u32 = 1;
+/// The journal format this build writes and reads (2: record lines carry a CRC-32).
+pub const FORMAT: u32 = 2;
 
 /// The version stamped into journals: a journal of another version is refused (its jobs
 /// may be numbered or computed differently).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// The first line of a journal.
-#[derive(Debug, Serialize, Deserialize)]
+/// What a journal is of: its first line, and a campaign folder's `campaign` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Header {
-    gyroalign_journal: u32,
-    version: String,
-    scenario: String,
-    start: u64,
-    stop: u64,
-    shard: Option<String>,
+pub(crate) struct Header {
+    pub(crate) gyroalign_journal: u32,
+    pub(crate) version: String,
+    pub(crate) scenario: String,
+    pub(crate) start: u64,
+    pub(crate) stop: u64,
+    pub(crate) shard: Option<String>,
+}
+
+impl Header {
+    /// The header of a journal of `campaign`'s jobs `range`, written by this build.
+    pub(crate) fn of(campaign: &Campaign, range: &Range<u64>, shard: Option<Shard>) -> Self {
+        Self {
+            gyroalign_journal: FORMAT,
+            version: VERSION.to_string(),
+            scenario: campaign.scenario().to_toml(),
+            start: range.start,
+            stop: range.end,
+            shard: shard.map(|s| s.to_string()),
+        }
+    }
 }
 
 /// A journal read back: the campaign it is of, its job range and the records it holds.
@@ -53,54 +67,63 @@ pub struct Journal {
     pub shard: Option<Shard>,
     /// Its records, in the order read.
     pub records: Vec<RunRecord>,
-    /// Lines dropped as malformed or cut (only when read tolerantly).
-    pub dropped: usize,
-    /// Length of its bytes up to the end of the last complete line.
-    pub complete_len: usize,
 }
 
 /// The header line of a journal of `campaign`'s jobs `range` (with its newline).
 pub fn header_line(campaign: &Campaign, range: &Range<u64>, shard: Option<Shard>) -> String {
-    let h = Header {
-        gyroalign_journal: FORMAT,
-        version: VERSION.to_string(),
-        scenario: campaign.scenario().to_toml(),
-        start: range.start,
-        stop: range.end,
-        shard: shard.map(|s| s.to_string()),
-    };
-    serde_json::to_string(&h).expect("a header always serialises") + "\n"
+    serde_json::to_string(&Header::of(campaign, range, shard)).expect("a header always serialises")
+        + "\n"
 }
 
-/// The record lines of `records` (each with its newline).
-pub fn record_lines(records: &[RunRecord]) -> String {
-    let mut out = String::new();
-    for r in records {
-        let _ = writeln!(
-            out,
-            "{}",
-            serde_json::to_string(r).expect("a record always serialises")
-        );
+/// The prefix of a record line, before its checksum's 8 hex digits and `",`.
+const CRC_PREFIX: &[u8] = b"{\"crc32\":\"";
+
+/// A record's line (without newline): its JSON behind its own CRC-32 ([module docs](self)).
+pub fn record_line(r: &RunRecord) -> String {
+    let json = serde_json::to_string(r).expect("a record always serialises");
+    let crc = crc32fast::hash(json.as_bytes());
+    format!("{{\"crc32\":\"{crc:08x}\",{}", &json[1..])
+}
+
+/// A record from its line, if its checksum holds and it parses; else why not.
+pub fn decode_record(line: &[u8]) -> std::result::Result<RunRecord, String> {
+    let n = CRC_PREFIX.len();
+    if !line.starts_with(CRC_PREFIX) {
+        return Err("has no checksum (not a record line of this format)".into());
     }
-    out
+    let (Some(head), Some(rest)) = (line.get(..n + 10), line.get(n + 10..)) else {
+        return Err("is too short to be a record".into());
+    };
+    if &head[n + 8..] != b"\"," {
+        return Err("has a malformed checksum".into());
+    }
+    let stated = std::str::from_utf8(&head[n..n + 8])
+        .ok()
+        .and_then(|h| u32::from_str_radix(h, 16).ok())
+        .ok_or("has a malformed checksum")?;
+    let mut json = Vec::with_capacity(rest.len() + 1);
+    json.push(b'{');
+    json.extend_from_slice(rest);
+    if crc32fast::hash(&json) != stated {
+        return Err("fails its checksum (cut or altered)".into());
+    }
+    serde_json::from_slice(&json).map_err(|e| format!("is not a run record: {e}"))
 }
 
 /// A whole journal (a shard's bytes): header and records.
 pub fn encode(campaign: &Campaign, range: Range<u64>, records: &[RunRecord]) -> Vec<u8> {
     let mut s = header_line(campaign, &range, None);
-    s.push_str(&record_lines(records));
+    for r in records {
+        let _ = writeln!(s, "{}", record_line(r));
+    }
     s.into_bytes()
 }
 
 impl Journal {
-    /// Reads a journal. `tolerant` (a folder's own journal on resume): a malformed or cut
-    /// record line is dropped and counted, so that its job is run again; otherwise (a shard
-    /// to merge) it is an error. The header must always parse.
-    pub fn decode(bytes: &[u8], tolerant: bool) -> Result<Self> {
+    /// Reads a journal: every line must be complete and every record's checksum hold.
+    pub fn decode(bytes: &[u8]) -> Result<Self> {
         let bad = |m: String| AlignError::Folder(m);
-        let complete_len = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        let (body, cut) = bytes.split_at(complete_len);
-        let mut lines = body.split(|&b| b == b'\n');
+        let mut lines = bytes.split(|&b| b == b'\n');
         let header: Header = lines
             .next()
             .and_then(|l| serde_json::from_slice(l).ok())
@@ -111,39 +134,49 @@ impl Journal {
                     "is not a gyroalign journal (no header line)".into()
                 })
             })?;
+        if bytes.last() != Some(&b'\n') {
+            return Err(bad("ends in a cut line (not all of it was written)".into()));
+        }
+        let mut records = Vec::new();
+        for (i, line) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
+            records.push(decode_record(line).map_err(|e| bad(format!("line {}: {e}", i + 2)))?);
+        }
+        Self::from_header(header, records)
+    }
+
+    /// The journal of `header` and `records`: a header of another format is refused.
+    pub(crate) fn from_header(header: Header, records: Vec<RunRecord>) -> Result<Self> {
         if header.gyroalign_journal != FORMAT {
-            return Err(bad(format!(
+            return Err(AlignError::Folder(format!(
                 "is journal format {} (this build reads format {FORMAT})",
                 header.gyroalign_journal
             )));
         }
-        let shard = header.shard.as_deref().map(str::parse).transpose()?;
-        let mut records = Vec::new();
-        let mut dropped = usize::from(!cut.is_empty());
-        if dropped > 0 && !tolerant {
-            return Err(bad("ends in a cut line (not all of it was written)".into()));
-        }
-        for (i, line) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
-            match serde_json::from_slice::<RunRecord>(line) {
-                Ok(r) => records.push(r),
-                Err(_) if tolerant => dropped += 1,
-                Err(e) => return Err(bad(format!("line {}: not a run record: {e}", i + 2))),
-            }
-        }
         Ok(Self {
+            shard: header.shard.as_deref().map(str::parse).transpose()?,
             scenario: header.scenario,
             version: header.version,
             range: header.start..header.stop,
-            shard,
             records,
-            dropped,
-            complete_len,
         })
     }
 
     /// Checks that the journal is of `campaign` (same scenario, same version) and that each
     /// record is one of its jobs, within the journal's range, with consistent indices.
     pub fn check(&self, campaign: &Campaign) -> Result<()> {
+        self.check_campaign(campaign)?;
+        match self.records.iter().find(|r| !self.holds(campaign, r)) {
+            Some(r) => Err(AlignError::Folder(format!(
+                "holds a record of job {} (case {}, run {}, algorithm {}) that is not one of its jobs {}..{}",
+                r.job, r.case, r.run, r.algorithm, self.range.start, self.range.end
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks that the journal is of `campaign`: same scenario, same version, a range of
+    /// its jobs.
+    pub(crate) fn check_campaign(&self, campaign: &Campaign) -> Result<()> {
         let bad = |m: String| Err(AlignError::Folder(m));
         if self.version != VERSION {
             return bad(format!(
@@ -161,15 +194,12 @@ impl Journal {
                 self.range.start, self.range.end
             ));
         }
-        for r in &self.records {
-            if !self.range.contains(&r.job) || campaign.job(r.job) != r.key() {
-                return bad(format!(
-                    "holds a record of job {} (case {}, run {}, algorithm {}) that is not one of its jobs {}..{}",
-                    r.job, r.case, r.run, r.algorithm, self.range.start, self.range.end
-                ));
-            }
-        }
         Ok(())
+    }
+
+    /// Whether `r` is one of the journal's jobs of `campaign`, with consistent indices.
+    pub(crate) fn holds(&self, campaign: &Campaign, r: &RunRecord) -> bool {
+        self.range.contains(&r.job) && campaign.job(r.job) == r.key()
     }
 }
 

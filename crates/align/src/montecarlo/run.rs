@@ -214,10 +214,36 @@ pub fn run<R: Rng + ?Sized>(
     rng: &mut R,
     trace: Option<&mut Trace>,
 ) -> Result<RunOutcome> {
+    run_until(plant, alg, steps, tol_arcmin, rng, trace, &mut || true)
+}
+
+/// Steps between two calls of [`run_until`]'s `keep_going` (~5 ms of a run).
+pub const KEEP_GOING_EVERY: usize = 4096;
+
+/// [`run`], asking `keep_going` before every [`KEEP_GOING_EVERY`] steps whether to go on (a
+/// front end's Ctrl-C check): when it answers `false` the run stops there with
+/// [`AlignError::Interrupted`] (0 of 1 runs kept). Otherwise bit for bit [`run`].
+pub fn run_until<R: Rng + ?Sized>(
+    plant: &mut Plant,
+    alg: &mut dyn Algorithm,
+    steps: usize,
+    tol_arcmin: f64,
+    rng: &mut R,
+    trace: Option<&mut Trace>,
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<RunOutcome> {
     let mut s = Stepper::new(plant, alg, steps, tol_arcmin, trace);
-    for _ in 0..steps {
-        let d = s.plant.draw(rng);
-        s.step(&d)?;
+    let mut done = 0;
+    while done < steps {
+        if !keep_going() {
+            return Err(AlignError::Interrupted { kept: 0, total: 1 });
+        }
+        let n = (steps - done).min(KEEP_GOING_EVERY);
+        for _ in 0..n {
+            let d = s.plant.draw(rng);
+            s.step(&d)?;
+        }
+        done += n;
     }
     Ok(s.finish())
 }
@@ -310,6 +336,56 @@ mod tests {
             let want = error_arcmin(&plant, azimuth);
             assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "step {k}");
         }
+    }
+
+    #[test]
+    fn run_until_stops_when_told_and_is_run_otherwise() {
+        let alg = || {
+            crate::AlgorithmConfig::defaults()[2]
+                .build(&crate::Site::from_plant(&PlantConfig::default()))
+                .unwrap()
+        };
+        let start = || {
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+            let plant = Plant::new(&PlantConfig::default(), &mut rng).unwrap();
+            (plant, rng)
+        };
+        let steps = 3 * KEEP_GOING_EVERY + 5;
+        let (mut p, mut rng) = start();
+        let plain = run(&mut p, alg().as_mut(), steps, 3.0, &mut rng, None).unwrap();
+        // Asked before each chunk of steps: 4 times, all yes, the same outcome.
+        let (mut p, mut rng) = start();
+        let mut asked = 0;
+        let mut yes = || {
+            asked += 1;
+            true
+        };
+        let same = run_until(&mut p, alg().as_mut(), steps, 3.0, &mut rng, None, &mut yes);
+        assert_eq!(same.unwrap(), plain);
+        assert_eq!(asked, 4);
+        // A no at the second question: stopped after one chunk.
+        let (mut p, mut rng) = start();
+        let mut asked = 0;
+        let mut second_no = || {
+            asked += 1;
+            asked < 2
+        };
+        let stopped = run_until(
+            &mut p,
+            alg().as_mut(),
+            steps,
+            3.0,
+            &mut rng,
+            None,
+            &mut second_no,
+        );
+        assert_eq!(stopped, Err(AlignError::Interrupted { kept: 0, total: 1 }));
+        assert_eq!(asked, 2);
+        let t = p.truth().t;
+        assert!(
+            (t - KEEP_GOING_EVERY as f64 * p.dt()).abs() < 1e-6,
+            "stopped at {t} s"
+        );
     }
 
     #[test]

@@ -19,13 +19,17 @@
 //! accel = { vrw_m_per_s_per_sqrt_h = 1.0e-3 }
 //! [[algorithms]]
 //! [algorithms.two_stage]     # or optimization, analytic, kalman, with their parameters
+//! [[algorithms]]
+//! label = "kalman_2pos"      # what results call it (default: the kind, "kalman")
+//! [algorithms.kalman]
+//! two_position = true
 //! ```
 //!
 //! Unknown keys are errors (every table is `deny_unknown_fields`); [`crate::Campaign::new`]
 //! range-checks every value, once, naming it by its TOML path.
 
-use crate::AlgorithmConfig;
 use crate::error::{AlignError, Result};
+use crate::{AlgorithmConfig, AlgorithmSpec};
 use gyroalign_noise::{Color, NoiseModel};
 use gyroalign_platform::PlantConfig;
 use gyroalign_platform::check::positive;
@@ -66,8 +70,8 @@ pub struct Scenario {
     pub plant: PlantConfig,
     /// The noise cases, run one at a time. Empty: one case, the plant's own noise.
     pub noise_cases: Vec<NoiseCase>,
-    /// The algorithms compared.
-    pub algorithms: Vec<AlgorithmConfig>,
+    /// The algorithms compared, each with its label ([`AlgorithmSpec`]).
+    pub algorithms: Vec<AlgorithmSpec>,
     /// In a file only: the scenario this one is based on, a preset name or a path to a
     /// scenario file (its own base followed too); omitted keys take its values, table by
     /// table. Without it the base is the default preset, `paper`. Resolved as read.
@@ -154,7 +158,10 @@ pub fn paper() -> Scenario {
         trace_runs: 0,
         plant,
         noise_cases: cases,
-        algorithms: AlgorithmConfig::defaults().to_vec(),
+        algorithms: AlgorithmConfig::defaults()
+            .into_iter()
+            .map(AlgorithmSpec::new)
+            .collect(),
         extends: None,
     }
 }
@@ -224,7 +231,10 @@ fn config_error(text: &str, e: &toml::de::Error, path: &str) -> AlignError {
     } else {
         format!("{path}: ")
     };
-    AlignError::Config(format!("{at}{key}{}", e.message()))
+    AlignError::Config(crate::error::clip(
+        &format!("{at}{key}{}", e.message()),
+        400,
+    ))
 }
 
 impl Scenario {
@@ -277,7 +287,7 @@ impl Scenario {
         merged.remove("extends");
         toml::Value::Table(merged)
             .try_into()
-            .map_err(|e: toml::de::Error| AlignError::Config(e.message().to_string()))
+            .map_err(|e: toml::de::Error| AlignError::Config(crate::error::clip(e.message(), 400)))
     }
 
     /// The scenario as TOML (what `--print-preset` prints; reads back to the same
@@ -325,7 +335,8 @@ impl Scenario {
         Ok(())
     }
 
-    /// At least one algorithm, each config valid (under `algorithms[i]`).
+    /// At least one algorithm, each config valid and each label well-formed and unique,
+    /// ignoring case (under `algorithms[i]`).
     pub(crate) fn check_algorithms(&self) -> Result<()> {
         if self.algorithms.is_empty() {
             return Err(AlignError::invalid(
@@ -334,9 +345,28 @@ impl Scenario {
                 "must list at least one algorithm",
             ));
         }
+        // Lower-cased label → the first entry of it: labels name files, and some file
+        // systems ignore case.
+        let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
         for (i, a) in self.algorithms.iter().enumerate() {
-            a.validate(self.plant.dt_s)
-                .map_err(|e| e.at(&format!("algorithms[{i}]")))?;
+            let at = |e: AlignError| e.at(&format!("algorithms[{i}]"));
+            a.check_label().map_err(at)?;
+            if let Some(&j) = seen.get(&a.label().to_ascii_lowercase()) {
+                let value = match a.label {
+                    Some(_) => format!("{:?}", a.label()),
+                    None => format!("{:?} (no label: the kind's name)", a.label()),
+                };
+                return Err(AlignError::invalid(
+                    format!("algorithms[{i}].label"),
+                    value,
+                    format!(
+                        "must be unique (ignoring case): algorithms[{j}] is already {:?}; give one of them a label = \"...\" of its own",
+                        self.algorithms[j].label()
+                    ),
+                ));
+            }
+            seen.insert(a.label().to_ascii_lowercase(), i);
+            a.config.validate(self.plant.dt_s).map_err(at)?;
         }
         Ok(())
     }

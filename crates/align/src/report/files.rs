@@ -1,7 +1,8 @@
 //! The files a finished campaign folder holds besides its journal: `runs.csv` (one row per
 //! run, [`crate::run_columns`]), `summary.json` and `summary.csv` (per case, algorithm and
 //! channel), and `traces/<case>-<algorithm>-<run>.csv` (one row per trace sample,
-//! [`crate::TRACE_COLUMNS`]). [`outputs`] makes them all from the records;
+//! [`crate::TRACE_COLUMNS`]); an algorithm is named by its label
+//! ([`crate::AlgorithmSpec::label`]) throughout. [`outputs`] makes them all from the records;
 //! [`crate::CampaignFolder::finish`] writes them.
 
 use super::summary::summarize;
@@ -41,7 +42,7 @@ pub fn runs_csv(c: &Campaign, records: &[RunRecord]) -> String {
         let id = [
             r.job.to_string(),
             cases[r.case].clone(),
-            s.algorithms[r.algorithm].name().to_string(),
+            s.algorithms[r.algorithm].label().to_string(),
             r.run.to_string(),
             r.failure.clone().unwrap_or_default(),
         ];
@@ -71,7 +72,7 @@ pub fn trace_files(c: &Campaign, records: &[RunRecord]) -> Vec<(String, String)>
             let name = format!(
                 "traces/{}-{}-{}.csv",
                 cases[r.case],
-                s.algorithms[r.algorithm].name(),
+                s.algorithms[r.algorithm].label(),
                 r.run
             );
             Some((name, trace_csv(t)))

@@ -15,12 +15,21 @@
 //!   are the alignment accuracy; `within_tolerance` the fraction of runs ending inside ±tol.
 //! * `bound`: the white-noise bound of SPEC §4 over the run length for the case's white
 //!   gyro and accelerometer noise, and `final_rms / bound`.
+//! * `p95_abs`: the 95th percentile of |final error| — the band that holds 95 % of the runs,
+//!   to set against a ±tolerance requirement (the signed `final_error.p95` bounds one side).
+//!
+//! Every statistic carries its 95 % confidence interval (`*_ci`, `[lo, hi]`, `null` where
+//! there is none; [`super::intervals`], `docs/statistics.md`): Student t for the mean, χ²
+//! for the std and the RMS (the RMS's assumes zero-mean Gaussian values), order statistics
+//! for the median and the percentiles, Wilson for the share within tolerance.
 
+use super::intervals;
 use crate::{Campaign, RunRecord, white_noise_bound};
 use gyroalign_platform::units::{DEG_PER_SQRT_H, M_PER_S_PER_SQRT_H};
 use serde::{Deserialize, Serialize};
 
-/// Order statistics and moments of a sample (`None` when it is empty).
+/// Order statistics and moments of a sample (`None` when it is empty), each with its 95 %
+/// confidence interval (`None` where the sample is too small for one; [`super::intervals`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
     /// Sample size.
@@ -39,6 +48,30 @@ pub struct Stats {
     pub min: Option<f64>,
     /// Largest value.
     pub max: Option<f64>,
+    /// Student-t interval of the mean (`n ≥ 2`).
+    #[serde(default)]
+    pub mean_ci: Option<[f64; 2]>,
+    /// χ² interval of the standard deviation, for Gaussian values (`n ≥ 2`).
+    #[serde(default)]
+    pub std_ci: Option<[f64; 2]>,
+    /// χ² interval of the RMS, for zero-mean Gaussian values (`n ≥ 1`).
+    #[serde(default)]
+    pub rms_ci: Option<[f64; 2]>,
+    /// Distribution-free order-statistic interval of the median (`n ≥ 6`).
+    #[serde(default)]
+    pub median_ci: Option<[f64; 2]>,
+    /// Distribution-free order-statistic interval of the 95th percentile (`n ≥ 59`).
+    #[serde(default)]
+    pub p95_ci: Option<[f64; 2]>,
+}
+
+/// The `p`-quantile of the ascending, non-empty `s` by linear interpolation between order
+/// statistics (Hyndman & Fan type 7).
+fn quantile(s: &[f64], p: f64) -> f64 {
+    let n = s.len();
+    let h = (n as f64 - 1.0) * p;
+    let (lo, frac) = (h.floor() as usize, h - h.floor());
+    s[lo] + frac * (s[(lo + 1).min(n - 1)] - s[lo])
 }
 
 impl Stats {
@@ -56,6 +89,11 @@ impl Stats {
                 p95: None,
                 min: None,
                 max: None,
+                mean_ci: None,
+                std_ci: None,
+                rms_ci: None,
+                median_ci: None,
+                p95_ci: None,
             };
         }
         let nf = n as f64;
@@ -65,20 +103,20 @@ impl Stats {
         let rms = (x.iter().map(|v| v * v).sum::<f64>() / nf).sqrt();
         let mut s = x.to_vec();
         s.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            let h = (nf - 1.0) * p;
-            let (lo, frac) = (h.floor() as usize, h - h.floor());
-            s[lo] + frac * (s[(lo + 1).min(n - 1)] - s[lo])
-        };
         Stats {
             n,
             mean: Some(mean),
             std,
             rms: Some(rms),
-            median: Some(q(0.5)),
-            p95: Some(q(0.95)),
+            median: Some(quantile(&s, 0.5)),
+            p95: Some(quantile(&s, 0.95)),
             min: Some(s[0]),
             max: Some(s[n - 1]),
+            mean_ci: std.and_then(|sd| intervals::mean_t(mean, sd, n)),
+            std_ci: std.and_then(|sd| intervals::std_chi2(sd, n)),
+            rms_ci: intervals::rms_chi2(rms, n),
+            median_ci: intervals::quantile_order(&s, 0.5),
+            p95_ci: intervals::quantile_order(&s, 0.95),
         }
     }
 }
@@ -102,6 +140,15 @@ pub struct ChannelSummary {
     pub final_error: Stats,
     /// Fraction of runs ending within ±tolerance.
     pub within_tolerance: f64,
+    /// Wilson 95 % interval of `within_tolerance` (a failed run counts as outside).
+    #[serde(default)]
+    pub within_tolerance_ci: [f64; 2],
+    /// 95th percentile of |final error| \[arcmin\] (`None` without a finished run).
+    #[serde(default)]
+    pub p95_abs: Option<f64>,
+    /// Order-statistic 95 % interval of `p95_abs` (`None` below 59 finished runs).
+    #[serde(default)]
+    pub p95_abs_ci: Option<[f64; 2]>,
     /// White-noise bound \[arcmin\] (`None` without white noise).
     pub bound: Option<f64>,
     /// RMS final error over the bound.
@@ -115,8 +162,12 @@ pub struct ChannelSummary {
 pub struct GroupSummary {
     /// Noise case name.
     pub case: String,
-    /// Algorithm name.
+    /// Algorithm label ([`crate::AlgorithmSpec::label`]; by default its kind).
     pub algorithm: String,
+    /// The algorithm's kind (`two_stage`, `optimization`, `analytic`, `kalman`) where its
+    /// label is another name; absent (summary.json has no `kind`) where the label is it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
     /// Runs.
     pub runs: usize,
     /// Runs that failed (their reasons in runs.csv).
@@ -169,6 +220,8 @@ fn channel_summary(
     let fin: Vec<f64> = ok.iter().map(|m| m.channels[ch].final_error).collect();
     let fin_stats = Stats::of(&fin);
     let within = fin.iter().filter(|e| e.abs() <= tol).count();
+    let mut abs: Vec<f64> = fin.iter().map(|e| e.abs()).collect();
+    abs.sort_by(f64::total_cmp);
     let b = (bound > 0.0).then_some(bound);
     let sig: Vec<f64> = g
         .iter()
@@ -185,6 +238,9 @@ fn channel_summary(
         steady_std: Stats::of(&steady.iter().map(|x| x.std).collect::<Vec<_>>()).mean,
         steady_mean: Stats::of(&steady.iter().map(|x| x.mean).collect::<Vec<_>>()).mean,
         within_tolerance: within as f64 / g.len() as f64,
+        within_tolerance_ci: intervals::wilson(within, g.len()),
+        p95_abs: (!abs.is_empty()).then(|| quantile(&abs, 0.95)),
+        p95_abs_ci: intervals::quantile_order(&abs, 0.95),
         bound: b,
         rms_over_bound: b.zip(fin_stats.rms).map(|(b, r)| r / b),
         final_error: fin_stats,
@@ -239,7 +295,8 @@ pub fn summarize(c: &Campaign, records: &[RunRecord]) -> Summary {
             let aligned: Vec<f64> = g.iter().filter_map(|r| r.aligned_at).collect();
             groups.push(GroupSummary {
                 case: case.clone(),
-                algorithm: alg.name().into(),
+                algorithm: alg.label().into(),
+                kind: (alg.label() != alg.config.name()).then(|| alg.config.name().into()),
                 runs: g.len(),
                 failed: g.len() - ok.len(),
                 settled_all: all.len() as f64 / g.len() as f64,
@@ -261,8 +318,10 @@ pub fn summarize(c: &Campaign, records: &[RunRecord]) -> Summary {
 
 use super::files::{csv_table, opt};
 
-/// The columns of summary.csv: one row per case, algorithm and channel.
-pub const SUMMARY_COLUMNS: [&str; 20] = [
+/// The columns of summary.csv: one row per case, algorithm and channel. The 95 % intervals
+/// (`_lo`, `_hi`: [`Stats`], [`ChannelSummary`]) and the signed and absolute final
+/// percentiles follow the first 20 columns, so that those keep their places.
+pub const SUMMARY_COLUMNS: [&str; 45] = [
     "case",
     "algorithm",
     "channel",
@@ -283,7 +342,37 @@ pub const SUMMARY_COLUMNS: [&str; 20] = [
     "bound_arcmin",
     "rms_over_bound",
     "reported_sigma_arcmin",
+    "settle_mean_lo_s",
+    "settle_mean_hi_s",
+    "settle_std_lo_s",
+    "settle_std_hi_s",
+    "settle_median_lo_s",
+    "settle_median_hi_s",
+    "settle_p95_lo_s",
+    "settle_p95_hi_s",
+    "final_mean_lo_arcmin",
+    "final_mean_hi_arcmin",
+    "final_std_lo_arcmin",
+    "final_std_hi_arcmin",
+    "final_rms_lo_arcmin",
+    "final_rms_hi_arcmin",
+    "within_tolerance_lo",
+    "within_tolerance_hi",
+    "final_median_arcmin",
+    "final_median_lo_arcmin",
+    "final_median_hi_arcmin",
+    "final_p95_arcmin",
+    "final_p95_lo_arcmin",
+    "final_p95_hi_arcmin",
+    "final_p95_abs_arcmin",
+    "final_p95_abs_lo_arcmin",
+    "final_p95_abs_hi_arcmin",
 ];
+
+/// The ends of an interval as two cells (empty without one).
+fn ends(ci: Option<[f64; 2]>) -> [String; 2] {
+    [opt(ci.map(|c| c[0])), opt(ci.map(|c| c[1]))]
+}
 
 impl Summary {
     /// Pretty JSON (deterministic: field order fixed, floats in shortest round-trip form).
@@ -323,6 +412,27 @@ impl Summary {
                     ]
                     .map(opt),
                 );
+                let w = Some(c.within_tolerance_ci);
+                for ci in [
+                    st.mean_ci,
+                    st.std_ci,
+                    st.median_ci,
+                    st.p95_ci,
+                    fe.mean_ci,
+                    fe.std_ci,
+                    fe.rms_ci,
+                    w,
+                ] {
+                    row.extend(ends(ci));
+                }
+                for (v, ci) in [
+                    (fe.median, fe.median_ci),
+                    (fe.p95, fe.p95_ci),
+                    (c.p95_abs, c.p95_abs_ci),
+                ] {
+                    row.push(opt(v));
+                    row.extend(ends(ci));
+                }
                 row
             })
         });

@@ -35,13 +35,36 @@ pub fn edf_greenhall(
     modified: bool,
     n_phase: usize,
 ) -> f64 {
-    if !(1..=3).contains(&d) || !(-4..=2).contains(&alpha) || alpha + 2 * d as i32 <= 1 || m == 0 {
+    let stride = if overlapping { 1 } else { m };
+    edf_greenhall_stride(alpha, d, m, stride, modified, n_phase)
+}
+
+/// [`edf_greenhall`] for an estimator whose terms are `stride` samples apart, between the
+/// overlapping (`stride = 1`) and the non-overlapping (`stride = m`) ones: Greenhall's
+/// stride factor is `S = m/stride` (his §2, "S a divisor of m"). The partially
+/// overlapping taus of [`StreamingAllan`](super::StreamingAllan) have `stride = m/32`.
+/// NaN unless `stride ≥ 1` divides `m`, and as [`edf_greenhall`] otherwise.
+pub fn edf_greenhall_stride(
+    alpha: i32,
+    d: u32,
+    m: usize,
+    stride: usize,
+    modified: bool,
+    n_phase: usize,
+) -> f64 {
+    if !(1..=3).contains(&d)
+        || !(-4..=2).contains(&alpha)
+        || alpha + 2 * d as i32 <= 1
+        || m == 0
+        || stride == 0
+        || !m.is_multiple_of(stride)
+    {
         return f64::NAN;
     }
     let mf = m as f64;
     let df = f64::from(d);
     let f = if modified { 1.0 } else { mf };
-    let s = if overlapping { mf } else { 1.0 };
+    let s = (m / stride) as f64;
     let l = mf / f + mf * df;
     let big_m = 1.0 + (s * (n_phase as f64 - l) / mf).floor();
     if big_m < 1.0 {

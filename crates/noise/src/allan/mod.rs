@@ -22,7 +22,7 @@
 //!
 //! The types and entry points are here; the O(N) sums are in `sums`, Greenhall's EDF in
 //! `edf`, the chi-squared intervals in `intervals`, the noise identification in
-//! `noise_id`.
+//! `noise_id`; [`StreamingAllan`], OADEV in one pass and bounded memory, in `streaming`.
 
 use crate::error::{NoiseError, Result, at_least, finite_data, positive};
 use rayon::prelude::*;
@@ -32,11 +32,13 @@ use std::borrow::Cow;
 mod edf;
 mod intervals;
 mod noise_id;
+mod streaming;
 mod sums;
 
-pub use edf::edf_greenhall;
+pub use edf::{edf_greenhall, edf_greenhall_stride};
 pub use intervals::{ONE_SIGMA_CI, confidence_interval};
 pub use noise_id::{NOISE_ID_MIN_POINTS, NOISE_ID_RELIABLE_POINTS, NoiseId, noise_id_lag1};
+pub use streaming::StreamingAllan;
 
 use edf::edf_alpha_range;
 use intervals::chi2_interval;

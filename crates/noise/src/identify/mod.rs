@@ -15,7 +15,7 @@
 //! model can be handed to the simulation as is (example at [`Fit`]). The weighted
 //! non-negative least squares behind [`fit`] are in `nnls`.
 
-use crate::allan::{AllanDeviation, DataType, Statistic, Taus, oadev};
+use crate::allan::{AllanDeviation, DataType, Statistic, StreamingAllan, Taus, oadev};
 use crate::error::{NoiseError, Result, finite_data, positive};
 use crate::model::NoiseModel;
 use std::f64::consts::{LN_2, PI};
@@ -359,4 +359,13 @@ pub fn slope_readoff(adev: &AllanDeviation) -> Result<Readoff> {
 pub fn from_rate_data(data: &[f64], fs: f64) -> Result<Fit> {
     let fs = positive("fs", fs)?;
     fit(&oadev(data, fs, DataType::Rate, &Taus::Octave)?)
+}
+
+/// [`from_rate_data`] for a record fed sample by sample: the streaming overlapping Allan
+/// deviation ([`StreamingAllan::deviation`], bounded memory, each tau weighted by the edf
+/// of its own stride), then [`fit`]. `fs`: sample rate, Hz. Errors: as
+/// [`StreamingAllan::deviation`] (naming `fs` for the rate) and [`fit`].
+pub fn from_stream(allan: &StreamingAllan, fs: f64) -> Result<Fit> {
+    let fs = positive("fs", fs)?;
+    fit(&allan.deviation(fs)?)
 }
