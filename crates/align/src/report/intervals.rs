@@ -23,7 +23,7 @@
 //! Every function returns `None` (the files' `null` / empty cell) where the interval is not
 //! defined — too few values or a non-finite input — and never panics.
 
-use statrs::distribution::{Binomial, ChiSquared, ContinuousCDF, DiscreteCDF, StudentsT};
+use statrs::distribution::{Binomial, ContinuousCDF, DiscreteCDF, StudentsT};
 
 /// The two-sided confidence level of every interval.
 pub const LEVEL: f64 = 0.95;
@@ -60,21 +60,9 @@ pub fn t_quantile(dof: f64, p: f64) -> f64 {
     StudentsT::new(0.0, 1.0, dof).map_or(f64::NAN, |t| t.inverse_cdf(p))
 }
 
-/// Quantile of χ² with `k > 0` degrees of freedom at `0 < p < 1` (NaN otherwise).
-/// statrs' inverse CDF up to `k = 10⁶`; above, where its series needs O(√k) terms, the
-/// Wilson–Hilferty approximation `k (1 − h + z_p √h)³`, `h = 2/(9k)` (relative error
-/// below 1e-10 there), as `gyroalign_noise::allan::confidence_interval` does.
-pub fn chi2_quantile(k: f64, p: f64) -> f64 {
-    if !(k > 0.0 && p > 0.0 && p < 1.0) {
-        return f64::NAN;
-    }
-    if k > 1e6 {
-        let z = -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * p);
-        let h = 2.0 / (9.0 * k);
-        return k * (1.0 - h + z * h.sqrt()).powi(3);
-    }
-    ChiSquared::new(k).map_or(f64::NAN, |c| c.inverse_cdf(p))
-}
+/// Quantile of χ² with `k > 0` degrees of freedom at `0 < p < 1` (NaN otherwise): the
+/// noise crate's, which the Allan confidence intervals use.
+pub use gyroalign_noise::allan::chi2_quantile;
 
 /// Student-t interval of the mean of `n ≥ 2` values of mean `mean` and sample standard
 /// deviation `std`: `mean ± t_{0.975, n−1}·std/√n`.

@@ -37,7 +37,8 @@ pub(super) fn chi2_interval(dev: f64, edf: f64, ci: f64) -> (f64, f64) {
 /// statrs' inverse CDF (relative accuracy ~1e-12) up to `k = 10⁶`; above, where its series
 /// needs O(√k) terms per evaluation, the Wilson–Hilferty approximation
 /// `k (1 − h + z_p √h)³`, `h = 2/(9k)`, whose relative error there is below 1e-10.
-fn chi2_quantile(k: f64, p: f64) -> f64 {
+/// NaN outside `k > 0`, `0 < p < 1`.
+pub fn chi2_quantile(k: f64, p: f64) -> f64 {
     if !(k > 0.0 && p > 0.0 && p < 1.0) {
         return f64::NAN;
     }

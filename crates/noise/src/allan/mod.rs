@@ -36,7 +36,7 @@ mod streaming;
 mod sums;
 
 pub use edf::{edf_greenhall, edf_greenhall_stride};
-pub use intervals::{ONE_SIGMA_CI, confidence_interval};
+pub use intervals::{ONE_SIGMA_CI, chi2_quantile, confidence_interval};
 pub use noise_id::{NOISE_ID_MIN_POINTS, NOISE_ID_RELIABLE_POINTS, NoiseId, noise_id_lag1};
 pub use streaming::StreamingAllan;
 

@@ -18,14 +18,7 @@ const ECHO_BYTES: usize = 80;
 
 /// `s` cut to [`ECHO_BYTES`] at a character boundary, marked when cut.
 fn echo(s: &str) -> String {
-    if s.len() <= ECHO_BYTES {
-        return s.to_string();
-    }
-    let end = (0..=ECHO_BYTES)
-        .rev()
-        .find(|&i| s.is_char_boundary(i))
-        .unwrap_or(0);
-    format!("{}…", &s[..end])
+    crate::error::clip(s, ECHO_BYTES)
 }
 
 /// The line number of an error.
