@@ -3,15 +3,10 @@
 //!
 //! ```toml
 //! name = "paper"
-//! seed = 2022
 //! runs = 100                 # per noise case and algorithm
 //! duration_s = 600.0
-//! tolerance_arcmin = 3.0
-//! trace_runs = 0             # keep whole trajectories of this many runs per group
-//!
 //! [plant]                    # gyroalign_platform::PlantConfig: dt, site, base, errors …
 //! dt_s = 0.01
-//! site = { latitude_deg = 52.0 }
 //!
 //! [[noise_cases]]            # each replaces the gyro and accelerometer noise of [plant]
 //! name = "white"
@@ -26,7 +21,8 @@
 //! ```
 //!
 //! Unknown keys are errors (every table is `deny_unknown_fields`); [`crate::Campaign::new`]
-//! range-checks every value, once, naming it by its TOML path.
+//! range-checks every value, once, naming it by its TOML path. The whole schema: the
+//! README's scenario section and `montecarlo --print-preset`.
 
 use crate::error::{AlignError, Result};
 use crate::{AlgorithmConfig, AlgorithmSpec};
