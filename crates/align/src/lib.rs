@@ -9,6 +9,7 @@
 //! | [`algorithms`] | the [`Algorithm`] trait, the [`Site`] an algorithm is told, [`Marker`], the four algorithms and their configs ([`AlgorithmConfig`]; a scenario's labelled entry of one, [`AlgorithmSpec`]) |
 //! | [`montecarlo`] | [`Scenario`], [`Campaign`] and its jobs, the run loop, metrics, run records, the campaign folder |
 //! | [`report`] | [`Summary`] statistics, the paper's Tables 2–5, the CSV and JSON files |
+//! | [`study`] | [`Study`]: sweeps, requirement solving and error budgets over many campaigns |
 //!
 //! The `montecarlo` binary (feature `cli`, on by default) sits on top; `pyalign` is the
 //! other front end, over the same API. Every public item is re-exported here, flat, so
@@ -25,6 +26,7 @@ pub mod algorithms;
 mod error;
 pub mod montecarlo;
 pub mod report;
+pub mod study;
 
 pub use algorithms::analytic::{Analytic, AnalyticConfig, Solver};
 pub use algorithms::cg::BetaRule;
@@ -53,3 +55,4 @@ pub use montecarlo::scenario::{
 pub use montecarlo::trace::{TRACE_COLUMNS, TRACE_GROUPS, TRACE_WIDTH, Trace};
 pub use report::files::{outputs, runs_csv, trace_csv};
 pub use report::summary::{ChannelSummary, GroupSummary, Stats, Summary, summarize};
+pub use study::{Study, StudyResult};

@@ -1,11 +1,12 @@
 //! Contract: the readers of outside data — the journal/shard reader, the scenario parser
-//! and validation (its algorithm entries and labels too), the IMU-log reader — never
+//! and validation (its algorithm entries and labels too), a study's `[study]` table, the
+//! IMU-log reader — never
 //! panic and never hang on any input; every error they return says what is wrong (a
 //! non-empty message naming a field or a line).
 
 use gyroalign_align::montecarlo::journal::encode;
 use gyroalign_align::{
-    AccelUnit, Campaign, GyroUnit, Journal, LogUnits, Scenario, identify_log, preset,
+    AccelUnit, Campaign, GyroUnit, Journal, LogUnits, Scenario, Study, identify_log, preset,
 };
 use proptest::prelude::*;
 use std::sync::OnceLock;
@@ -59,8 +60,117 @@ fn entry() -> impl Strategy<Value = String> {
     })
 }
 
+/// A study's `requirement = { … }`, good or bad in each key.
+fn study_requirement() -> impl Strategy<Value = String> {
+    (
+        proptest::sample::select(&["heading", "pitch", "yaw", "3"][..]),
+        proptest::sample::select(&["share_within", "rms", "p95_abs", "settle_p95", "p99"][..]),
+        proptest::sample::select(&["at_least", "at_most", "at_s", "both"][..]),
+        -2.0f64..700.0,
+    )
+        .prop_map(|(ch, st, bound, v)| {
+            let b = match bound {
+                "both" => format!("at_least = {v}, at_most = {v}"),
+                other => format!("{other} = {v}"),
+            };
+            format!("{{ channel = {ch:?}, statistic = {st:?}, {b} }}")
+        })
+}
+
+/// A `[study]` table as TOML: a kind (maybe a bad one), then any of its keys with good or
+/// bad values — paths good and bad, value lists, spacings, ranges, requirements.
+fn study_table() -> impl Strategy<Value = String> {
+    let path = proptest::sample::select(
+        &[
+            "\"plant.site.latitude_deg\"",
+            "\"noise_cases.*.gyro.arw_deg_per_sqrt_h\"",
+            "\"noise_cases.white.scale\"",
+            "\"noise_cases.gyro.arw_deg_per_sqrt_h\"",
+            "\"algorithms.kalman.update_s\"",
+            "\"algorithms.*.label\"",
+            "\"plant.gyro.bias_deg_per_h.*\"",
+            "\"plant.gyro.noise.arw_deg_per_sqrt_h\"",
+            "\"\"",
+            "\"runs\"",
+            "\"a..b\"",
+            "\"plant.site.latitude_deg.x\"",
+        ][..],
+    );
+    let values = prop_oneof![
+        proptest::collection::vec(-100.0f64..100.0, 0..4).prop_map(|v| format!("{v:?}")),
+        (-10.0f64..100.0, -10.0f64..100.0, -2i64..40)
+            .prop_map(|(a, b, n)| format!("{{ log = [{a}, {b}, {n}] }}")),
+        (-10.0f64..100.0, -10.0f64..100.0, -2i64..40)
+            .prop_map(|(a, b, n)| format!("{{ lin = [{a}, {b}, {n}] }}")),
+        Just("\"x\"".to_string()),
+        Just("{ log = [1, 2] }".to_string()),
+        Just("{ lin = [0, 1, 100000000] }".to_string()),
+        Just("[nan]".to_string()),
+    ];
+    let requirement = study_requirement();
+    (
+        proptest::sample::select(&["sweep", "solve", "budget", "grid", ""][..]),
+        proptest::collection::vec((path.clone(), values), 0..3),
+        proptest::option::of(requirement),
+        proptest::option::of(path),
+        proptest::option::of((-10.0f64..10.0, -10.0f64..10.0)),
+        proptest::option::of(proptest::sample::select(
+            &["kalman", "two_stage", "nope"][..],
+        )),
+        proptest::option::of(proptest::sample::select(&["white", "none", "nope"][..])),
+        any::<bool>(),
+    )
+        .prop_map(|(kind, params, req, parameter, range, alg, case, extra)| {
+            let mut t = String::from("[study]\n");
+            if !kind.is_empty() {
+                t.push_str(&format!("kind = {kind:?}\n"));
+            }
+            if !params.is_empty() {
+                let ps: Vec<String> = params.iter().map(|(p, v)| format!("{p} = {v}")).collect();
+                t.push_str(&format!("parameters = {{ {} }}\n", ps.join(", ")));
+            }
+            if let Some(r) = req {
+                t.push_str(&format!("requirement = {r}\n"));
+            }
+            if let Some(p) = parameter {
+                t.push_str(&format!("parameter = {p}\n"));
+            }
+            if let Some((a, b)) = range {
+                t.push_str(&format!("range = [{a}, {b}]\n"));
+            }
+            if let Some(a) = alg {
+                t.push_str(&format!("algorithm = {a:?}\n"));
+            }
+            if let Some(c) = case {
+                t.push_str(&format!("case = {c:?}\n"));
+            }
+            if extra {
+                t.push_str("points = 3\n");
+            }
+            t
+        })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn the_study_reader_survives_any_study_table(table in study_table()) {
+        let text = format!("runs = 1\nduration_s = 1.0\n{table}");
+        match Study::from_toml(&text) {
+            // What is accepted writes back to itself.
+            Ok(s) => prop_assert_eq!(&Study::from_toml(&s.to_toml()).unwrap(), &s),
+            // The base is valid: the error is about the study, by its key or its point (or
+            // by line: a key given twice).
+            Err(e) => {
+                let e = e.to_string();
+                prop_assert!(
+                    (e.starts_with("study") && e.contains(" = ")) || e.starts_with("line "),
+                    "{text}: {e}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_journal_reader_survives_any_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {

@@ -4,9 +4,10 @@
 use clap::Parser;
 use gyroalign_align::clip;
 use gyroalign_align::montecarlo::folder;
+use gyroalign_align::study::folder::StudyFolder;
 use gyroalign_align::{
-    AlignError, Campaign, CampaignFolder, LogUnits, NoiseCase, Scenario, Shard, identify_log,
-    outputs, preset, summarize,
+    AlignError, Campaign, CampaignFolder, LogUnits, NoiseCase, RunRecord, Scenario, Shard, Study,
+    identify_log, outputs, preset, summarize,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -19,8 +20,10 @@ use std::process::ExitCode;
 /// like the paper's Tables 2–5 with the paper's values beside ours, and writes
 /// summary.json, summary.csv and runs.csv into the output folder.
 #[derive(Parser, Debug)]
-#[command(name = "montecarlo", version)]
+#[command(name = "montecarlo", version, args_conflicts_with_subcommands = true)]
 struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
     /// Scenario file (TOML; unknown keys are errors). Default: the preset.
     #[arg(long, value_name = "FILE", conflicts_with = "preset")]
     config: Option<PathBuf>,
@@ -92,6 +95,54 @@ struct Cli {
     accel_unit: String,
     /// Jobs (runs of one algorithm) per database commit, rounded up to whole runs of all the
     /// algorithms, which run together: a kill loses at most that much work (default 256).
+    #[arg(long, value_name = "N", default_value_t = 256)]
+    chunk: usize,
+    /// No progress bar and no tables on the terminal.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum Command {
+    /// Run a study: a sweep over parameters, the solve for the value that just meets a
+    /// requirement, or an error budget (a scenario file with a [study] table; the README's
+    /// "Studies"). Writes study.json, study.csv and a campaign folder per point.
+    Study(StudyArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct StudyArgs {
+    /// Study file (TOML: a scenario, `extends` as usual, and one [study] table).
+    #[arg(
+        value_name = "FILE",
+        required_unless_present = "merge",
+        conflicts_with = "merge"
+    )]
+    file: Option<PathBuf>,
+    /// Runs per point, noise case and algorithm (overrides the scenario's `runs`).
+    #[arg(long, value_name = "N")]
+    runs: Option<usize>,
+    /// Seed of every point (overrides the scenario's `seed`).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Worker threads (default: every core). Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+    /// Output folder (default: montecarlo-out/study-NAME-seedSEED-runsRUNS). Rerunning the
+    /// same study there goes on where it stopped; another study needs --force.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Run only shard K of N of every point (a sweep or a budget); merge the shards'
+    /// folders afterwards with --merge.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Merge the folders of a study's finished shards into --out and finish the study.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    merge: Vec<PathBuf>,
+    /// Replace the study the output folder holds by this one.
+    #[arg(long, conflicts_with = "merge")]
+    force: bool,
+    /// Jobs per database commit (as for a campaign; default 256).
     #[arg(long, value_name = "N", default_value_t = 256)]
     chunk: usize,
     /// No progress bar and no tables on the terminal.
@@ -245,12 +296,13 @@ fn resolve_campaign(cli: &Cli) -> Result<Campaign, Fail> {
     })
 }
 
-/// Runs what is left of the folder's campaign, with a progress bar and a rate at the end.
-fn run(folder: &mut CampaignFolder, cli: &Cli) -> Result<(), Fail> {
+/// Runs what is left of the folder's campaign, with a progress bar and a rate at the end;
+/// on Ctrl-C, `resume` is the command that finishes it.
+fn run(folder: &mut CampaignFolder, chunk: usize, quiet: bool, resume: &str) -> Result<(), Fail> {
     let c = folder.campaign();
     let s = c.scenario();
     let todo = folder.todo();
-    if !cli.quiet {
+    if !quiet {
         if folder.dropped() > 0 {
             eprintln!(
                 "montecarlo: {} run records failed their checksum or were not of this campaign; their runs are done again",
@@ -272,28 +324,23 @@ fn run(folder: &mut CampaignFolder, cli: &Cli) -> Result<(), Fail> {
         );
     }
     let steps = todo as f64 * c.steps() as f64;
-    let pb = progress_bar(todo, cli.quiet);
+    let pb = progress_bar(todo, quiet);
     let start = std::time::Instant::now();
     let interrupted = || INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst);
-    match folder.run(cli.chunk, &|n| pb.inc(n), &interrupted) {
+    match folder.run(chunk, &|n| pb.inc(n), &interrupted) {
         Err(AlignError::Interrupted { kept, total }) => {
             pb.abandon();
-            let exe = std::env::args()
-                .next()
-                .unwrap_or_else(|| "montecarlo".into());
             let dir = folder.dir().display();
             return Err(Fail(
                 130,
-                format!(
-                    "interrupted: {kept} of {total} runs are kept in {dir}; finish the campaign with: {exe} --resume --out {dir}"
-                ),
+                format!("interrupted: {kept} of {total} runs are kept in {dir}; {resume}"),
             ));
         }
         other => other?,
     }
     pb.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    if !cli.quiet {
+    if !quiet && todo > 0 {
         eprintln!(
             "montecarlo: {todo} runs in {secs:.1} s ({:.3e} run-steps/s on {} threads)",
             steps / secs.max(1e-9),
@@ -371,11 +418,126 @@ fn open_folder(cli: &Cli) -> Result<CampaignFolder, Fail> {
     })
 }
 
-fn main_inner(cli: Cli) -> Result<(), Fail> {
-    if cli.chunk == 0 {
+/// The study asked for, in its folder: the file's study (with `--runs`, `--seed`) started or
+/// resumed in `--out`, or the `--merge`d shards.
+fn open_study(args: &StudyArgs) -> Result<StudyFolder, Fail> {
+    let folder_error = |e: AlignError| match e {
+        AlignError::Folder(m) => bad(format!(
+            "--out = {m}: choose another --out, or --force to replace it"
+        )),
+        AlignError::InvalidParameter { ref field, .. } if field == "shard" => bad(format!("--{e}")),
+        other => other.into(),
+    };
+    let Some(path) = &args.file else {
+        let out = args
+            .out
+            .clone()
+            .ok_or_else(|| bad("--merge needs --out DIR: the folder of the merged study"))?;
+        prepare_out(&out)?;
+        return StudyFolder::merge(&out, &args.merge).map_err(|e| {
+            let Fail(code, m) = Fail::from(e);
+            Fail(code.max(2), format!("--merge: {m}"))
+        });
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("FILE = {}: cannot read: {e}", path.display())))?;
+    let named = |e: AlignError| bad(format!("{}: {e}", path.display()));
+    let (mut base, table) = Study::parse(&text).map_err(named)?;
+    if let Some(r) = args.runs {
+        base.runs = r;
+    }
+    if let Some(seed) = args.seed {
+        base.seed = seed;
+    }
+    let study = Study::new(base, table).map_err(named)?;
+    let shard: Option<Shard> = (args.shard.as_deref())
+        .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
+        .transpose()?;
+    let b = study.base();
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("montecarlo-out").join(format!(
+            "study-{}-{}-seed{}-runs{}",
+            b.name,
+            study.kind(),
+            b.seed,
+            b.runs
+        ))
+    });
+    prepare_out(&out)?;
+    StudyFolder::open(&out, study, shard, args.force).map_err(folder_error)
+}
+
+/// `montecarlo study`: each point's campaign in its folder, then the study's files and
+/// tables (a shard: its points' shards, and how to merge).
+fn study(args: &StudyArgs) -> Result<(), Fail> {
+    setup(args.chunk, args.threads)?;
+    on_ctrl_c();
+    let folder = open_study(args)?;
+    let dir = folder.dir().display().to_string();
+    let resume = match &args.file {
+        Some(f) => format!(
+            "finish the study with: {} study {} --out {dir}",
+            program(),
+            f.display()
+        ),
+        None => "run the same --merge again to finish it".to_string(),
+    };
+    // A point's failure as the CLI reports it (the study only learns that it stopped).
+    let mut failure: Option<Fail> = None;
+    let mut point = |i: usize, name: &str, c: &Campaign| -> Result<Vec<RunRecord>, AlignError> {
+        let mut f = folder.point(i, c)?;
+        if !args.quiet && f.todo() > 0 {
+            eprintln!("montecarlo: study point {i}: {name}");
+        }
+        if let Err(fail) = run(&mut f, args.chunk, args.quiet, &resume) {
+            failure = Some(fail);
+            return Err(AlignError::Folder(String::new()));
+        }
+        f.finish(&outputs(c, f.records(), f.shard().is_none()))?;
+        Ok(f.records().to_vec())
+    };
+    if let Some(k) = folder.shard() {
+        let campaigns = folder.study().campaigns()?.unwrap_or_default();
+        for (i, (name, c)) in campaigns.iter().enumerate() {
+            if let Err(e) = point(i, name, c) {
+                return Err(failure.take().unwrap_or_else(|| e.into()));
+            }
+        }
+        if !args.quiet {
+            println!(
+                "study shard {k} done ({} points) in {dir}; merge all shards with: {} study --merge DIR... --out DIR",
+                campaigns.len(),
+                program()
+            );
+        }
+        return Ok(());
+    }
+    let result = folder.study().run(&mut point);
+    let result = match (result, failure) {
+        (_, Some(fail)) => return Err(fail),
+        (r, None) => r?,
+    };
+    folder.finish(&result)?;
+    if !args.quiet {
+        println!("{}", result.tables());
+        println!("results in {dir}");
+    }
+    Ok(())
+}
+
+/// The program's name as it was called.
+fn program() -> String {
+    std::env::args()
+        .next()
+        .unwrap_or_else(|| "montecarlo".into())
+}
+
+/// `--chunk` and `--threads` checked; the global pool sized.
+fn setup(chunk: usize, threads: Option<usize>) -> Result<(), Fail> {
+    if chunk == 0 {
         return Err(bad("--chunk = 0: must be >= 1"));
     }
-    if let Some(t) = cli.threads {
+    if let Some(t) = threads {
         // More threads than this only add overhead (and a huge count never starts).
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let max = 64 * cores;
@@ -389,6 +551,14 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
             .build_global()
             .map_err(|e| Fail(1, format!("cannot start {t} threads: {e}")))?;
     }
+    Ok(())
+}
+
+fn main_inner(cli: Cli) -> Result<(), Fail> {
+    if let Some(Command::Study(args)) = &cli.command {
+        return study(args);
+    }
+    setup(cli.chunk, cli.threads)?;
     if !cli.merge.is_empty() {
         return merge(&cli);
     }
@@ -398,7 +568,12 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
     }
     on_ctrl_c();
     let mut folder = open_folder(&cli)?;
-    run(&mut folder, &cli)?;
+    let exe = program();
+    let resume = format!(
+        "finish the campaign with: {exe} --resume --out {}",
+        folder.dir().display()
+    );
+    run(&mut folder, cli.chunk, cli.quiet, &resume)?;
     finish(&folder, cli.quiet)
 }
 

@@ -238,17 +238,34 @@ impl Scenario {
     /// parser with their line. Values are range-checked once, as the scenario becomes a
     /// [`crate::Campaign`].
     pub fn from_toml(text: &str) -> Result<Self> {
+        match Self::from_toml_within(text, 0)? {
+            (s, None) => Ok(s),
+            (_, Some(_)) => Err(AlignError::Config(
+                "study: this file is a study (it has a [study] table): run it with `montecarlo study FILE` or pyalign.study(text)".into(),
+            )),
+        }
+    }
+
+    /// A study file: its base scenario (the file without its `[study]` table, read as
+    /// [`Self::from_toml`] reads a scenario) and that table, if it has one.
+    pub(crate) fn from_study_toml(text: &str) -> Result<(Self, Option<toml::Table>)> {
         Self::from_toml_within(text, 0)
     }
 
-    /// [`Self::from_toml`] `depth` bases deep (a chain of `extends` stops at 8).
-    fn from_toml_within(text: &str, depth: usize) -> Result<Self> {
+    /// [`Self::from_study_toml`] `depth` bases deep (a chain of `extends` stops at 8; a base
+    /// must be a scenario, not a study).
+    fn from_toml_within(text: &str, depth: usize) -> Result<(Self, Option<toml::Table>)> {
         // Typed first, against the text: type errors and unknown keys with line and path.
-        let de = toml::Deserializer::parse(text).map_err(|e| config_error(text, &e, ""))?;
-        let typed: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut doc = toml::de::DeTable::parse(text).map_err(|e| config_error(text, &e, ""))?;
+        // (Keys compare by their text only, not their span.)
+        let study_key = toml::Spanned::new(0..0, std::borrow::Cow::Borrowed("study"));
+        doc.get_mut().remove(&study_key);
+        let typed: Scenario = serde_path_to_error::deserialize(toml::de::Deserializer::from(doc))
+            .map_err(|e| {
             let path = e.path().to_string();
             config_error(text, e.inner(), &path)
         })?;
+
         let base = match typed.extends.as_deref() {
             None => paper(),
             Some(_) if depth >= 8 => {
@@ -270,20 +287,39 @@ impl Scenario {
                         ),
                     )
                 })?;
-                Self::from_toml_within(&base_text, depth + 1)
-                    .map_err(|e| AlignError::Config(format!("extends = {path:?}: {e}")))?
+                match Self::from_toml_within(&base_text, depth + 1) {
+                    Ok((base, None)) => base,
+                    Ok((_, Some(_))) => Err(AlignError::invalid(
+                        "extends",
+                        format!("{path:?}"),
+                        "is a study (it has a [study] table); a base must be a scenario",
+                    ))?,
+                    Err(e) => Err(AlignError::Config(format!("extends = {path:?}: {e}")))?,
+                }
             }
         };
         // Then key by key over the base: a table the file gives in part keeps the base's
         // other keys (arrays, such as noise_cases and algorithms, are replaced whole).
-        let over: toml::Table = toml::from_str(text).map_err(|e| config_error(text, &e, ""))?;
+        let mut over: toml::Table = toml::from_str(text).map_err(|e| config_error(text, &e, ""))?;
+        let study = match over.remove("study") {
+            None => None,
+            Some(toml::Value::Table(t)) => Some(t),
+            Some(other) => Err(AlignError::invalid(
+                "study",
+                crate::error::clip(&other.to_string(), 80),
+                "must be a table ([study] with kind = \"sweep\", \"solve\" or \"budget\")",
+            ))?,
+        };
         let mut merged: toml::Table =
             toml::from_str(&base.to_toml()).expect("a scenario's TOML reads back");
         deep_merge(&mut merged, over);
         merged.remove("extends");
-        toml::Value::Table(merged)
+        let scenario = toml::Value::Table(merged)
             .try_into()
-            .map_err(|e: toml::de::Error| AlignError::Config(crate::error::clip(e.message(), 400)))
+            .map_err(|e: toml::de::Error| {
+                AlignError::Config(crate::error::clip(e.message(), 400))
+            })?;
+        Ok((scenario, study))
     }
 
     /// The scenario as TOML (what `--print-preset` prints; reads back to the same

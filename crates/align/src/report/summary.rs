@@ -67,7 +67,7 @@ pub struct Stats {
 
 /// The `p`-quantile of the ascending, non-empty `s` by linear interpolation between order
 /// statistics (Hyndman & Fan type 7).
-fn quantile(s: &[f64], p: f64) -> f64 {
+pub(crate) fn quantile(s: &[f64], p: f64) -> f64 {
     let n = s.len();
     let h = (n as f64 - 1.0) * p;
     let (lo, frac) = (h.floor() as usize, h - h.floor());
@@ -380,9 +380,15 @@ impl Summary {
         serde_json::to_string_pretty(self).expect("a summary always serialises") + "\n"
     }
 
-    /// One row per case, algorithm and channel.
+    /// One row per case, algorithm and channel ([`SUMMARY_COLUMNS`]).
     pub fn to_csv(&self) -> String {
-        let rows = self.groups.iter().flat_map(|g| {
+        csv_table(&SUMMARY_COLUMNS, self.csv_rows())
+    }
+
+    /// The rows of [`Self::to_csv`]: one per case, algorithm and channel, in
+    /// [`SUMMARY_COLUMNS`] order.
+    pub fn csv_rows(&self) -> impl Iterator<Item = Vec<String>> + '_ {
+        self.groups.iter().flat_map(|g| {
             g.channels.iter().map(move |c| {
                 let (st, fe) = (&c.settle_time, &c.final_error);
                 let mut row = vec![
@@ -435,8 +441,7 @@ impl Summary {
                 }
                 row
             })
-        });
-        csv_table(&SUMMARY_COLUMNS, rows)
+        })
     }
 
     /// The paper's Tables 2–5 (for two_stage and optimization) and the same tables for
