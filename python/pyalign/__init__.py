@@ -13,6 +13,9 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`identify_from_rate`, :func:`slope_readoff`.
 * Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
   :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
+* Studies: :func:`study` runs a study file (a scenario plus a ``[study]`` table: a sweep,
+  a requirement solve, an error budget) → :class:`StudyResult` (tidy columns,
+  ``to_pandas()``); :func:`pyalign.plot.sweep` and :func:`pyalign.plot.budget` draw them.
 * Shards of a campaign: :func:`run_shard` (a range of jobs → bytes, to run anywhere),
   :func:`merge_shards` (every shard → exactly :func:`montecarlo`'s result),
   :func:`shard_range` (the CLI's ``--shard k/n`` ranges); :mod:`pyalign.distributed` runs
@@ -22,7 +25,7 @@ Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). An argument o
 wrong type raises ``TypeError``, a bad value ``ValueError``, both naming the parameter; a
 request that would not fit in the memory available raises ``MemoryError`` before it
 allocates; domain failures (gimbal lock) raise :class:`AlignmentError`. :func:`simulate`,
-:func:`montecarlo`, :func:`run_shard` and :func:`merge_shards` stop on Ctrl-C
+:func:`montecarlo`, :func:`study`, :func:`run_shard` and :func:`merge_shards` stop on Ctrl-C
 (``KeyboardInterrupt``). Plots of the paper's figures are in :mod:`pyalign.plot`
 (needs matplotlib); ``python -m pyalign.figures OUTDIR`` renders them all.
 """
@@ -58,6 +61,7 @@ from ._pyalign import (
     tdev,
     welch,
 )
+from .studies import StudyResult, study
 
 __all__ = [
     "ARCMIN_PER_RAD",
@@ -87,6 +91,7 @@ __all__ = [
     "shard_range",
     "simulate",
     "slope_readoff",
+    "study",
     "tdev",
     "welch",
 ]

@@ -372,6 +372,16 @@ def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, A
     """A whole campaign → {"summary", "tables", "runs", "traces"}; Ctrl-C stops it; a result
     beyond the memory available raises MemoryError before it starts."""
 
+def study(
+    config: str,
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """A study file's text (a scenario and a [study] table) run in memory → {"kind",
+    "parameters", "requirement", "solution", "points", "budget", "result", "tables"};
+    Ctrl-C stops it."""
+
 def run_shard(scenario: Scenario, start: int, stop: int, threads: Optional[int] = None) -> bytes:
     """Jobs start..stop of the campaign → a shard (bytes: JSON lines, picklable); Ctrl-C stops
     it; a shard beyond the memory available raises MemoryError before it starts."""

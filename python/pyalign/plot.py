@@ -5,7 +5,9 @@
 * :func:`alignment` — pitch, roll and heading errors of one run against time with the
   ±tolerance band (paper Figs. 8–9; :func:`paper_alignment` computes the noiseless runs);
 * :func:`allan` — Allan deviations with their confidence intervals and slope guides;
-* :func:`montecarlo_histograms` — settle times and final errors of a campaign.
+* :func:`montecarlo_histograms` — settle times and final errors of a campaign;
+* :func:`sweep` — a study's statistic against its parameter, with its 95 % interval band
+  and the requirement line; :func:`budget` — an error budget's sorted bars.
 
 Every function takes data (or computes it through the pyalign API from a seed) and an
 optional matplotlib ``Axes`` (``ax``) or ``Figure`` (``fig``) to draw into, and returns the
@@ -29,11 +31,13 @@ __all__ = [
     "PLOT_COLORS",
     "alignment",
     "allan",
+    "budget",
     "montecarlo_histograms",
     "noises_psd",
     "noises_time",
     "paper_alignment",
     "paper_noises",
+    "sweep",
 ]
 
 #: The five noises, top to bottom as in the paper's Fig. 3, with the PSD exponent α of
@@ -416,4 +420,135 @@ def montecarlo_histograms(
     if groups:
         axes[0, 0].legend(fontsize=7)
     fig.suptitle("Monte Carlo: settle time and final error per channel")
+    return fig
+
+
+def _interval_columns(statistic: str) -> Tuple[str, str]:
+    """The columns of ``statistic``'s 95 % interval in study.csv (summary.csv's naming:
+    ``final_rms_arcmin`` → ``final_rms_lo_arcmin``, ``within_tolerance`` →
+    ``within_tolerance_lo``)."""
+    if statistic == "requirement_value":
+        return "requirement_lo", "requirement_hi"
+    for unit in ("_arcmin", "_s"):
+        if statistic.endswith(unit):
+            stem = statistic[: -len(unit)]
+            return f"{stem}_lo{unit}", f"{stem}_hi{unit}"
+    return f"{statistic}_lo", f"{statistic}_hi"
+
+
+def _study_points(result: Mapping[str, Any]) -> Mapping[str, Any]:
+    try:
+        points = result["points"]
+        points["point"]
+        return points
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"result: must be what pyalign.study returns ({e!r} missing)") from e
+
+
+def sweep(
+    result: Mapping[str, Any],
+    statistic: Optional[str] = None,
+    *,
+    channel: Optional[str] = None,
+    parameter: Optional[str] = None,
+    ax: Optional[Axes] = None,
+) -> Figure:
+    """A sweep's or a solve's statistic against its parameter: one line per noise case and
+    algorithm, its 95 % interval as a band, the requirement's threshold as a line (and a
+    solve's answer with its interval as a vertical line and span).
+
+    result: what :func:`pyalign.study` returns. statistic: a column of study.csv that has
+    an interval (default: the requirement's value where the study has one, else
+    ``final_rms_arcmin``); channel: default the requirement's, else heading; parameter: the
+    x axis (default the first). The x axis is logarithmic where the values span more than
+    a factor of 20 and are all positive.
+    """
+    points = _study_points(result)
+    params = list(result.get("parameters") or [])
+    if not params:
+        raise ValueError("result: a budget has no parameter to plot against; use plot.budget")
+    parameter = parameter or params[0]
+    if parameter not in params:
+        raise ValueError(f"parameter = {parameter!r}: must be one of {params}")
+    req = result.get("requirement")
+    statistic = statistic or ("requirement_value" if req else "final_rms_arcmin")
+    channel = channel or (req["channel"] if req else "heading")
+    lo_col, hi_col = _interval_columns(statistic)
+    for col in (statistic, lo_col, hi_col):
+        if col not in points:
+            raise ValueError(f"statistic = {statistic!r}: study.csv has no column {col!r}")
+    if channel not in CHANNELS:
+        raise ValueError(f"channel = {channel!r}: must be one of {CHANNELS}")
+    fig, ax = _axes(ax, (7.0, 4.5))
+    on = np.asarray(points["channel"]) == channel
+    x_all = np.asarray(points[parameter], dtype=float)
+    groups = list(dict.fromkeys(zip(np.asarray(points["case"])[on], np.asarray(points["algorithm"])[on])))
+    for g, (c, a) in enumerate(groups):
+        sel = on & (np.asarray(points["case"]) == c) & (np.asarray(points["algorithm"]) == a)
+        order = np.argsort(x_all[sel], kind="stable")
+        x = x_all[sel][order]
+        y = np.asarray(points[statistic], dtype=float)[sel][order]
+        lo = np.asarray(points[lo_col], dtype=float)[sel][order]
+        hi = np.asarray(points[hi_col], dtype=float)[sel][order]
+        color = f"C{g % 10}"
+        ax.plot(x, y, "o-", color=color, ms=3, label=f"{c} / {a}")
+        ax.fill_between(x, lo, hi, color=color, alpha=0.2, linewidth=0)
+    if req and statistic == "requirement_value":
+        sense = "at least" if req["at_least"] else "at most"
+        ax.axhline(req["threshold"], color="k", ls="--", lw=1, label=f"requirement: {sense} {req['threshold']:g}")
+    sol = result.get("solution")
+    if sol:
+        ax.axvline(sol["value"], color="k", lw=1, label=f"solution {sol['value']:.4g}")
+        ax.axvspan(sol["ci"][0], sol["ci"][1], color="k", alpha=0.1, label="its 95 % interval")
+    finite = x_all[np.isfinite(x_all)]
+    if finite.size and finite.min() > 0 and finite.max() / finite.min() > 20:
+        ax.set_xscale("log")
+    ax.set_xlabel(parameter)
+    what = f"{req['channel']} {req['statistic']}" if statistic == "requirement_value" and req else statistic
+    ax.set_ylabel(f"{what} ({channel})" if statistic != "requirement_value" else what)
+    ax.set_title(f"{result.get('kind', 'study')}: {what} against {parameter.split('.')[-1]}, 95 % bands")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def budget(
+    result: Mapping[str, Any],
+    *,
+    algorithm: Optional[str] = None,
+    channel: str = "heading",
+    ax: Optional[Axes] = None,
+) -> Figure:
+    """An error budget's sources as sorted horizontal bars: each source's final-error RMS
+    alone [arcmin], labelled with its share of the variance, for one algorithm (default the
+    first) and channel; the root-sum-square and the all-sources RMS in the title.
+
+    result: what :func:`pyalign.study` returns for a ``kind = "budget"`` study.
+    """
+    rows = result.get("budget") if isinstance(result, Mapping) else None
+    if not rows or "source" not in rows:
+        raise ValueError("result: must be what pyalign.study returns for a budget study")
+    algs = list(dict.fromkeys(np.asarray(rows["algorithm"]).tolist()))
+    algorithm = algorithm or algs[0]
+    if algorithm not in algs:
+        raise ValueError(f"algorithm = {algorithm!r}: must be one of {algs}")
+    if channel not in CHANNELS:
+        raise ValueError(f"channel = {channel!r}: must be one of {CHANNELS}")
+    sel = (np.asarray(rows["algorithm"]) == algorithm) & (np.asarray(rows["channel"]) == channel)
+    src = np.asarray(rows["source"])[sel]
+    rms = np.asarray(rows["rms_arcmin"], dtype=float)[sel]
+    share = np.asarray(rows["share"], dtype=float)[sel]
+    fig, ax = _axes(ax, (7.0, 0.6 + 0.3 * max(len(src), 1)))
+    y = np.arange(len(src))[::-1]
+    ax.barh(y, rms, color="C0")
+    ax.set_yticks(y, list(src))
+    for yi, r, sh in zip(y, rms, share):
+        ax.annotate(f" {100 * sh:.1f} %", (r, yi), va="center", fontsize=7)
+    ax.set_xlabel(f"{channel} final-error RMS of the source alone [arcmin]")
+    if len(rms):
+        all_rms = float(np.asarray(rows["all_rms_arcmin"], dtype=float)[sel][0])
+        rss = float(np.asarray(rows["rss_arcmin"], dtype=float)[sel][0])
+        ax.set_title(f"error budget, {algorithm}, {channel}: parts' RSS {rss:.3g}′, all sources {all_rms:.3g}′")
+        ax.set_xlim(0, 1.2 * max(rms.max(), 1e-300))
+    ax.grid(True, axis="x", alpha=0.3)
     return fig

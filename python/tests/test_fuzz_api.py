@@ -204,6 +204,9 @@ TRAJECTORY = pyalign.simulate(TINY, "white", "analytic", every=10)
 FIT = pyalign.identify(CURVE)
 TOML_FILE = pathlib.Path(tempfile.mkdtemp(prefix="pyalign-fuzz-")) / "tiny.toml"
 TOML_FILE.write_text(TINY.to_toml())
+TINY_STUDY = TINY.to_toml() + (
+    '\n[study]\nkind = "sweep"\nparameters = { "plant.site.latitude_deg" = [30, 50] }\n'
+)
 
 
 @dataclass
@@ -305,6 +308,12 @@ TARGETS: Dict[str, Target] = {
     ),
     "merge_shards": Target(pyalign.merge_shards, {"scenario": TINY, "shards": [SHARD]}),
     "shard_range": Target(pyalign.shard_range, {"jobs": 100, "k": 1, "n": 3}),
+    "study": Target(
+        pyalign.study,
+        {"config": TINY_STUDY, "runs": 1, "seed": 1, "threads": 1},
+        extra=(OSError,),
+        examples=30,
+    ),
 }
 
 # Public names that are not callables to fuzz: constants, and classes whose instances only

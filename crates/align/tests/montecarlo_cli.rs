@@ -286,6 +286,11 @@ fn bad_input_exits_2_naming_field_value_and_range() {
     let write = |name: &str, text: &str| file_in(d.path(), name, text);
     let out = d.path().join("out");
     let out = out.to_str().unwrap();
+    // A seed beyond a TOML integer could not be kept in the folder's scenario.
+    rejected(
+        &["--seed", "9223372036854775808", "--out", out],
+        &["--seed = 9223372036854775808: must be in 0..=9223372036854775807"],
+    );
     let malformed = write("malformed.toml", "runs = [1,");
     rejected(
         &["--config", &malformed, "--out", out],

@@ -10,7 +10,7 @@
 //! `args`); a request that would not fit in the memory available, `MemoryError` before
 //! anything is allocated (`memory`); domain failures (gimbal lock) raise
 //! `pyalign.AlignmentError`. No call raises pyo3's `PanicException` (python/tests/
-//! test_fuzz_api.py). The long calls — simulate, montecarlo, run_shard, merge_shards — stop
+//! test_fuzz_api.py). The long calls — simulate, montecarlo, study, run_shard, merge_shards — stop
 //! on Ctrl-C with `KeyboardInterrupt`. The Python package (`python/pyalign`) re-exports
 //! everything and adds plotting; its `_pyalign.pyi` stubs are checked against this module
 //! by `python -m mypy.stubtest pyalign._pyalign`.
@@ -23,6 +23,7 @@ mod noise;
 mod numpy_init;
 mod shard;
 mod sim;
+mod study;
 
 /// Native core of pyalign: noise generation, Allan deviations, PSD, identification,
 /// alignment runs, Monte Carlo campaigns and their shards (see the pyalign package for the documented
@@ -48,6 +49,9 @@ mod _pyalign {
 
     #[pymodule_export]
     use crate::shard::{merge_shards, run_shard, shard_range};
+
+    #[pymodule_export]
+    use crate::study::study;
 
     /// Names of the built-in scenarios (Scenario.preset).
     #[pymodule_export]

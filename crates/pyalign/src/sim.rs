@@ -71,13 +71,14 @@ fn is_memory_refusal(e: &AlignError, s: &scenario::Scenario) -> bool {
         && available_memory().is_some_and(|have| memory_estimate(s) > have)
 }
 
-fn u64_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
+/// A seed: an int in `[0, 2**63)` (what a scenario's TOML can hold).
+pub(crate) fn seed_arg(obj: &Bound<'_, PyAny>, name: &str) -> Result<u64> {
     let v = args::int_arg(
         obj,
         name,
         0,
-        u64::MAX as i128,
-        "must be an int in [0, 2**64)",
+        gyroalign_align::MAX_SEED as i128,
+        "must be an int in [0, 2**63)",
     )?;
     // In range by the check above.
     Ok(v as u64)
@@ -182,7 +183,7 @@ impl Scenario {
             s.name = args::text(n, "name")?;
         }
         if let Some(v) = seed {
-            s.seed = u64_arg(v, "seed")?;
+            s.seed = seed_arg(v, "seed")?;
         }
         let allowed_runs = format!("must be an int in [1, {MAX_RUNS}]");
         if let Some(v) = runs {

@@ -286,8 +286,8 @@ fn resolve_campaign(cli: &Cli) -> Result<Campaign, Fail> {
         s.seed = seed;
     }
     Campaign::new(s).map_err(|e| {
-        let runs_flag = cli.runs.is_some()
-            && matches!(&e, AlignError::InvalidParameter { field, .. } if field == "runs");
+        let runs_flag = matches!(&e, AlignError::InvalidParameter { field, .. }
+            if (field == "runs" && cli.runs.is_some()) || (field == "seed" && cli.seed.is_some()));
         bad(if runs_flag {
             format!("--{e}")
         } else {

@@ -84,6 +84,10 @@ impl Default for Scenario {
 /// Largest number of runs per group accepted (the job index must fit comfortably).
 pub const MAX_RUNS: usize = 1 << 32;
 
+/// Largest seed accepted: a TOML integer is a signed 64-bit one, and a scenario must read
+/// back from its TOML (a campaign folder keeps it so).
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
 /// Largest number of plant steps per run accepted (10⁸: 11.6 days at 100 Hz).
 pub const MAX_STEPS: usize = 100_000_000;
 
@@ -410,6 +414,13 @@ impl Scenario {
                 "name",
                 format!("{:?}", self.name),
                 "must be non-empty and contain no path separator",
+            ));
+        }
+        if self.seed > MAX_SEED {
+            return Err(AlignError::invalid(
+                "seed",
+                self.seed,
+                format!("must be in 0..={MAX_SEED} (a TOML integer is signed 64-bit)"),
             ));
         }
         if self.runs == 0 || self.runs > MAX_RUNS {
