@@ -49,6 +49,7 @@ __all__ = [
     "run_shard",
     "shard_range",
     "simulate",
+    "study",
     "PRESETS",
     "TRACE_EVERY",
     "ARCMIN_PER_RAD",
