@@ -1,4 +1,4 @@
-//! Contract: a bad study spec is refused before any run, naming its key (`study.…`, the
+//! Contract: the README's studies are valid; a bad study spec is refused before any run, naming its key (`study.…`, the
 //! path, the point), the value and what is allowed — an unknown path, a path into a list
 //! without `*`, a path into the plant's noise that the noise cases replace, a range with
 //! lo ≥ hi, values that are no list, an unknown statistic, a point whose values make the
@@ -67,7 +67,7 @@ const BAD: &[(&str, &str)] = &[
     ),
     (
         "kind = \"sweep\"\nparameters = { \"plant.site.latitude_deg\" = [10] }\nrequirement = { channel = \"heading\", statistic = \"p99\", at_most = 1 }",
-        "study.requirement.statistic = \"p99\": must be share_within, rms, p95_abs or settle_p95",
+        "study.requirement.statistic = \"p99\": must be share_within, rms, p95_abs, settle_p95 or steady_std",
     ),
     (
         "kind = \"sweep\"\nparameters = { \"plant.site.latitude_deg\" = [10] }\nrequirement = { channel = \"heading\", statistic = \"rms\" }",
@@ -147,4 +147,20 @@ fn a_study_reads_back_from_its_own_toml() {
     .unwrap();
     let back = Study::from_toml(&s.to_toml()).unwrap();
     assert_eq!(back, s);
+}
+
+#[test]
+fn the_readme_studies_are_valid() {
+    let readme = include_str!("../../../README.md");
+    let studies: Vec<&str> = readme
+        .split("```toml\n")
+        .skip(1)
+        .filter_map(|b| b.split("```").next())
+        .filter(|b| b.contains("[study]"))
+        .collect();
+    let kinds: Vec<&str> = studies
+        .iter()
+        .map(|text| Study::from_toml(text).unwrap_or_else(|e| panic!("{text}: {e}")).kind())
+        .collect();
+    assert_eq!(kinds, ["sweep", "solve", "budget"]);
 }

@@ -19,7 +19,7 @@ pub mod solve;
 pub mod spec;
 
 use crate::report::intervals;
-use crate::report::summary::{GroupSummary, quantile};
+use crate::report::summary::{GroupSummary, Stats, quantile};
 use crate::{AlignError, Campaign, Result, RunRecord, Scenario, summarize};
 pub use result::{Estimate, GroupEstimate, PointResult, Solution, StudyResult};
 pub use spec::{Plan, Requirement, Statistic};
@@ -347,7 +347,8 @@ fn point_name(values: &[(&str, f64)]) -> String {
 }
 
 /// The requirement's statistic for each group of a point (`groups` in the campaign's
-/// order: cases outer, algorithms inner).
+/// order: cases outer, algorithms inner; group `gi` is case `gi / A`, algorithm `gi % A`
+/// of the `A` algorithms).
 fn group_estimates(
     r: &Requirement,
     c: &Campaign,
@@ -360,6 +361,10 @@ fn group_estimates(
         .enumerate()
         .map(|(gi, g)| {
             let ch = &g.channels[r.channel];
+            let (case, alg) = (gi / algs, gi % algs);
+            let runs = recs
+                .iter()
+                .filter(move |x| x.case == case && x.algorithm == alg);
             let estimate = match r.statistic {
                 Statistic::ShareWithin => Estimate {
                     value: ch.within_tolerance,
@@ -374,10 +379,7 @@ fn group_estimates(
                     ci: ch.p95_abs_ci,
                 },
                 Statistic::SettleP95 => {
-                    let (case, alg) = (gi / algs, gi % algs);
-                    let mut t: Vec<f64> = recs
-                        .iter()
-                        .filter(|x| x.case == case && x.algorithm == alg)
+                    let mut t: Vec<f64> = runs
                         .map(|x| {
                             x.metrics
                                 .and_then(|m| m.channels[r.channel].settle_time)
@@ -387,6 +389,7 @@ fn group_estimates(
                     t.sort_by(f64::total_cmp);
                     settle_p95(&t)
                 }
+                Statistic::SteadyStd => steady_std(ch.steady_std, runs, r.channel),
             };
             GroupEstimate {
                 case: g.case.clone(),
@@ -396,6 +399,29 @@ fn group_estimates(
             }
         })
         .collect()
+}
+
+/// The steady-state std of a group: `value` the channel summary's `steady_std` (the mean
+/// over the settled runs of each run's within-run std after settling, arcmin), `∞` if no
+/// run settled; its interval the Student-t 95 % interval of the mean of those per-run
+/// stds (none with fewer than two settled runs).
+fn steady_std<'a>(
+    value: Option<f64>,
+    runs: impl Iterator<Item = &'a RunRecord>,
+    channel: usize,
+) -> Estimate {
+    let stds: Vec<f64> = runs
+        .filter_map(|x| x.metrics.and_then(|m| m.channels[channel].steady))
+        .map(|s| s.std)
+        .collect();
+    let st = Stats::of(&stds);
+    Estimate {
+        value: value.unwrap_or(f64::INFINITY),
+        ci: st
+            .mean
+            .zip(st.std)
+            .and_then(|(m, sd)| intervals::mean_t(m, sd, st.n)),
+    }
 }
 
 /// The 95th percentile of ascending settle times, `∞` for a run that never settled (then

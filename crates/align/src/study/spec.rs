@@ -19,10 +19,20 @@ pub enum Statistic {
     /// 95th percentile of the settle time over all runs, a run that never settled counting
     /// as infinitely late \[s\].
     SettleP95,
+    /// Mean over the settled runs of each run's standard deviation of the error after
+    /// settling, in the steady-state window (the last third of the run) \[arcmin\]: the
+    /// paper's Tables 3 and 5; infinite if no run settled.
+    SteadyStd,
 }
 
 impl Statistic {
-    const NAMES: [&'static str; 4] = ["share_within", "rms", "p95_abs", "settle_p95"];
+    const NAMES: [&'static str; 5] = [
+        "share_within",
+        "rms",
+        "p95_abs",
+        "settle_p95",
+        "steady_std",
+    ];
 
     /// Its name in the files.
     pub fn name(self) -> &'static str {
@@ -279,18 +289,19 @@ fn channel_and_statistic(t: &Table, at: &str) -> Result<(usize, Statistic)> {
     let st = required(
         string(t, "statistic", at)?,
         &format!("{at}.statistic"),
-        "must be given: share_within, rms, p95_abs or settle_p95",
+        "must be given: share_within, rms, p95_abs, settle_p95 or steady_std",
     )?;
     let statistic = match st {
         "share_within" => Statistic::ShareWithin,
         "rms" => Statistic::Rms,
         "p95_abs" => Statistic::P95Abs,
         "settle_p95" => Statistic::SettleP95,
+        "steady_std" => Statistic::SteadyStd,
         other => {
             return Err(AlignError::invalid(
                 format!("{at}.statistic"),
                 format!("{other:?}"),
-                "must be share_within, rms, p95_abs or settle_p95",
+                "must be share_within, rms, p95_abs, settle_p95 or steady_std",
             ));
         }
     };
