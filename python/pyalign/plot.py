@@ -499,14 +499,15 @@ def sweep(
     sol = result.get("solution")
     if sol:
         ax.axvline(sol["value"], color="k", lw=1, label=f"solution {sol['value']:.4g}")
-        ax.axvspan(sol["ci"][0], sol["ci"][1], color="k", alpha=0.1, label="its 95 % interval")
+        cut = " (cut by the range)" if sol.get("ci_reaches_range_end") else ""
+        ax.axvspan(sol["ci"][0], sol["ci"][1], color="k", alpha=0.1, label=f"its 95 % interval{cut}")
     finite = x_all[np.isfinite(x_all)]
     if finite.size and finite.min() > 0 and finite.max() / finite.min() > 20:
         ax.set_xscale("log")
     ax.set_xlabel(parameter)
     what = f"{req['channel']} {req['statistic']}" if statistic == "requirement_value" and req else statistic
     ax.set_ylabel(f"{what} ({channel})" if statistic != "requirement_value" else what)
-    ax.set_title(f"{result.get('kind', 'study')}: {what} against {parameter.split('.')[-1]}, 95 % bands")
+    ax.set_title(f"{result.get('kind', 'study')}: {what} vs {parameter.split('.')[-1]} (95 % bands)", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return fig

@@ -18,8 +18,8 @@ turn_on_bias_sigma_deg_per_h = 0.01
 turn_on_bias_sigma_ug = 20.0
 [[noise_cases]]
 name = "white"
-gyro = { arw_deg_per_sqrt_h = 0.0007 }
-accel = { vrw_m_per_s_per_sqrt_h = 0.05 }
+gyro = { arw_deg_per_sqrt_h = 0.00135 }
+accel = { vrw_m_per_s_per_sqrt_h = 0.09 }
 [[algorithms]]
 [algorithms.analytic]
 
@@ -70,8 +70,9 @@ fn in_a_linear_regime_the_parts_add_up_to_the_whole() {
         );
     }
     // Heading: the two gyro terms (ψ = −ε_E/(Ω cos L): 0.01 °/h → 3.7′ at 52°, and ARW
-    // 0.0007 °/√h over the 20 s window → 3.5′); pitch and roll: the accelerometer's (b/g:
-    // 20 µg → 0.069′, and VRW 0.05 m/s/√h → 0.068′), each about half the variance.
+    // 0.00135 °/√h over the ~74 s the tracking has averaged at its last solve → 3.8′);
+    // pitch and roll: the accelerometer's (b/g: 20 µg → 0.069′, VRW 0.09 m/s/√h → 0.066′),
+    // each about half the variance.
     for (ch, sensor) in [
         ("pitch", "accel."),
         ("roll", "accel."),

@@ -55,7 +55,7 @@ mod _pyalign {
 
     /// Names of the built-in scenarios (Scenario.preset).
     #[pymodule_export]
-    const PRESETS: [&str; 2] = gyroalign_align::PRESETS;
+    const PRESETS: [&str; gyroalign_align::PRESETS.len()] = gyroalign_align::PRESETS;
 
     /// Plant steps per sample of the trajectories a campaign keeps (montecarlo "traces").
     #[pymodule_export]

@@ -16,17 +16,19 @@
 //!   `gyro_direction_sigma` ratio).
 //!
 //! Then it turns the platform by `δ = log(Ĉ_n^p)` (in platform axes, through the gimbals),
-//! waits for the servo, averages again, solves and turns once more, and holds.
+//! waits for the servo, averages again, solves and turns once more: aligned. Then (`track`,
+//! the default) it keeps refining on a growing window whose sums turn with the platform,
+//! solving again each time the averaging time has grown by `track_growth`.
 //!
-//! With white gyro noise of ARW N only, the heading error after the refinement is that of
-//! the last window: `σ_ψ = N/(Ω cos L √T)` (the east gyro's mean over T has σ = N/√T),
-//! the bound of SPEC §4 — tested over 1000 runs.
+//! With white gyro noise of ARW N only, the heading error is that of the averaging time T:
+//! `σ_ψ = N/(Ω cos L √T)` (the east gyro's mean over T has σ = N/√T), the bound of SPEC
+//! §4 — after the refinement (1000 runs) and, tracking, at 600 s (`docs/analytic_tracking.md`).
 
 use super::caged::{Means, Window, turn};
 use crate::error::Result;
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use gyroalign_platform::check::{non_negative, positive};
-use gyroalign_platform::frames::rotation_vector;
+use gyroalign_platform::frames::{exp_rotation_vector, rotation_vector};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -58,6 +60,14 @@ pub struct AnalyticConfig {
     /// Wahba weights: ratio of the direction errors of the gravity and Earth-rate
     /// observations, `(σ_a/g)/(σ_ω/Ω)` (only for `solver = "wahba"`; small = trust gravity).
     pub direction_sigma_ratio: f64,
+    /// Once aligned, keep refining: average every reading since (a growing window, its sums
+    /// carried through each turn) and solve again whenever the averaging time has grown by
+    /// `track_growth` (`docs/analytic_tracking.md`). `false`: hold after the refinement.
+    pub track: bool,
+    /// Factor by which the averaging time grows between two solves while tracking (> 1).
+    pub track_growth: f64,
+    /// Wait after each tracking turn (a small one) before averaging again \[s\].
+    pub track_settle_s: f64,
 }
 
 impl Default for AnalyticConfig {
@@ -68,6 +78,9 @@ impl Default for AnalyticConfig {
             settle_s: 5.0,
             solver: Solver::Triad,
             direction_sigma_ratio: 0.01,
+            track: true,
+            track_growth: 1.15,
+            track_settle_s: 1.0,
         }
     }
 }
@@ -79,6 +92,14 @@ impl AnalyticConfig {
         positive("analytic.refine_window_s", self.refine_window_s)?;
         non_negative("analytic.settle_s", self.settle_s)?;
         positive("analytic.direction_sigma_ratio", self.direction_sigma_ratio)?;
+        non_negative("analytic.track_settle_s", self.track_settle_s)?;
+        if !(self.track_growth > 1.0 && self.track_growth <= 100.0) {
+            return Err(crate::AlignError::invalid(
+                "analytic.track_growth",
+                self.track_growth,
+                "must be in (1, 100]",
+            ));
+        }
         Ok(())
     }
 }
@@ -121,6 +142,22 @@ enum Phase {
     Refining(Window),
     Settling(f64),
     Aligned,
+    /// Aligned, and refining on: the growing window's sums, averaging time and the time
+    /// of the next solve's averaging; after a turn, averaging resumes at `resume`.
+    Tracking(Track),
+}
+
+/// The growing window of tracking: sums of the readings since the end of the first
+/// settling, in the platform axes of now (rotated with the platform at each turn).
+#[derive(Debug, Clone)]
+struct Track {
+    accel: Vector3<f64>,
+    gyro: Vector3<f64>,
+    n: u64,
+    /// Averaging time at which to solve next \[s\].
+    next: f64,
+    /// No averaging before this time (the servo finishing a turn) \[s\].
+    resume: f64,
 }
 
 /// The analytic algorithm, running.
@@ -170,6 +207,47 @@ impl Analytic {
         })
     }
 
+    /// A tracking step: the reading into the growing window (unless a turn is settling);
+    /// once its averaging time has grown by `track_growth`, a solve and a turn, the sums
+    /// rotated into the new platform axes.
+    fn track(&mut self, m: &Measurement, hold: Vector3<f64>) {
+        let Phase::Tracking(tr) = &mut self.phase else {
+            return;
+        };
+        let half = 0.5 * self.site.dt;
+        if m.t + half > tr.resume {
+            tr.accel += m.accel;
+            tr.gyro += m.gyro;
+            tr.n += 1;
+        }
+        let averaged = tr.n as f64 * self.site.dt;
+        if averaged + half < tr.next {
+            return;
+        }
+        tr.next = averaged * self.cfg.track_growth;
+        let k = 1.0 / tr.n as f64;
+        let means = Means {
+            accel: tr.accel * k,
+            gyro: tr.gyro * k,
+            gimbal: hold,
+            gimbal_rate: Vector3::zeros(),
+        };
+        let delta = self.solve(&means);
+        let now = self.setpoint.unwrap_or(hold);
+        let Some(a) = turn(&now, &delta, self.site.lock_margin) else {
+            return;
+        };
+        self.setpoint = Some(a);
+        if let Phase::Tracking(tr) = &mut self.phase {
+            // The platform turns by exp([δ×]): a vector fixed in n reads exp([δ×])ᵀ v in
+            // the new platform axes.
+            let back = exp_rotation_vector(&delta).inverse();
+            tr.accel = back * tr.accel;
+            tr.gyro = back * tr.gyro;
+            tr.resume = m.t + self.cfg.track_settle_s;
+        }
+    }
+
     fn turn_to(&mut self, m: &Means) {
         let delta = self.solve(m);
         if let Some(a) = turn(&m.gimbal, &delta, self.site.lock_margin) {
@@ -217,10 +295,21 @@ impl Algorithm for Analytic {
             Phase::Settling(until) => {
                 if m.t + half >= *until {
                     self.aligned_at = Some(m.t);
-                    self.phase = Phase::Aligned;
+                    self.phase = if self.cfg.track {
+                        Phase::Tracking(Track {
+                            accel: Vector3::zeros(),
+                            gyro: Vector3::zeros(),
+                            n: 0,
+                            next: self.cfg.refine_window_s * self.cfg.track_growth,
+                            resume: m.t,
+                        })
+                    } else {
+                        Phase::Aligned
+                    };
                 }
             }
             Phase::Aligned => {}
+            Phase::Tracking(_) => self.track(m, hold),
         }
         Command::Servo {
             gimbal: self.setpoint.unwrap_or(hold),
@@ -234,7 +323,7 @@ impl Algorithm for Analytic {
                 Phase::Turning(_) => 1,
                 Phase::Refining(_) => 2,
                 Phase::Settling(_) => 3,
-                Phase::Aligned => 4,
+                Phase::Aligned | Phase::Tracking(_) => 4,
             },
             iteration: self.solves,
         }
