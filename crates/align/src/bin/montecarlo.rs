@@ -128,7 +128,7 @@ struct StudyArgs {
     /// Worker threads (default: every core). Results do not depend on it.
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-    /// Output folder (default: montecarlo-out/study-NAME-seedSEED-runsRUNS). Rerunning the
+    /// Output folder (default: montecarlo-out/study-NAME-KIND-seedSEED-runsRUNS). Rerunning the
     /// same study there goes on where it stopped; another study needs --force.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -142,7 +142,7 @@ struct StudyArgs {
     /// Replace the study the output folder holds by this one.
     #[arg(long, conflicts_with = "merge")]
     force: bool,
-    /// Jobs per database commit (as for a campaign; default 256).
+    /// Jobs per database commit (as for a campaign).
     #[arg(long, value_name = "N", default_value_t = 256)]
     chunk: usize,
     /// No progress bar and no tables on the terminal.
