@@ -23,8 +23,8 @@ class StudyResult(dict):  # type: ignore[type-arg]
       requirement's value, interval and whether it is met on its channel's rows;
     * ``"budget"``: budget.csv as columns (a budget: one row per algorithm, channel and
       source, largest first), else empty;
-    * ``"result"``: study.json as a dict (every point's whole summary); ``"tables"``: the
-      text the CLI prints.
+    * ``"result"``: study.json as a dict (per point its name, values and requirement; its
+      statistics are the ``"points"`` columns); ``"tables"``: the text the CLI prints.
     """
 
     def to_pandas(self, table: str = "points") -> Any:

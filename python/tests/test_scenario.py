@@ -8,7 +8,7 @@ import pyalign
 
 
 def test_presets():
-    assert pyalign.PRESETS == ["paper", "navigation_grade"]
+    assert pyalign.PRESETS == ["paper", "navigation_grade", "paper_matched"]
     p = pyalign.Scenario.preset()
     assert p == pyalign.Scenario.preset("paper")
     assert p.name == "paper" and p.seed == 2022 and p.runs == 100

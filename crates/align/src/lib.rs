@@ -50,7 +50,8 @@ pub use montecarlo::metrics::{
 pub use montecarlo::record::{METRIC_COLUMNS, RUN_ID_COLUMNS, RunRecord, metric_row, run_columns};
 pub use montecarlo::run::{ARCMIN_PER_RAD, RunOutcome, error_arcmin, run, run_together};
 pub use montecarlo::scenario::{
-    MAX_RUNS, MAX_SEED, MAX_STEPS, NoiseCase, PAPER_LEVELS, PRESETS, Scenario, preset,
+    MAX_RUNS, MAX_SEED, MAX_STEPS, NoiseCase, PAPER_LEVELS, PAPER_MATCHED_SCALES, PRESETS,
+    Scenario, preset,
 };
 pub use montecarlo::trace::{TRACE_COLUMNS, TRACE_GROUPS, TRACE_WIDTH, Trace};
 pub use report::files::{outputs, runs_csv, trace_csv};

@@ -160,7 +160,11 @@ fn the_readme_studies_are_valid() {
         .collect();
     let kinds: Vec<&str> = studies
         .iter()
-        .map(|text| Study::from_toml(text).unwrap_or_else(|e| panic!("{text}: {e}")).kind())
+        .map(|text| {
+            Study::from_toml(text)
+                .unwrap_or_else(|e| panic!("{text}: {e}"))
+                .kind()
+        })
         .collect();
     assert_eq!(kinds, ["sweep", "solve", "budget"]);
 }

@@ -156,6 +156,26 @@ impl Default for GyroNoiseConfig {
 }
 
 impl GyroNoiseConfig {
+    /// Every level (each term's amplitude, the Gauss–Markov σ) times `k`: the same noise
+    /// `k` times as strong; the shapes (`flicker_low_hz`, correlation times) kept.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            angle_quantization_arcsec: self.angle_quantization_arcsec * k,
+            arw_deg_per_sqrt_h: self.arw_deg_per_sqrt_h * k,
+            bias_instability_deg_per_h: self.bias_instability_deg_per_h * k,
+            rrw_deg_per_h_per_sqrt_h: self.rrw_deg_per_h_per_sqrt_h * k,
+            rate_ramp_deg_per_h2: self.rate_ramp_deg_per_h2 * k,
+            flicker_angle_deg_per_h_per_hz: self.flicker_angle_deg_per_h_per_hz * k,
+            gauss_markov: (self.gauss_markov.iter())
+                .map(|g| GyroGaussMarkov {
+                    sigma_deg_per_h: g.sigma_deg_per_h * k,
+                    ..*g
+                })
+                .collect(),
+            flicker_low_hz: self.flicker_low_hz,
+        }
+    }
+
     /// The SI noise model [rad/s] of this config.
     pub fn to_model(&self) -> NoiseModel {
         NoiseModel {
@@ -262,6 +282,25 @@ impl Default for AccelNoiseConfig {
 }
 
 impl AccelNoiseConfig {
+    /// Every level times `k`, the shapes kept (as [`GyroNoiseConfig::scaled`]).
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            velocity_quantization_m_per_s: self.velocity_quantization_m_per_s * k,
+            vrw_m_per_s_per_sqrt_h: self.vrw_m_per_s_per_sqrt_h * k,
+            bias_instability_ug: self.bias_instability_ug * k,
+            accel_random_walk_ug_per_sqrt_h: self.accel_random_walk_ug_per_sqrt_h * k,
+            ramp_ug_per_h: self.ramp_ug_per_h * k,
+            flicker_velocity_ug_per_hz: self.flicker_velocity_ug_per_hz * k,
+            gauss_markov: (self.gauss_markov.iter())
+                .map(|g| AccelGaussMarkov {
+                    sigma_ug: g.sigma_ug * k,
+                    ..*g
+                })
+                .collect(),
+            flicker_low_hz: self.flicker_low_hz,
+        }
+    }
+
     /// The SI noise model [m/s²] of this config.
     pub fn to_model(&self) -> NoiseModel {
         NoiseModel {

@@ -27,7 +27,8 @@ struct Cli {
     /// Scenario file (TOML; unknown keys are errors). Default: the preset.
     #[arg(long, value_name = "FILE", conflicts_with = "preset")]
     config: Option<PathBuf>,
-    /// Built-in scenario: paper (the default) or navigation_grade.
+    /// Built-in scenario: paper (the default), navigation_grade, or paper_matched (the paper
+    /// at the noise levels that reproduce its Table 3 heading scatter; docs/paper_matched.md).
     #[arg(long, value_name = "NAME")]
     preset: Option<String>,
     /// Print the scenario (preset or config, with --runs/--seed applied) as TOML and exit;

@@ -92,13 +92,14 @@ pub const MAX_SEED: u64 = i64::MAX as u64;
 pub const MAX_STEPS: usize = 100_000_000;
 
 /// The preset names, for `--preset` and the error that lists them.
-pub const PRESETS: [&str; 2] = ["paper", "navigation_grade"];
+pub const PRESETS: [&str; 3] = ["paper", "navigation_grade", "paper_matched"];
 
 /// A preset by name.
 pub fn preset(name: &str) -> Result<Scenario> {
     match name {
         "paper" => Ok(paper()),
         "navigation_grade" => Ok(navigation_grade()),
+        "paper_matched" => Ok(paper_matched()),
         other => Err(AlignError::invalid(
             "preset",
             other,
@@ -196,6 +197,37 @@ pub fn navigation_grade() -> Scenario {
         gyro: s.plant.gyro.noise.clone(),
         accel: s.plant.accel.noise.clone(),
     }];
+    s
+}
+
+/// The scale on each colour's noise case of [`paper`] (every level of its gyro and
+/// accelerometer noise alike) at which the two-stage algorithm's heading steady-state std
+/// equals the paper's Table 3 value, to 3 significant digits: solved with the study engine
+/// (`studies/paper_matched_*.toml`, 100 runs, seed 2022, settling band widened to ±600′);
+/// the method, the 95 % intervals and what they say: `docs/paper_matched.md`.
+pub const PAPER_MATCHED_SCALES: [(Color, f64); 5] = [
+    (Color::White, 39.7),
+    (Color::Pink, 11.3),
+    (Color::Red, 1.26),
+    (Color::Blue, 444.0),
+    (Color::Violet, 9580.0),
+];
+
+/// The paper's experiment ([`paper`]) with each colour's noise case scaled by its
+/// [`PAPER_MATCHED_SCALES`] entry: the levels at which our two-stage heading scatters in
+/// steady state as much as the paper's Table 3 says.
+pub fn paper_matched() -> Scenario {
+    let mut s = paper();
+    s.name = "paper_matched".into();
+    for case in &mut s.noise_cases {
+        if let Some((_, k)) = PAPER_MATCHED_SCALES
+            .iter()
+            .find(|(c, _)| c.name() == case.name)
+        {
+            case.gyro = case.gyro.scaled(*k);
+            case.accel = case.accel.scaled(*k);
+        }
+    }
     s
 }
 
@@ -482,7 +514,10 @@ mod tests {
             assert_eq!(back, s, "{name}");
         }
         let e = preset("moon").unwrap_err().to_string();
-        assert_eq!(e, "preset = moon: must be one of: paper, navigation_grade");
+        assert_eq!(
+            e,
+            "preset = moon: must be one of: paper, navigation_grade, paper_matched"
+        );
     }
 
     #[test]

@@ -5,10 +5,11 @@
 //! [`path`]s set, each run by whatever the front end gives ([`Study::run`]: in memory, or a
 //! campaign folder per point, `points/NNN`, which resumes, shards and merges as any).
 //!
-//! Every point keeps the base's seed, run count and the index of its noise case, so run `r`
-//! of every point draws from the same stream (common random numbers): differences between
-//! points are the parameter's, not sampling noise; a parameter an algorithm ignores leaves
-//! its records bit for bit the same. The layer sits above `report`: a point's statistics are
+//! Every point keeps the base's seed, run count and the index of its noise case (a solve's
+//! and a budget's one case is index 0 at all their points), so run `r` of every point draws
+//! from the same stream (common random numbers): differences between points are the
+//! parameter's, not sampling noise; a parameter an algorithm ignores leaves its records bit
+//! for bit the same. The layer sits above `report`: a point's statistics are
 //! its [`crate::Summary`]'s. Definitions, the solver and its interval: `docs/studies.md`.
 
 pub mod budget;

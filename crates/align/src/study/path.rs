@@ -4,59 +4,35 @@
 //! number array) a segment is `*` (every element), an index (`0`) or a name (a case's
 //! `name`, an algorithm's label or kind). After an algorithm, its kind's table may be left
 //! out (`algorithms.kalman.update_s`). A last segment `scale` on a noise case or a noise
-//! table multiplies every noise level in it ([`NOISE_LEVELS`]) by the value. A path that
+//! table multiplies every noise level in it by the value (`GyroNoiseConfig::scaled`). A path that
 //! ends elsewhere than on numbers, or runs into the plant's noise while noise cases replace
 //! it, is refused with the reason.
 
+use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use toml::{Table, Value};
-
-/// The keys of a noise table that are levels (scaled by `scale`); the others
-/// (`flicker_low_hz`, correlation times) are shapes. `gauss_markov` entries scale their
-/// `sigma_*`.
-pub const NOISE_LEVELS: [&str; 12] = [
-    "angle_quantization_arcsec",
-    "arw_deg_per_sqrt_h",
-    "bias_instability_deg_per_h",
-    "rrw_deg_per_h_per_sqrt_h",
-    "rate_ramp_deg_per_h2",
-    "flicker_angle_deg_per_h_per_hz",
-    "velocity_quantization_m_per_s",
-    "vrw_m_per_s_per_sqrt_h",
-    "bias_instability_ug",
-    "accel_random_walk_ug_per_sqrt_h",
-    "ramp_ug_per_h",
-    "flicker_velocity_ug_per_hz",
-];
 
 fn is_noise_table(t: &Table) -> bool {
     t.contains_key("arw_deg_per_sqrt_h") || t.contains_key("vrw_m_per_s_per_sqrt_h")
 }
 
-/// Multiplies every level of noise table `t` by `k`.
-fn scale_noise(t: &mut Table, k: f64) {
-    for (key, v) in t.iter_mut() {
-        if NOISE_LEVELS.contains(&key.as_str()) {
-            if let Some(x) = number(v) {
-                *v = Value::Float(x * k);
-            }
-        } else if key == "gauss_markov" {
-            for gm in v.as_array_mut().into_iter().flatten() {
-                for (gk, gv) in gm.as_table_mut().into_iter().flatten() {
-                    if gk.starts_with("sigma") {
-                        *gv = Value::Float(number(gv).unwrap_or(0.0) * k);
-                    }
-                }
-            }
-        }
+/// Multiplies every level of noise table `t` (a gyro's or an accelerometer's) by `k`: the
+/// typed config's `scaled`, so that what a level is is written once.
+fn scale_noise(t: &mut Table, k: f64) -> Result<(), String> {
+    fn via<T: serde::de::DeserializeOwned + serde::Serialize>(
+        t: &Table,
+        scaled: impl Fn(&T) -> T,
+    ) -> Result<Table, String> {
+        let cfg: T = Value::Table(t.clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| e.message().to_string())?;
+        Table::try_from(scaled(&cfg)).map_err(|e| e.to_string())
     }
-}
-
-fn number(v: &Value) -> Option<f64> {
-    match v {
-        Value::Float(x) => Some(*x),
-        Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
+    *t = if t.contains_key("arw_deg_per_sqrt_h") {
+        via(t, |g: &GyroNoiseConfig| g.scaled(k))?
+    } else {
+        via(t, |a: &AccelNoiseConfig| a.scaled(k))?
+    };
+    Ok(())
 }
 
 /// Checks that `path` addresses at least one number of `root` (a scenario as TOML); the
@@ -157,8 +133,7 @@ fn set_in_table(
 ) -> Result<(), String> {
     if seg == "scale" && rest.is_empty() {
         if is_noise_table(t) {
-            scale_noise(t, value);
-            return Ok(());
+            return scale_noise(t, value);
         }
         let noise = |k: &str| {
             t.get(k)
@@ -168,7 +143,7 @@ fn set_in_table(
         if noise("gyro") && noise("accel") {
             for side in ["gyro", "accel"] {
                 if let Some(Value::Table(n)) = t.get_mut(side) {
-                    scale_noise(n, value);
+                    scale_noise(n, value)?;
                 }
             }
             return Ok(());

@@ -44,7 +44,9 @@ pub struct PointResult {
     /// The requirement's statistic per group, if the study has a requirement.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub requirement: Vec<GroupEstimate>,
-    /// The campaign's summary.
+    /// The campaign's summary (in study.csv's rows and the point's own summary.json, not
+    /// in study.json: a grid of many points would repeat it many times).
+    #[serde(skip)]
     pub summary: Summary,
 }
 

@@ -26,13 +26,7 @@ pub enum Statistic {
 }
 
 impl Statistic {
-    const NAMES: [&'static str; 5] = [
-        "share_within",
-        "rms",
-        "p95_abs",
-        "settle_p95",
-        "steady_std",
-    ];
+    const NAMES: [&'static str; 5] = ["share_within", "rms", "p95_abs", "settle_p95", "steady_std"];
 
     /// Its name in the files.
     pub fn name(self) -> &'static str {
