@@ -77,7 +77,8 @@ impl NonOrthogonality {
         ]
     }
 
-    fn scaled(&self, k: f64) -> Self {
+    /// Every angle times `k` (e.g. a unit conversion).
+    pub fn scaled(&self, k: f64) -> Self {
         Self {
             xy: self.xy * k,
             xz: self.xz * k,

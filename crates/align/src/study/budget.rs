@@ -52,13 +52,7 @@ impl Level for [f64; 3] {
 
 impl Level for NonOrthogonality {
     fn times(&self, k: f64) -> Self {
-        let mut v = *self;
-        for x in [
-            &mut v.xy, &mut v.xz, &mut v.yx, &mut v.yz, &mut v.zy, &mut v.zx,
-        ] {
-            *x *= k;
-        }
-        v
+        self.scaled(k)
     }
 }
 
