@@ -1,4 +1,4 @@
-"""Ctrl-C (a real SIGINT) stops simulate, run_shard and merge_shards with KeyboardInterrupt,
+"""Ctrl-C (a real SIGINT) stops simulate, study, run_shard and merge_shards with KeyboardInterrupt,
 promptly and never as a PanicException — in a fresh interpreter too, where the first numpy
 array of the process is made after the interrupt arrived (the known defect: rust-numpy's
 lazy look-up of numpy's C API ran Python code, where the pending KeyboardInterrupt was
@@ -7,7 +7,7 @@ raised, and panicked). montecarlo's own test is in test_gil.py.
 Timing: the signal comes DELAY s into a call that would take at least LONG s = twice
 DELAY + BOUND (measured on a smaller call first, and the call sized from it where it can be:
 a test that cannot tell is a failure, not a pass). simulate checks for
-Ctrl-C every 50 ms, run_shard every ~0.4 s of runs, merge_shards after every shard; so a
+Ctrl-C every 50 ms, run_shard and study every ~0.4 s of runs, merge_shards after every shard; so a
 KeyboardInterrupt within BOUND s of the signal — generous for a loaded 2-core machine — can
 only come from the check inside the call.
 """
@@ -78,6 +78,29 @@ def test_run_shard_stops_on_ctrl_c():
     expected = per_job * big.jobs
     assert expected > LONG, f"the shard would take only {expected:.1f} s: too short to tell"
     waited = seconds_to_interrupt(lambda: pyalign.run_shard(big, 0, big.jobs))
+    assert waited < BOUND, f"KeyboardInterrupt {waited:.2f} s after the signal"
+
+
+STUDY = """
+extends = "paper"
+runs = {runs}
+[[noise_cases]]
+name = "white"
+gyro = {{ arw_deg_per_sqrt_h = 0.002 }}
+[[algorithms]]
+[algorithms.two_stage]
+[study]
+kind = "sweep"
+parameters = {{ "plant.site.latitude_deg" = [30, 45, 60] }}
+"""
+
+
+def test_study_stops_on_ctrl_c():
+    # A three-point sweep sized so that it takes 3 LONG, from the time of 4 runs a point.
+    small = timed(lambda: pyalign.study(STUDY.format(runs=4)))
+    runs = max(50, int(4 * 3 * LONG / small) + 1)
+    assert small * runs / 4 > LONG, "the study would be too short to tell"
+    waited = seconds_to_interrupt(lambda: pyalign.study(STUDY.format(runs=runs)))
     assert waited < BOUND, f"KeyboardInterrupt {waited:.2f} s after the signal"
 
 

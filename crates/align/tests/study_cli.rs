@@ -1,7 +1,8 @@
 //! Contract: `montecarlo study FILE` runs a study into its folder and prints its table;
 //! its study.json is byte for byte the same on 1 or 2 threads and from two shards merged
-//! (`--shard K/N`, then `study --merge`); a bad study or option exits 2 with one line
-//! naming the field, the value and what is allowed.
+//! (`--shard K/N`, then `study --merge`); interrupted (Ctrl-C) it keeps its runs, says how
+//! to finish, and finished so gives the uninterrupted study.json; a bad study or option
+//! exits 2 with one line naming the field, the value and what is allowed.
 
 use std::fs;
 use std::path::Path;
@@ -147,7 +148,7 @@ fn bad_studies_and_options_exit_2_in_one_line() {
         ),
         (
             vec!["study", good.as_str(), "--runs", "0"],
-            "runs = 0: must be in 1..=",
+            "error: --runs = 0: must be in 1..=",
         ),
         (
             vec!["study", "--merge", good.as_str()],
@@ -183,4 +184,66 @@ fn bad_studies_and_options_exit_2_in_one_line() {
         "--out",
         path(&out),
     ]);
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish_the_study() {
+    let d = tempfile::tempdir().unwrap();
+    let file = d.path().join("sweep.toml");
+    fs::write(
+        &file,
+        SWEEP
+            .replace("runs = 4", "runs = 60")
+            .replace("30.0", "120.0"),
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let child = Command::new(BIN)
+        .args([
+            "study",
+            path(&file),
+            "--threads",
+            "1",
+            "--chunk",
+            "4",
+            "--quiet",
+        ])
+        .args(["--out", path(&out)])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = out.join("points").join("000");
+    let t0 = std::time::Instant::now();
+    while gyroalign_align::CampaignFolder::runs_in(&first).unwrap_or(0) < 5 {
+        assert!(t0.elapsed().as_secs() < 120, "no progress");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    let resume = format!(
+        "finish the study with: {BIN} study {} --out {}",
+        path(&file),
+        path(&out)
+    );
+    assert!(
+        err.contains("runs are kept in") && err.contains(&resume),
+        "{err}"
+    );
+    assert!(
+        !out.join("study.json").exists(),
+        "an interrupted study has no results yet"
+    );
+    ok(&["study", path(&file), "--quiet", "--out", path(&out)]);
+    let whole = d.path().join("whole");
+    ok(&["study", path(&file), "--quiet", "--out", path(&whole)]);
+    assert_eq!(
+        fs::read_to_string(out.join("study.json")).unwrap(),
+        fs::read_to_string(whole.join("study.json")).unwrap()
+    );
 }

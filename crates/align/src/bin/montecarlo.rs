@@ -450,7 +450,16 @@ fn open_study(args: &StudyArgs) -> Result<StudyFolder, Fail> {
     if let Some(seed) = args.seed {
         base.seed = seed;
     }
-    let study = Study::new(base, table).map_err(named)?;
+    let study = Study::new(base, table).map_err(|e| match &e {
+        // A bad --runs or --seed is the flag's, not the file's.
+        AlignError::InvalidParameter { field, .. }
+            if (field == "runs" && args.runs.is_some())
+                || (field == "seed" && args.seed.is_some()) =>
+        {
+            bad(format!("--{e}"))
+        }
+        _ => named(e),
+    })?;
     let shard: Option<Shard> = (args.shard.as_deref())
         .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
         .transpose()?;
