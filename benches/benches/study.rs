@@ -1,6 +1,6 @@
 //! A study's cost against its points' runs: one campaign, and a 7-point sweep of the same
-//! campaign (a noise scale, which changes no step's cost), in memory on one thread, each
-//! summarised. `Throughput::Elements` = run-steps, so equal rates mean no per-point
+//! campaign (of the settling band: every point the same runs, so the ratio is the per-point
+//! overhead alone), in memory on one thread, each summarised. `Throughput::Elements` = run-steps, so equal rates mean no per-point
 //! overhead beyond the runs (issue 14's budget: the sweep ≤ 7.5 × one point).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -23,7 +23,7 @@ accel = { vrw_m_per_s_per_sqrt_h = 0.01 }
 
 fn study(c: &mut Criterion) {
     let sweep = format!(
-        "{BASE}\n[study]\nkind = \"sweep\"\nparameters = {{ \"noise_cases.white.scale\" = {{ log = [0.1, 10, 7] }} }}\n"
+        "{BASE}\n[study]\nkind = \"sweep\"\nparameters = {{ \"tolerance_arcmin\" = {{ lin = [2, 4, 7] }} }}\n"
     );
     let (base, _) = Study::parse(&sweep).unwrap();
     let study = Study::from_toml(&sweep).unwrap();
