@@ -35,15 +35,8 @@ struct Cli {
     /// edit it and pass it back with --config.
     #[arg(long)]
     print_preset: bool,
-    /// Runs per noise case and algorithm (overrides the scenario's `runs`).
-    #[arg(long, value_name = "N")]
-    runs: Option<usize>,
-    /// Campaign seed (overrides the scenario's `seed`).
-    #[arg(long, value_name = "S")]
-    seed: Option<u64>,
-    /// Worker threads (default: every core). Results do not depend on it.
-    #[arg(long, value_name = "T")]
-    threads: Option<usize>,
+    #[command(flatten)]
+    run: RunArgs,
     /// Output folder (default: montecarlo-out/NAME-seedSEED-runsRUNS, NAME the scenario's,
     /// with -LOG for an --imu-log). Rerunning the same campaign there prints its tables
     /// again (finishing it first if it was interrupted); another campaign needs --force.
@@ -94,6 +87,21 @@ struct Cli {
         requires = "imu_log"
     )]
     accel_unit: String,
+}
+
+/// The options of a campaign and a study alike.
+#[derive(clap::Args, Debug)]
+struct RunArgs {
+    /// Runs per noise case and algorithm (a study: at every point; overrides the
+    /// scenario's `runs`).
+    #[arg(long, value_name = "N")]
+    runs: Option<usize>,
+    /// Seed (a study: of every point; overrides the scenario's `seed`).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Worker threads (default: every core). Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
     /// Jobs (runs of one algorithm) per database commit, rounded up to whole runs of all the
     /// algorithms, which run together: a kill loses at most that much work (default 256).
     #[arg(long, value_name = "N", default_value_t = 256)]
@@ -101,6 +109,25 @@ struct Cli {
     /// No progress bar and no tables on the terminal.
     #[arg(long)]
     quiet: bool,
+}
+
+impl RunArgs {
+    /// `s` with the `--runs` and `--seed` given.
+    fn apply(&self, s: &mut Scenario) {
+        if let Some(r) = self.runs {
+            s.runs = r;
+        }
+        if let Some(seed) = self.seed {
+            s.seed = seed;
+        }
+    }
+
+    /// Whether `e` is about a value given by `--runs` or `--seed` (the flag's, not the
+    /// file's).
+    fn is_flags(&self, e: &AlignError) -> bool {
+        matches!(e, AlignError::InvalidParameter { field, .. }
+            if (field == "runs" && self.runs.is_some()) || (field == "seed" && self.seed.is_some()))
+    }
 }
 
 #[derive(clap::Subcommand, Debug)]
@@ -120,15 +147,8 @@ struct StudyArgs {
         conflicts_with = "merge"
     )]
     file: Option<PathBuf>,
-    /// Runs per point, noise case and algorithm (overrides the scenario's `runs`).
-    #[arg(long, value_name = "N")]
-    runs: Option<usize>,
-    /// Seed of every point (overrides the scenario's `seed`).
-    #[arg(long, value_name = "S")]
-    seed: Option<u64>,
-    /// Worker threads (default: every core). Results do not depend on it.
-    #[arg(long, value_name = "T")]
-    threads: Option<usize>,
+    #[command(flatten)]
+    run: RunArgs,
     /// Output folder (default: montecarlo-out/study-NAME-KIND-seedSEED-runsRUNS). Rerunning the
     /// same study there goes on where it stopped; another study needs --force.
     #[arg(long, value_name = "DIR")]
@@ -143,12 +163,6 @@ struct StudyArgs {
     /// Replace the study the output folder holds by this one.
     #[arg(long, conflicts_with = "merge")]
     force: bool,
-    /// Jobs per database commit (as for a campaign).
-    #[arg(long, value_name = "N", default_value_t = 256)]
-    chunk: usize,
-    /// No progress bar and no tables on the terminal.
-    #[arg(long)]
-    quiet: bool,
 }
 
 /// A failure with its exit status: 2 for bad input, 1 for a failure while running.
@@ -244,7 +258,7 @@ fn apply_imu_log(cli: &Cli, path: &Path, s: &mut Scenario) -> Result<(), Fail> {
     };
     let id = identify_log(std::io::BufReader::new(file), &units)
         .map_err(|e| bad(format!("{}: {e}", path.display())))?;
-    if !cli.quiet {
+    if !cli.run.quiet {
         eprintln!(
             "montecarlo: {}: {} samples at {} Hz identified (± 1σ):",
             path.display(),
@@ -280,16 +294,9 @@ fn resolve_campaign(cli: &Cli) -> Result<Campaign, Fail> {
     if let Some(p) = &cli.imu_log {
         apply_imu_log(cli, p, &mut s)?;
     }
-    if let Some(r) = cli.runs {
-        s.runs = r;
-    }
-    if let Some(seed) = cli.seed {
-        s.seed = seed;
-    }
+    cli.run.apply(&mut s);
     Campaign::new(s).map_err(|e| {
-        let runs_flag = matches!(&e, AlignError::InvalidParameter { field, .. }
-            if (field == "runs" && cli.runs.is_some()) || (field == "seed" && cli.seed.is_some()));
-        bad(if runs_flag {
+        bad(if cli.run.is_flags(&e) {
             format!("--{e}")
         } else {
             e.to_string()
@@ -385,7 +392,10 @@ fn merge(cli: &Cli) -> Result<(), Fail> {
         .clone()
         .unwrap_or_else(|| default_out(campaign.scenario(), None));
     prepare_out(&out)?;
-    finish(&CampaignFolder::merged(&out, campaign, records)?, cli.quiet)
+    finish(
+        &CampaignFolder::merged(&out, campaign, records)?,
+        cli.run.quiet,
+    )
 }
 
 /// The folder to run: the one `--resume` names, or the campaign asked for started in its
@@ -444,21 +454,13 @@ fn open_study(args: &StudyArgs) -> Result<StudyFolder, Fail> {
         .map_err(|e| bad(format!("FILE = {}: cannot read: {e}", path.display())))?;
     let named = |e: AlignError| bad(format!("{}: {e}", path.display()));
     let (mut base, table) = Study::parse(&text).map_err(named)?;
-    if let Some(r) = args.runs {
-        base.runs = r;
-    }
-    if let Some(seed) = args.seed {
-        base.seed = seed;
-    }
-    let study = Study::new(base, table).map_err(|e| match &e {
-        // A bad --runs or --seed is the flag's, not the file's.
-        AlignError::InvalidParameter { field, .. }
-            if (field == "runs" && args.runs.is_some())
-                || (field == "seed" && args.seed.is_some()) =>
-        {
+    args.run.apply(&mut base);
+    let study = Study::new(base, table).map_err(|e| {
+        if args.run.is_flags(&e) {
             bad(format!("--{e}"))
+        } else {
+            named(e)
         }
-        _ => named(e),
     })?;
     let shard: Option<Shard> = (args.shard.as_deref())
         .map(|s| s.parse().map_err(|e| bad(format!("--{e}"))))
@@ -480,7 +482,7 @@ fn open_study(args: &StudyArgs) -> Result<StudyFolder, Fail> {
 /// `montecarlo study`: each point's campaign in its folder, then the study's files and
 /// tables (a shard: its points' shards, and how to merge).
 fn study(args: &StudyArgs) -> Result<(), Fail> {
-    setup(args.chunk, args.threads)?;
+    setup(args.run.chunk, args.run.threads)?;
     on_ctrl_c();
     let folder = open_study(args)?;
     let dir = folder.dir().display().to_string();
@@ -496,10 +498,10 @@ fn study(args: &StudyArgs) -> Result<(), Fail> {
     let mut failure: Option<Fail> = None;
     let mut point = |i: usize, name: &str, c: &Campaign| -> Result<Vec<RunRecord>, AlignError> {
         let mut f = folder.point(i, c)?;
-        if !args.quiet && f.todo() > 0 {
+        if !args.run.quiet && f.todo() > 0 {
             eprintln!("montecarlo: study point {i}: {name}");
         }
-        if let Err(fail) = run(&mut f, args.chunk, args.quiet, &resume) {
+        if let Err(fail) = run(&mut f, args.run.chunk, args.run.quiet, &resume) {
             failure = Some(fail);
             return Err(AlignError::Folder(String::new()));
         }
@@ -513,7 +515,7 @@ fn study(args: &StudyArgs) -> Result<(), Fail> {
                 return Err(failure.take().unwrap_or_else(|| e.into()));
             }
         }
-        if !args.quiet {
+        if !args.run.quiet {
             println!(
                 "study shard {k} done ({} points) in {dir}; merge all shards with: {} study --merge DIR... --out DIR",
                 campaigns.len(),
@@ -528,7 +530,7 @@ fn study(args: &StudyArgs) -> Result<(), Fail> {
         (r, None) => r?,
     };
     folder.finish(&result)?;
-    if !args.quiet {
+    if !args.run.quiet {
         println!("{}", result.tables());
         println!("results in {dir}");
     }
@@ -568,7 +570,7 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
     if let Some(Command::Study(args)) = &cli.command {
         return study(args);
     }
-    setup(cli.chunk, cli.threads)?;
+    setup(cli.run.chunk, cli.run.threads)?;
     if !cli.merge.is_empty() {
         return merge(&cli);
     }
@@ -583,8 +585,8 @@ fn main_inner(cli: Cli) -> Result<(), Fail> {
         "finish the campaign with: {exe} --resume --out {}",
         folder.dir().display()
     );
-    run(&mut folder, cli.chunk, cli.quiet, &resume)?;
-    finish(&folder, cli.quiet)
+    run(&mut folder, cli.run.chunk, cli.run.quiet, &resume)?;
+    finish(&folder, cli.run.quiet)
 }
 
 /// A command-line error in one line: clap's message and tip, without its usage block.
