@@ -5,7 +5,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_align::run;
-use gyroalign_align::{AlgorithmConfig, Site};
+use gyroalign_align::{AlgorithmConfig, Datasheet, Site};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -27,6 +27,7 @@ fn runs(c: &mut Criterion) {
     g.sample_size(10);
     let pc = noisy_plant();
     let site = Site::from_plant(&pc);
+    let sheet = Datasheet::of(&pc, STEPS as f64 * pc.dt_s);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     g.bench_function("gaussian_x6", |b| {
         b.iter(|| {
@@ -41,7 +42,7 @@ fn runs(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("algorithm", cfg.name()), |b| {
             b.iter(|| {
                 let mut plant = Plant::new(&pc, &mut rng).unwrap();
-                let mut alg = cfg.build(&site).unwrap();
+                let mut alg = cfg.build(&site, &sheet).unwrap();
                 black_box(run(&mut plant, alg.as_mut(), STEPS, 3.0, &mut rng, None).unwrap())
             })
         });

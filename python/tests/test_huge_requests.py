@@ -65,7 +65,7 @@ def test_a_trajectory_beyond_memory():
 
 
 def test_a_campaign_whose_records_exceed_memory_is_refused_as_it_is_built():
-    # 10**7 runs × 6 cases × 4 algorithms: far more records than any memory holds (the
+    # 10**7 runs × 6 cases × 5 algorithms: far more records than any memory holds (the
     # engine's own check, now a MemoryError).
     with pytest.raises(MemoryError, match=r"^runs = 10000000: the campaign's records need about"):
         pyalign.Scenario.preset("paper").replace(runs=10**7)

@@ -15,8 +15,8 @@ def test_presets():
     assert p.duration_s == 600.0 and p.tolerance_arcmin == 3.0 and p.dt_s == 0.01
     assert p.steps == 60_000
     assert p.case_names == ["none", "white", "pink", "red", "blue", "violet"]
-    assert p.algorithm_names == ["two_stage", "optimization", "analytic", "kalman"]
-    assert p.jobs == 6 * 4 * 100
+    assert p.algorithm_names == ["two_stage", "optimization", "analytic", "kalman", "carousel"]
+    assert p.jobs == 6 * 5 * 100
     n = pyalign.Scenario.preset("navigation_grade")
     assert n.case_names == ["navigation_grade"] and n != p
 

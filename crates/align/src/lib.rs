@@ -30,7 +30,10 @@ pub mod study;
 
 pub use algorithms::analytic::{Analytic, AnalyticConfig, Solver};
 pub use algorithms::cg::BetaRule;
-pub use algorithms::kalman::{Kalman, KalmanConfig, KalmanSensors};
+pub use algorithms::datasheet::Datasheet;
+pub use algorithms::kalman::{
+    CAROUSEL_RATE_DEG_PER_S, Kalman, KalmanConfig, KalmanSensors, SensorSource,
+};
 pub use algorithms::optimization::{JacobianForm, Optimization, OptimizationConfig};
 pub use algorithms::two_stage::{GyrocompassGains, LevelingGains, TwoStage, TwoStageConfig};
 pub use algorithms::{

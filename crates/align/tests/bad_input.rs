@@ -1,6 +1,6 @@
 //! Bad parameters and impossible sites are errors naming the field, never panics.
 
-use gyroalign_align::{AlgorithmConfig, MAX_GYROCOMPASS_LATITUDE_DEG, Site};
+use gyroalign_align::{AlgorithmConfig, Datasheet, MAX_GYROCOMPASS_LATITUDE_DEG, Site};
 use gyroalign_platform::PlantConfig;
 
 #[test]
@@ -11,7 +11,7 @@ fn latitudes_too_close_to_a_pole_are_rejected_by_every_algorithm() {
         let site = Site::from_plant(&pc);
         for cfg in AlgorithmConfig::defaults() {
             let e = cfg
-                .build(&site)
+                .build(&site, &Datasheet::of(&pc, 600.0))
                 .err()
                 .unwrap_or_else(|| panic!("{} accepted {lat}°", cfg.name()))
                 .to_string();
@@ -27,7 +27,10 @@ fn latitudes_too_close_to_a_pole_are_rejected_by_every_algorithm() {
     let mut pc = PlantConfig::default();
     pc.site.latitude_deg = MAX_GYROCOMPASS_LATITUDE_DEG;
     for cfg in AlgorithmConfig::defaults() {
-        assert!(cfg.build(&Site::from_plant(&pc)).is_ok());
+        assert!(
+            cfg.build(&Site::from_plant(&pc), &Datasheet::of(&pc, 600.0))
+                .is_ok()
+        );
     }
 }
 
@@ -59,7 +62,94 @@ fn bad_parameters_name_the_field() {
         "kalman.update_s = 0.015: must be a whole number of plant steps",
     ));
     for (cfg, want) in cases {
-        let e = cfg.build(&site).err().unwrap().to_string();
+        let e = cfg
+            .build(&site, &Datasheet::perfect(100.0))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.starts_with(want), "{e}");
+    }
+}
+
+#[test]
+fn a_kalman_sensor_source_other_than_scenario_or_a_table_is_refused_by_name() {
+    for (value, want) in [
+        (
+            "\"truth\"",
+            "invalid value: string \"truth\", expected \"scenario\" or a table",
+        ),
+        (
+            "3",
+            "invalid type: integer `3`, expected \"scenario\" or a table",
+        ),
+        ("{ arww = 1.0 }", "unknown field `arww`"),
+    ] {
+        let text = format!("[[algorithms]]\n[algorithms.kalman]\nsensors = {value}\n");
+        let e = gyroalign_align::Scenario::from_toml(&text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("algorithms[0].kalman.sensors") && e.contains(want),
+            "{e}"
+        );
+    }
+    // Both forms read back as written.
+    for value in ["\"scenario\"", "{ arw_deg_per_sqrt_h = 0.5 }"] {
+        let text = format!("[[algorithms]]\n[algorithms.kalman]\nsensors = {value}\n");
+        let s = gyroalign_align::Scenario::from_toml(&text).unwrap();
+        assert_eq!(
+            gyroalign_align::Scenario::from_toml(&s.to_toml()).unwrap(),
+            s
+        );
+    }
+}
+
+#[test]
+fn a_carousel_rate_out_of_range_or_with_two_positions_is_refused_by_name() {
+    use gyroalign_align::KalmanConfig;
+    let k = KalmanConfig::default();
+    for (cfg, want) in [
+        (
+            KalmanConfig {
+                carousel_rate_deg_per_s: -1.0,
+                ..k
+            },
+            "kalman.carousel_rate_deg_per_s = -1: must be within [0, 90] deg/s",
+        ),
+        (
+            KalmanConfig {
+                carousel_rate_deg_per_s: f64::NAN,
+                ..k
+            },
+            "kalman.carousel_rate_deg_per_s = NaN: must be within [0, 90] deg/s",
+        ),
+        (
+            KalmanConfig {
+                carousel_rate_deg_per_s: 91.0,
+                ..k
+            },
+            "kalman.carousel_rate_deg_per_s = 91: must be within [0, 90] deg/s",
+        ),
+        (
+            KalmanConfig {
+                carousel_rate_deg_per_s: 6.0,
+                two_position: true,
+                ..k
+            },
+            "kalman.carousel_rate_deg_per_s = 6: must be 0 with two_position = true",
+        ),
+        (
+            KalmanConfig {
+                restart_at_s: -0.5,
+                ..k
+            },
+            "kalman.restart_at_s = -0.5: must be finite and >= 0",
+        ),
+    ] {
+        let e = AlgorithmConfig::Kalman(cfg)
+            .validate(0.01)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with(want), "{e}");
     }
 }

@@ -5,7 +5,7 @@
 use gyroalign_align::{Campaign, CampaignFolder, Shard, preset};
 use std::fs;
 
-/// The paper preset cut to 2 runs of 2 s: 48 jobs.
+/// The paper preset cut to 2 runs of 2 s: 60 jobs.
 fn campaign(seed: u64) -> Campaign {
     let mut s = preset("paper").unwrap();
     s.runs = 2;
@@ -36,7 +36,7 @@ fn reruns_resume_the_same_campaign_and_refuse_another() {
     let mut f = CampaignFolder::start(d.path(), campaign(1), None).unwrap();
     f.run(8, &|_| {}, &|| true).unwrap_err(); // interrupted after the first chunk
     let kept = f.records().len();
-    assert!(kept > 0 && kept < 48);
+    assert!(kept > 0 && kept < 60);
     drop(f);
     let mut f = CampaignFolder::start_or_resume(d.path(), campaign(1), None).unwrap();
     assert_eq!(f.records().len(), kept);
@@ -47,7 +47,7 @@ fn reruns_resume_the_same_campaign_and_refuse_another() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("holds another campaign (48 runs of scenario paper seed 1 runs 2)"),
+        e.contains("holds another campaign (60 runs of scenario paper seed 1 runs 2)"),
         "{e}"
     );
     let shard = Some(Shard::new(1, 2).unwrap());
@@ -56,7 +56,7 @@ fn reruns_resume_the_same_campaign_and_refuse_another() {
         .to_string();
     assert!(e.contains("holds another campaign"), "{e}");
     let f = CampaignFolder::replace(d.path(), campaign(2), None).unwrap();
-    assert_eq!((f.records().len(), f.todo()), (0, 48));
+    assert_eq!((f.records().len(), f.todo()), (0, 60));
 }
 
 #[test]
@@ -101,6 +101,6 @@ fn a_folder_of_an_earlier_version_is_refused_unless_replaced() {
         );
     }
     let f = CampaignFolder::replace(d.path(), campaign(1), None).unwrap();
-    assert_eq!(f.todo(), 48);
+    assert_eq!(f.todo(), 60);
     assert!(!d.path().join("journal.jsonl").exists());
 }

@@ -9,7 +9,7 @@ use rusqlite::Connection;
 use std::fs;
 use std::path::Path;
 
-/// The paper preset cut to 2 runs of 3 s, run 0 of each group traced: 48 jobs.
+/// The paper preset cut to 2 runs of 3 s, run 0 of each group traced: 60 jobs.
 fn campaign() -> Campaign {
     let mut s = preset("paper").unwrap();
     s.runs = 2;
@@ -42,7 +42,7 @@ fn damaged_records_are_recomputed_and_the_files_come_out_the_same() {
     f.run(16, &|_| {}, &|| true).unwrap_err(); // interrupted after the first chunk
     drop(f);
     let kept = CampaignFolder::runs_in(&cut).unwrap();
-    assert!((3..48).contains(&kept), "{kept}");
+    assert!((3..60).contains(&kept), "{kept}");
     // Job 0's record altered in place (valid JSON, a traced run), job 1's replaced by
     // job 2's record (a foreign line).
     let db = sql(&cut);
@@ -87,7 +87,7 @@ fn damaged_records_are_recomputed_and_the_files_come_out_the_same() {
             |r| r.get(0),
         )
         .unwrap();
-    assert_eq!(rows, 8); // 4 algorithms × 2 runs
+    assert_eq!(rows, 10); // 5 algorithms × 2 runs
 }
 
 #[test]
@@ -111,5 +111,5 @@ fn what_is_not_a_campaign_database_is_refused_by_name() {
     assert!(e.contains("is not a campaign database"), "{e}");
     // --force replaces it.
     let f = CampaignFolder::replace(d.path(), campaign(), None).unwrap();
-    assert_eq!(f.todo(), 48);
+    assert_eq!(f.todo(), 60);
 }

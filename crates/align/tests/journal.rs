@@ -6,7 +6,7 @@
 use gyroalign_align::montecarlo::journal::encode;
 use gyroalign_align::{Campaign, Journal, RunRecord, Shard, merge, preset};
 
-/// The paper preset cut to 2 runs of 2 s, run 0 of each group traced: 48 jobs.
+/// The paper preset cut to 2 runs of 2 s, run 0 of each group traced: 60 jobs.
 fn campaign(seed: u64) -> Campaign {
     let mut s = preset("paper").unwrap();
     s.runs = 2;
@@ -24,7 +24,7 @@ fn bits(recs: &[RunRecord]) -> Vec<String> {
 fn records_and_traces_read_back_bit_for_bit() {
     let c = campaign(1);
     let all = c.run_all();
-    assert!(all.iter().filter(|r| r.trace.is_some()).count() == 24);
+    assert!(all.iter().filter(|r| r.trace.is_some()).count() == 30);
     let bytes = encode(&c, 0..c.jobs(), &all);
     let j = Journal::decode(&bytes).unwrap();
     j.check(&c).unwrap();

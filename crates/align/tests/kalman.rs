@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use gyroalign_align::{ARCMIN_PER_RAD, error_arcmin, run};
 use gyroalign_align::{Algorithm, Site};
-use gyroalign_align::{Kalman, KalmanConfig, KalmanSensors};
+use gyroalign_align::{Datasheet, Kalman, KalmanConfig, KalmanSensors, SensorSource};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -36,8 +36,21 @@ fn reported_sigma_agrees_with_the_monte_carlo_rms() {
         let mut pc = PlantConfig::default();
         let sensors = matched(&mut pc);
         let site = Site::from_plant(&pc);
+        // The filter is told the scenario's sensors (the default), which are its model.
+        let sheet = Datasheet::of(&pc, 400.0);
+        let told = KalmanSensors::told(&sheet);
+        for (a, b) in [
+            (told.arw_deg_per_sqrt_h, sensors.arw_deg_per_sqrt_h),
+            (told.vrw_m_per_s_per_sqrt_h, sensors.vrw_m_per_s_per_sqrt_h),
+            (
+                told.gyro_bias_sigma_deg_per_h,
+                sensors.gyro_bias_sigma_deg_per_h,
+            ),
+            (told.accel_bias_sigma_ug, sensors.accel_bias_sigma_ug),
+        ] {
+            assert!((a / b - 1.0).abs() < 1e-12, "told {a}, truth {b}");
+        }
         let cfg = KalmanConfig {
-            sensors,
             two_position,
             turn_at_s: 200.0,
             ..KalmanConfig::default()
@@ -49,14 +62,14 @@ fn reported_sigma_agrees_with_the_monte_carlo_rms() {
         for seed in 0..runs {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let mut plant = Plant::new(&pc, &mut rng).unwrap();
-            let mut k = Kalman::new(&site, &cfg).unwrap();
+            let mut k = Kalman::new(&site, &cfg, &sheet).unwrap();
             run(&mut plant, &mut k, steps, 3.0, &mut rng, None).unwrap();
             let truth = error_arcmin(&plant, k.reference_azimuth());
             let est = k.estimate() * ARCMIN_PER_RAD;
             for ch in 0..3 {
                 err[ch].push(truth[ch] - est[ch]);
             }
-            let s = k.reported_sigma().unwrap() * ARCMIN_PER_RAD;
+            let s = k.estimation_sigma() * ARCMIN_PER_RAD;
             sigma = [s.x, s.y, s.z];
         }
         for ch in 0..3 {
@@ -77,9 +90,13 @@ fn two_position_removes_the_east_gyro_bias_floor() {
     pc.gyro.bias_deg_per_h = [eps, 0.0, 0.0];
     let site = Site::from_plant(&pc);
     let floor = -(eps.to_radians() / 3600.0) / site.omega_north() * ARCMIN_PER_RAD;
-    let one = KalmanConfig::default();
+    // The filter is given a datasheet (bias prior 0.01 °/h), whatever the sensors.
+    let one = KalmanConfig {
+        sensors: SensorSource::Given(KalmanSensors::default()),
+        ..KalmanConfig::default()
+    };
     let heading = |pc: &PlantConfig, cfg: &KalmanConfig| {
-        let mut alg = Kalman::new(&site, cfg).unwrap();
+        let mut alg = Kalman::new(&site, cfg, &Datasheet::perfect(100.0)).unwrap();
         run_once(pc, &mut alg, STEPS_600S, 1, None).metrics.channels[2].final_error
     };
     // Without the bias, 600 s leave a residual of the initial 60′ heading error (the
@@ -94,7 +111,7 @@ fn two_position_removes_the_east_gyro_bias_floor() {
     );
     let two = KalmanConfig {
         two_position: true,
-        ..KalmanConfig::default()
+        ..one
     };
     let h2 = heading(&pc, &two);
     assert!(h2.abs() < 0.5, "two positions: {h2}′ (floor {floor}′)");

@@ -247,7 +247,9 @@ fn unlabelled_scenarios_write_exactly_what_their_configs_did() {
     for name in PRESETS {
         let s = preset(name).unwrap();
         let text = s.to_toml();
-        assert!(!text.contains("label"), "{name}");
+        // The one labelled row: the carousel (a second kalman).
+        assert_eq!(text.matches("label = ").count(), 1, "{name}");
+        assert!(text.contains("label = \"carousel\""), "{name}");
         let back = Scenario::from_toml(&text).unwrap();
         assert_eq!(back, s, "{name}");
         assert_eq!(back.to_toml(), text, "{name}");

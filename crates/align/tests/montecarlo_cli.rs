@@ -120,7 +120,7 @@ fn summary_is_identical_for_1_2_8_threads_and_3_merged_shards() {
 #[test]
 fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
     let d = tempfile::tempdir().unwrap();
-    // 6 × 4 × 4 = 96 runs of 600 s, one thread, a commit every 4 runs: a few
+    // 6 × 5 × 4 = 120 runs of 600 s, one thread, a commit every 4 runs: a few
     // seconds in all, killed as soon as the database holds runs.
     let cfg = small_scenario(d.path(), 4, 600.0);
     let cfg = cfg.to_str().unwrap();
@@ -159,7 +159,7 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
     let done = CampaignFolder::runs_in(&cut).unwrap();
     assert!(
         !cut.join("summary.json").exists(),
-        "killed before the end (done {done} of 96)"
+        "killed before the end (done {done} of 120)"
     );
     // Another campaign in the folder is refused, naming --out and --force; a plain rerun
     // of the same one finishes it (as --resume does).
@@ -229,7 +229,7 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_finish() {
     );
     let kept = CampaignFolder::runs_in(&out).unwrap();
     assert!(
-        kept < 96 && err.contains(&format!("interrupted: {kept} of 96")),
+        kept < 120 && err.contains(&format!("interrupted: {kept} of 120")),
         "{err}"
     );
     ok(&["--resume", "--quiet", "--out", out.to_str().unwrap()]);

@@ -40,10 +40,10 @@ fn every_file_parses_with_names_quoted_and_no_value_empty() {
         }
     }
     let runs = rows(&files[0].1);
-    assert_eq!(runs.len(), 2 * 2 * 4);
-    assert_eq!(&runs[8][1], "white, \"x10\"");
+    assert_eq!(runs.len(), 2 * 2 * 5);
+    assert_eq!(&runs[10][1], "white, \"x10\"");
     // Runs of 5 s never settle the heading: no value, an empty cell.
-    assert_eq!(&runs[8][16], "");
+    assert_eq!(&runs[10][16], "");
     let trace = files
         .iter()
         .find(|(n, _)| n.starts_with("traces/"))

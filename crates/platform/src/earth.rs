@@ -12,7 +12,7 @@
 //! `γ₀(L) = γ_e (1 + k sin²L) / √(1 − e² sin²L)`,
 //! `γ(L, h) = γ₀(L) [1 − (2/a)(1 + f + m − 2f sin²L) h + (3/a²) h²]`.
 
-use crate::error::{Result, positive, within};
+use crate::error::{Result, within};
 use crate::units::DEG;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -113,7 +113,13 @@ impl SiteConfig {
             "must be within [-10000, 100000] m",
         )?;
         if let GravityModel::Fixed(g) = self.gravity {
-            positive("site.gravity.fixed_m_per_s2", g)?;
+            within(
+                "site.gravity.fixed_m_per_s2",
+                g,
+                f64::MIN_POSITIVE,
+                1000.0,
+                "must be > 0 and <= 1000 m/s²",
+            )?;
         }
         Ok(())
     }

@@ -81,7 +81,11 @@ fn bad_values_name_their_field() {
         ),
         (
             Box::new(|c| c.site.gravity = gyroalign_platform::earth::GravityModel::Fixed(0.0)),
-            "site.gravity.fixed_m_per_s2 = 0: must be finite and > 0",
+            "site.gravity.fixed_m_per_s2 = 0: must be > 0 and <= 1000 m/s²",
+        ),
+        (
+            Box::new(|c| c.site.gravity = gyroalign_platform::earth::GravityModel::Fixed(1e308)),
+            "site.gravity.fixed_m_per_s2 = 1e308: must be > 0 and <= 1000 m/s²",
         ),
     ];
     for (edit, want) in cases {

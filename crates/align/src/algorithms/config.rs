@@ -3,6 +3,7 @@
 
 use super::BoxedAlgorithm;
 use super::analytic::{Analytic, AnalyticConfig};
+use super::datasheet::Datasheet;
 use super::kalman::{Kalman, KalmanConfig};
 use super::optimization::{Optimization, OptimizationConfig};
 use super::two_stage::{TwoStage, TwoStageConfig};
@@ -17,10 +18,11 @@ use std::fmt;
 /// `[[algorithms]]`), every key optional (the defaults are the paper-calibrated ones).
 ///
 /// ```
-/// use gyroalign_align::{Algorithm, AlgorithmConfig, BetaRule, Site};
+/// use gyroalign_align::{Algorithm, AlgorithmConfig, BetaRule, Datasheet, Site};
 /// use gyroalign_platform::PlantConfig;
 ///
-/// let site = Site::from_plant(&PlantConfig::default());
+/// let plant = PlantConfig::default();
+/// let (site, sheet) = (Site::from_plant(&plant), Datasheet::of(&plant, 600.0));
 /// for (toml_text, name) in [
 ///     ("[two_stage]\ncoarse_exit_tilt_arcmin = 5.0", "two_stage"),
 ///     ("[optimization]\nbeta = \"fletcher_reeves\"\nwindow_s = 8.0", "optimization"),
@@ -30,7 +32,7 @@ use std::fmt;
 ///     let cfg: AlgorithmConfig = toml::from_str(toml_text).unwrap();
 ///     assert_eq!(cfg.name(), name);
 ///     cfg.validate(0.01).unwrap();
-///     let mut alg = cfg.build(&site).unwrap();
+///     let mut alg = cfg.build(&site, &sheet).unwrap();
 ///     alg.start(); // the first command, before any measurement
 ///     assert_eq!(alg.stages(), cfg.stages());
 /// }
@@ -101,13 +103,13 @@ impl AlgorithmConfig {
         }
     }
 
-    /// The algorithm, ready to run at `site`.
-    pub fn build(&self, site: &Site) -> Result<BoxedAlgorithm> {
+    /// The algorithm, ready to run at `site` with sensors as `sheet` tells them.
+    pub fn build(&self, site: &Site, sheet: &Datasheet) -> Result<BoxedAlgorithm> {
         Ok(match self {
             AlgorithmConfig::TwoStage(c) => Box::new(TwoStage::new(site, c)?),
-            AlgorithmConfig::Optimization(c) => Box::new(Optimization::new(site, c)?),
+            AlgorithmConfig::Optimization(c) => Box::new(Optimization::new(site, c, sheet)?),
             AlgorithmConfig::Analytic(c) => Box::new(Analytic::new(site, c)?),
-            AlgorithmConfig::Kalman(c) => Box::new(Kalman::new(site, c)?),
+            AlgorithmConfig::Kalman(c) => Box::new(Kalman::new(site, c, sheet)?),
         })
     }
 }

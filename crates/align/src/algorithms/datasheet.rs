@@ -31,11 +31,13 @@ pub struct Datasheet {
     pub gyro_bias_sigma: f64,
     /// 1-σ of a horizontal accelerometer's error that is constant over the run \[m/s²\].
     pub accel_bias_sigma: f64,
-    /// Strength of a gyro bias random walk \[rad/s/√s\]: the rate random walk and the
-    /// slow noise's drift ([`drift_strength`]).
-    pub gyro_bias_rw: f64,
-    /// Strength of an accelerometer bias random walk \[m/s²/√s\], likewise.
-    pub accel_bias_rw: f64,
+    /// The run's length \[s\].
+    pub horizon_s: f64,
+    /// 1-σ of a gyro's scale-factor error, fixed and random together \[1\]: what turns
+    /// a commanded turn into a bias (the carousel's).
+    pub gyro_scale_factor_sigma: f64,
+    /// RMS of the gyro triad's six axis-misalignment angles \[rad\].
+    pub gyro_misalignment_sigma: f64,
     /// Sample rate of the readings \[Hz\].
     pub fs: f64,
 }
@@ -77,12 +79,44 @@ impl Datasheet {
                 + accel_fixed
                 + slow_variance(&accel, horizon_s, fs))
             .sqrt(),
-            gyro_bias_rw: gyro.rate_random_walk.hypot(drift_strength(&gyro, horizon_s, fs)),
-            accel_bias_rw: (accel.rate_random_walk).hypot(drift_strength(&accel, horizon_s, fs)),
+            horizon_s,
+            gyro_scale_factor_sigma: ((g.scale_factor_ppm.iter().map(|k| k * k).sum::<f64>()
+                / 3.0
+                + g.scale_factor_sigma_ppm.powi(2))
+            .sqrt())
+                * PPM,
+            gyro_misalignment_sigma: {
+                let m =
+                    g.misalignment_arcsec.scaled(ARCSEC).matrix() - nalgebra::Matrix3::identity();
+                (m.norm_squared() / 6.0).sqrt()
+            },
             gyro,
             accel,
             fs,
         }
+    }
+
+    /// Strength of a gyro bias random walk \[rad/s/√s\]: the rate random walk and the
+    /// slow noise's drift over the run ([`drift_strength`]).
+    pub fn gyro_bias_rw(&self) -> f64 {
+        (self.gyro.rate_random_walk).hypot(drift_strength(&self.gyro, self.horizon_s, self.fs))
+    }
+
+    /// Strength of an accelerometer bias random walk \[m/s²/√s\], likewise.
+    pub fn accel_bias_rw(&self) -> f64 {
+        (self.accel.rate_random_walk).hypot(drift_strength(&self.accel, self.horizon_s, self.fs))
+    }
+
+    /// The gyro and accelerometer white noise `N` (ARW, VRW \[unit·√s\]) that a filter
+    /// turning at `f` \[Hz\] must add: the slow noise at `f`, `N² = S(f)/2`, which the
+    /// turn brings to zero frequency where nothing tells it from the heading (its
+    /// one-sided PSD `S`; `docs/carousel.md`).
+    pub fn modulated_white(&self, f: f64) -> (f64, f64) {
+        let white = |m: &NoiseModel| {
+            m.random_walk
+                .hypot((0.5 * slow_part(m).psd_one_sided(f, self.fs)).sqrt())
+        };
+        (white(&self.gyro), white(&self.accel))
     }
 
     /// Perfect sensors at sample rate `fs`.
@@ -92,8 +126,9 @@ impl Datasheet {
             accel: NoiseModel::none(),
             gyro_bias_sigma: 0.0,
             accel_bias_sigma: 0.0,
-            gyro_bias_rw: 0.0,
-            accel_bias_rw: 0.0,
+            horizon_s: 0.0,
+            gyro_scale_factor_sigma: 0.0,
+            gyro_misalignment_sigma: 0.0,
             fs,
         }
     }
@@ -110,7 +145,7 @@ impl Datasheet {
 pub fn slow_variance(model: &NoiseModel, t: f64, fs: f64) -> f64 {
     let slow = slow_part(model);
     let ramp = (0.5 * model.rate_ramp * t).powi(2);
-    if slow.is_zero() || !(t > 0.0) {
+    if slow.is_zero() || t <= 0.0 {
         return ramp;
     }
     let laws = slow.power_laws(fs);
@@ -119,9 +154,19 @@ pub fn slow_variance(model: &NoiseModel, t: f64, fs: f64) -> f64 {
     let f_low = slow.flicker_low_hz;
     let psd = |f: f64| -> f64 {
         (laws.iter())
-            .map(|p| p.psd_one_sided(if p.alpha().abs() == 1 { f.max(f_low) } else { f }))
+            .map(|p| {
+                p.psd_one_sided(if p.alpha().abs() == 1 {
+                    f.max(f_low)
+                } else {
+                    f
+                })
+            })
             .sum::<f64>()
-            + slow.gauss_markov.iter().map(|g| g.psd_one_sided(f)).sum::<f64>()
+            + slow
+                .gauss_markov
+                .iter()
+                .map(|g| g.psd_one_sided(f))
+                .sum::<f64>()
     };
     let sinc2 = |f: f64| {
         let x = PI * f * t;
@@ -145,7 +190,7 @@ pub fn slow_variance(model: &NoiseModel, t: f64, fs: f64) -> f64 {
 /// `τ = t`: `K² = 3 σ²(t)/t` (IEEE Std 952 C.1.4) \[unit/√s\].
 pub fn drift_strength(model: &NoiseModel, t: f64, fs: f64) -> f64 {
     let slow = slow_part(model);
-    if slow.is_zero() || !(t > 0.0) {
+    if slow.is_zero() || t <= 0.0 {
         return 0.0;
     }
     (3.0 * slow.allan_variance(t, fs) / t).sqrt()
@@ -200,7 +245,10 @@ mod tests {
             let exact = 2.0 * r * (1.0 - r * (1.0 - (-1.0 / r).exp()));
             let got = slow_variance(&m, t, 100.0);
             // The PSD is cut at Nyquist (50 Hz): the lost tail is ~2σ²/(π² T t · 50) < 1e-4.
-            assert!((got / exact - 1.0).abs() < 2e-3, "T={tc} t={t}: {got} vs {exact}");
+            assert!(
+                (got / exact - 1.0).abs() < 2e-3,
+                "T={tc} t={t}: {got} vs {exact}"
+            );
         }
     }
 
@@ -213,28 +261,5 @@ mod tests {
             ..NoiseModel::none()
         };
         assert_eq!(slow_variance(&m, 10.0, 100.0), 100.0); // (2·10/2)²
-    }
-}
-#[cfg(test)]
-mod scratch {
-    #[test]
-    #[ignore]
-    fn pink_mean_variance() {
-        use gyroalign_noise::NoiseModel;
-        use gyroalign_noise::stream::NoiseStream;
-        use rand::SeedableRng;
-        let m = NoiseModel::color_with_allan_deviation(gyroalign_noise::Color::Pink, 1.0, 1.0, 100.0).unwrap();
-        for t in [60.0, 200.0, 600.0] {
-            let n = (t * 100.0) as usize;
-            let mut v = Vec::new();
-            for s in 0..1000 {
-                let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(s);
-                let mut st = NoiseStream::new(&m, 100.0, &mut rng).unwrap();
-                let mean: f64 = (0..n).map(|_| st.next(&mut rng)).sum::<f64>() / n as f64;
-                v.push(mean);
-            }
-            let var = v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64;
-            println!("t {t}: MC {var:.4} model {:.4}", super::slow_variance(&m, t, 100.0));
-        }
     }
 }

@@ -1,5 +1,5 @@
 //! The industry's fine alignment (not in the paper): a zero-velocity Kalman filter with
-//! closed-loop torquing, in stabilized mode, with an optional two-position schedule.
+//! closed-loop torquing, in stabilized mode, standing, two-position or turning (carousel).
 //!
 //! The algorithm propagates its own **nominal** attitude `Ĉ_p^n` with the rates it
 //! commands, and the filter estimates the error `δφ`, `C_p^n = exp([δφ×]) Ĉ_p^n` (n = ENU;
@@ -20,7 +20,9 @@
 //! is torqued by `ω_cmd = Ĉᵀ(Ω^n − Φ̂/τ_c) + ε̂`, `Φ̂ = log(Ĉ R_Uᵀ)`, with
 //! `τ_c = correction_time_s`.
 //!
-//! Model, propagation and closed loop in full: `docs/kalman.md`.
+//! Model, sensors, restart and closed loop in full: `docs/kalman.md`; the carousel:
+//! `docs/carousel.md`.
+use super::datasheet::Datasheet;
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use gyroalign_platform::check::positive;
@@ -53,6 +55,8 @@ pub struct KalmanSensors {
 }
 
 impl Default for KalmanSensors {
+    /// A navigation-grade datasheet: ARW 0.001 °/√h, VRW 0.001 m/s/√h, biases 0.01 °/h
+    /// and 50 µg, constant.
     fn default() -> Self {
         Self {
             arw_deg_per_sqrt_h: 1e-3,
@@ -62,6 +66,73 @@ impl Default for KalmanSensors {
             gyro_bias_rw_deg_per_h_per_sqrt_h: 0.0,
             accel_bias_rw_ug_per_sqrt_h: 0.0,
         }
+    }
+}
+
+impl KalmanSensors {
+    /// The model of the sensors `sheet` describes: its white noise and random walks as
+    /// they are, its constant errors and slow noise as the bias 1-σ, and the slow noise's
+    /// drift over the run as bias random walks (see [`Datasheet`]).
+    pub fn told(sheet: &Datasheet) -> Self {
+        Self {
+            arw_deg_per_sqrt_h: sheet.gyro.random_walk / units::DEG_PER_SQRT_H,
+            vrw_m_per_s_per_sqrt_h: sheet.accel.random_walk / units::M_PER_S_PER_SQRT_H,
+            gyro_bias_sigma_deg_per_h: sheet.gyro_bias_sigma / units::DEG_PER_H,
+            accel_bias_sigma_ug: sheet.accel_bias_sigma / units::UG,
+            gyro_bias_rw_deg_per_h_per_sqrt_h: sheet.gyro_bias_rw() / units::DEG_PER_H_PER_SQRT_H,
+            accel_bias_rw_ug_per_sqrt_h: sheet.accel_bias_rw() / units::UG_PER_SQRT_H,
+        }
+    }
+}
+
+/// Where the filter's sensor model comes from. In TOML `sensors = "scenario"` (the
+/// default) or a `[kalman.sensors]` table of [`KalmanSensors`] (every key optional, the
+/// defaults those of [`KalmanSensors::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum SensorSource {
+    /// The truth of the noise case run, as [`KalmanSensors::told`] models it.
+    #[default]
+    Scenario,
+    /// A datasheet given in the config, whatever the sensors are.
+    Given(KalmanSensors),
+}
+
+impl Serialize for SensorSource {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            SensorSource::Scenario => s.serialize_str("scenario"),
+            SensorSource::Given(k) => k.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for SensorSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = SensorSource;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"scenario\" or a table of sensor levels")
+            }
+            fn visit_str<E: serde::de::Error>(
+                self,
+                v: &str,
+            ) -> std::result::Result<Self::Value, E> {
+                if v == "scenario" {
+                    Ok(SensorSource::Scenario)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                a: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
+                KalmanSensors::deserialize(serde::de::value::MapAccessDeserializer::new(a))
+                    .map(SensorSource::Given)
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 
@@ -85,10 +156,20 @@ pub struct KalmanConfig {
     pub turn_at_s: f64,
     /// Azimuth rate of the turn \[deg/s\].
     pub turn_rate_deg_per_s: f64,
-    /// Propagation pieces per interval during the turn.
+    /// Propagation pieces per interval during the turn (and of the carousel's interval).
     pub turn_substeps: u32,
-    /// The sensors, as the filter is told them.
-    pub sensors: KalmanSensors,
+    /// Restart the filter once, at this time \[s\] (0 = never): its estimate kept in the
+    /// nominal, its state and covariance back to the prior. The first updates linearise
+    /// about the initial degrees of error; restarting in the linear regime forgets what
+    /// that left (a heading mean of ~0.2 of the RMS; `docs/kalman.md`).
+    pub restart_at_s: f64,
+    /// Carousel: turn the platform continuously about its vertical at this rate from the
+    /// start \[deg/s\], so that the horizontal sensors' biases are modulated away from
+    /// the heading (`docs/carousel.md`); 0 = off.
+    pub carousel_rate_deg_per_s: f64,
+    /// Where the filter's sensor model comes from: the scenario's noise case (default) or
+    /// a datasheet given here.
+    pub sensors: SensorSource,
 }
 
 impl Default for KalmanConfig {
@@ -103,7 +184,9 @@ impl Default for KalmanConfig {
             turn_at_s: 300.0,
             turn_rate_deg_per_s: 10.0,
             turn_substeps: 10,
-            sensors: KalmanSensors::default(),
+            carousel_rate_deg_per_s: 0.0,
+            restart_at_s: 30.0,
+            sensors: SensorSource::Scenario,
         }
     }
 }
@@ -130,14 +213,31 @@ impl KalmanConfig {
         positive("kalman.correction_time_s", self.correction_time_s)?;
         gyroalign_platform::check::non_negative("kalman.turn_at_s", self.turn_at_s)?;
         positive("kalman.turn_rate_deg_per_s", self.turn_rate_deg_per_s)?;
-        if self.turn_substeps == 0 {
+        gyroalign_platform::check::non_negative("kalman.restart_at_s", self.restart_at_s)?;
+        gyroalign_platform::check::within(
+            "kalman.carousel_rate_deg_per_s",
+            self.carousel_rate_deg_per_s,
+            0.0,
+            MAX_CAROUSEL_RATE_DEG_PER_S,
+            "must be within [0, 90] deg/s",
+        )?;
+        if self.two_position && self.carousel_rate_deg_per_s > 0.0 {
             return Err(AlignError::invalid(
-                "kalman.turn_substeps",
-                0,
-                "must be >= 1",
+                "kalman.carousel_rate_deg_per_s",
+                self.carousel_rate_deg_per_s,
+                "must be 0 with two_position = true (one schedule at a time)",
             ));
         }
-        let s = &self.sensors;
+        if !(1..=MAX_TURN_SUBSTEPS).contains(&self.turn_substeps) {
+            return Err(AlignError::invalid(
+                "kalman.turn_substeps",
+                self.turn_substeps,
+                "must be within 1..=1000 (each piece is a 20×20 matrix exponential)",
+            ));
+        }
+        let SensorSource::Given(s) = &self.sensors else {
+            return Ok(());
+        };
         for (name, v) in [
             ("kalman.sensors.arw_deg_per_sqrt_h", s.arw_deg_per_sqrt_h),
             (
@@ -164,14 +264,98 @@ impl KalmanConfig {
     }
 }
 
+/// The carousel rate of the default job's `carousel` row \[deg/s\]: a turn a minute.
+/// The random walks' heading error falls as 1/rate (red case at 600 s: 1.58′, 0.92′,
+/// 0.48′ at 1.5, 3, 6 deg/s), while a scale-factor error turns the rate into a z-gyro bias
+/// the filter must estimate (10 ppm: 0.2 °/h; `docs/carousel.md`).
+pub const CAROUSEL_RATE_DEG_PER_S: f64 = 6.0;
+
+/// The most propagation pieces per turning interval (`turn_substeps`): each costs a 20×20
+/// matrix exponential, and a carousel computes its interval when it is built.
+pub const MAX_TURN_SUBSTEPS: u32 = 1000;
+
+/// The fastest carousel accepted \[deg/s\] (a quarter turn per second).
+pub const MAX_CAROUSEL_RATE_DEG_PER_S: f64 = 90.0;
+
 /// Stage names of [`Kalman`].
 pub const STAGES: &[&str] = &["first position", "turning", "second position"];
 
-/// The discrete model of one interval for a fixed `R`.
+/// The discrete model of one interval.
 #[derive(Debug, Clone)]
 struct Discrete {
     phi: Mat,
     q: Mat,
+}
+
+impl Discrete {
+    /// No time passing.
+    fn identity() -> Self {
+        Self {
+            phi: Mat::identity(),
+            q: Mat::zeros(),
+        }
+    }
+}
+
+/// The continuous process-noise PSDs and the prior variances of the ten states for
+/// `cfg`, its sensors from `sheet` unless `cfg` gives them.
+fn noise_and_prior(cfg: &KalmanConfig, sheet: &Datasheet) -> (Vec10, Vec10) {
+    let w_c = cfg.carousel_rate_deg_per_s.to_radians();
+    let s = &match cfg.sensors {
+        // Turning, the slow noise at the turn's frequency is white to the heading.
+        SensorSource::Scenario if w_c > 0.0 => {
+            let (n_g, n_a) = sheet.modulated_white(w_c / (2.0 * PI));
+            KalmanSensors {
+                arw_deg_per_sqrt_h: n_g / units::DEG_PER_SQRT_H,
+                vrw_m_per_s_per_sqrt_h: n_a / units::M_PER_S_PER_SQRT_H,
+                ..KalmanSensors::told(sheet)
+            }
+        }
+        SensorSource::Scenario => KalmanSensors::told(sheet),
+        SensorSource::Given(k) => k,
+    };
+    // A carousel's turn makes biases of the scale factor (about z) and the axis
+    // misalignment (x, y): the turn rate times each.
+    let (sf_bias, mis_bias) = match cfg.sensors {
+        SensorSource::Scenario => (
+            sheet.gyro_scale_factor_sigma * w_c,
+            sheet.gyro_misalignment_sigma * w_c,
+        ),
+        SensorSource::Given(_) => (0.0, 0.0),
+    };
+    let arw = s.arw_deg_per_sqrt_h * units::DEG_PER_SQRT_H;
+    let vrw = s.vrw_m_per_s_per_sqrt_h * units::M_PER_S_PER_SQRT_H;
+    let gyro_rw = s.gyro_bias_rw_deg_per_h_per_sqrt_h * units::DEG_PER_H_PER_SQRT_H;
+    let accel_rw = s.accel_bias_rw_ug_per_sqrt_h * units::UG_PER_SQRT_H;
+    let gb = s.gyro_bias_sigma_deg_per_h * units::DEG_PER_H;
+    let ab = s.accel_bias_sigma_ug * units::UG;
+    let tilt = cfg.initial_tilt_sigma_deg.to_radians().powi(2);
+    let v = cfg.velocity_sigma_m_per_s.powi(2);
+    let q = Vec10::from_column_slice(&[
+        arw * arw,
+        arw * arw,
+        arw * arw,
+        vrw * vrw,
+        vrw * vrw,
+        gyro_rw * gyro_rw,
+        gyro_rw * gyro_rw,
+        gyro_rw * gyro_rw,
+        accel_rw * accel_rw,
+        accel_rw * accel_rw,
+    ]);
+    let p0 = Vec10::from_column_slice(&[
+        tilt,
+        tilt,
+        cfg.initial_heading_sigma_deg.to_radians().powi(2),
+        v,
+        v,
+        gb * gb + mis_bias * mis_bias,
+        gb * gb + mis_bias * mis_bias,
+        gb * gb + sf_bias * sf_bias,
+        ab * ab,
+        ab * ab,
+    ]);
+    (q, p0)
 }
 
 /// The Kalman alignment, running.
@@ -185,6 +369,10 @@ pub struct Kalman {
     q_diag: Vec10,
     x: Vec10,
     p: Mat,
+    /// The prior covariance (and that of the restart).
+    p0: Mat,
+    /// Whether the restart is still to come.
+    restart_due: bool,
     /// Computed velocity V (E, N) \[m/s\].
     v: Vector2<f64>,
     /// Nominal platform attitude Ĉ_p^n.
@@ -196,10 +384,14 @@ pub struct Kalman {
     psi_start: f64,
     /// The rate commanded for the next step \[rad/s, platform axes\].
     cmd: Vector3<f64>,
+    /// The azimuth that command turns \[rad\].
+    in_flight: f64,
     k: usize,
     updates: u32,
     /// Cached interval model at ψ_c = 0 and π.
     still: [Discrete; 2],
+    /// The carousel's interval model from ψ_c = 0 (turned to each interval's start).
+    carousel: Option<Discrete>,
 }
 
 fn r_u(psi: f64) -> Matrix3<f64> {
@@ -208,41 +400,23 @@ fn r_u(psi: f64) -> Matrix3<f64> {
 }
 
 impl Kalman {
-    /// The filter at `site` with `cfg`. Errors: invalid `cfg`; a site too close to a pole.
-    pub fn new(site: &Site, cfg: &KalmanConfig) -> Result<Self> {
+    /// The filter at `site` with `cfg`, its sensor model from `sheet` unless `cfg` gives
+    /// one. Errors: invalid `cfg`; a site too close to a pole.
+    pub fn new(site: &Site, cfg: &KalmanConfig, sheet: &Datasheet) -> Result<Self> {
         cfg.validate(site.dt)?;
         site.require_gyrocompass("kalman")?;
-        let s = &cfg.sensors;
-        let deg = PI / 180.0;
-        let arw = s.arw_deg_per_sqrt_h * units::DEG_PER_SQRT_H;
-        let vrw = s.vrw_m_per_s_per_sqrt_h * units::M_PER_S_PER_SQRT_H;
-        let gyro_rw = s.gyro_bias_rw_deg_per_h_per_sqrt_h * units::DEG_PER_H_PER_SQRT_H;
-        let accel_rw = s.accel_bias_rw_ug_per_sqrt_h * units::UG_PER_SQRT_H;
-        let mut q_diag = Vec10::zeros();
-        for i in 0..3 {
-            q_diag[i] = arw * arw;
-            q_diag[5 + i] = gyro_rw * gyro_rw;
+        let (q_diag, p0) = noise_and_prior(cfg, sheet);
+        // exp(F T) of a model whose entries overflow never ends (nalgebra's squarings are
+        // counted from its norm): refuse what no sensor or site comes near.
+        let size = (site.gravity + q_diag.max()) * cfg.update_s;
+        if size.is_nan() || size >= 1e100 {
+            return Err(AlignError::invalid(
+                "kalman.update_s",
+                cfg.update_s,
+                "times the site's gravity and the sensors' noise PSDs must stay below 1e100 (the filter's interval model overflows)",
+            ));
         }
-        for i in 0..2 {
-            q_diag[3 + i] = vrw * vrw;
-            q_diag[8 + i] = accel_rw * accel_rw;
-        }
-        let mut p0 = Vec10::zeros();
-        let tilt = cfg.initial_tilt_sigma_deg * deg;
-        let (gb, ab) = (
-            s.gyro_bias_sigma_deg_per_h * units::DEG_PER_H,
-            s.accel_bias_sigma_ug * units::UG,
-        );
-        p0[0] = tilt * tilt;
-        p0[1] = tilt * tilt;
-        p0[2] = (cfg.initial_heading_sigma_deg * deg).powi(2);
-        p0[3] = cfg.velocity_sigma_m_per_s.powi(2);
-        p0[4] = p0[3];
-        for i in 0..3 {
-            p0[5 + i] = gb * gb;
-        }
-        p0[8] = ab * ab;
-        p0[9] = ab * ab;
+        let w_c = cfg.carousel_rate_deg_per_s.to_radians();
         let steps_per_update = (cfg.update_s / site.dt).round() as usize;
         let mut me = Self {
             cfg: *cfg,
@@ -251,30 +425,29 @@ impl Kalman {
             q_diag,
             x: Vec10::zeros(),
             p: Mat::from_diagonal(&p0),
+            p0: Mat::from_diagonal(&p0),
+            restart_due: cfg.restart_at_s > 0.0,
             v: Vector2::zeros(),
             nominal: UnitQuaternion::identity(),
             earth_step: exp_rotation_vector(&(-site.earth_rate_n() * site.dt)),
             psi: 0.0,
             psi_start: 0.0,
             cmd: site.earth_rate_n(),
+            in_flight: 0.0,
             k: 0,
             updates: 0,
-            still: [
-                Discrete {
-                    phi: Mat::identity(),
-                    q: Mat::zeros(),
-                },
-                Discrete {
-                    phi: Mat::identity(),
-                    q: Mat::zeros(),
-                },
-            ],
+            still: [Discrete::identity(), Discrete::identity()],
+            carousel: None,
         };
         me.still = [
             me.discretise(0.0, cfg.update_s),
             me.discretise(PI, cfg.update_s),
         ];
+        if w_c > 0.0 {
+            me.carousel = Some(me.turning(0.0, w_c * cfg.update_s));
+        }
         me.cmd = me.control(0.0);
+        me.in_flight = me.turn_step(0.0);
         Ok(me)
     }
 
@@ -314,6 +487,37 @@ impl Kalman {
         }
     }
 
+    /// The model of an interval that turns from `psi0` by `dpsi`: `turn_substeps`
+    /// pieces, each at its middle's azimuth.
+    fn turning(&self, psi0: f64, dpsi: f64) -> Discrete {
+        let n = self.cfg.turn_substeps;
+        let h = self.cfg.update_s / f64::from(n);
+        let mut out = Discrete::identity();
+        for j in 0..n {
+            let d = self.discretise(psi0 + dpsi * (f64::from(j) + 0.5) / f64::from(n), h);
+            out.q = d.phi * out.q * d.phi.transpose() + d.q;
+            out.phi = d.phi * out.phi;
+        }
+        out
+    }
+
+    /// `d`, a model from ψ_c = 0, for an interval from `psi0`. All R_U commute, so
+    /// `R(ψ₀ + s) = R(s) R(ψ₀)`: in the biases `x̃ = S x`, `S = diag(I₅, R(ψ₀), R(ψ₀)₂)`,
+    /// the interval is `d` (the bias noises are the same on x and y), and in `x` it is
+    /// `Φ = Sᵀ Φ₀ S`, `Q = Sᵀ Q₀ S`.
+    fn turned(d: &Discrete, psi0: f64) -> Discrete {
+        let r = r_u(psi0);
+        let mut s = Mat::identity();
+        s.fixed_view_mut::<3, 3>(5, 5).copy_from(&r);
+        s.fixed_view_mut::<2, 2>(8, 8)
+            .copy_from(&r.fixed_view::<2, 2>(0, 0));
+        let st = s.transpose();
+        Discrete {
+            phi: st * d.phi * s,
+            q: st * d.q * s,
+        }
+    }
+
     fn propagate(&mut self, d: &Discrete) {
         self.x = d.phi * self.x;
         self.p = d.phi * self.p * d.phi.transpose() + d.q;
@@ -322,7 +526,9 @@ impl Kalman {
     /// The azimuth turned in a step starting at `t` \[rad\]: the turn rate times dt, the
     /// last step cut so that the turn ends exactly at π.
     fn turn_step(&self, t: f64) -> f64 {
-        if self.cfg.two_position && t >= self.cfg.turn_at_s - 1e-9 {
+        if self.cfg.carousel_rate_deg_per_s > 0.0 {
+            self.cfg.carousel_rate_deg_per_s.to_radians() * self.site.dt
+        } else if self.cfg.two_position && t >= self.cfg.turn_at_s - 1e-9 {
             (self.cfg.turn_rate_deg_per_s.to_radians() * self.site.dt).min(PI - self.psi)
         } else {
             0.0
@@ -336,6 +542,12 @@ impl Kalman {
         rotation_vector(&(self.nominal * reference.inverse()))
     }
 
+    /// The filter's 1-σ of its estimate's error `δφ` (`√P_ii`), pitch, roll, heading
+    /// \[rad\].
+    pub fn estimation_sigma(&self) -> Vector3<f64> {
+        Vector3::new(self.p[(0, 0)], self.p[(1, 1)], self.p[(2, 2)]).map(f64::sqrt)
+    }
+
     /// The filter's gyro-bias estimate ε̂ in platform axes \[rad/s\].
     pub fn gyro_bias_estimate(&self) -> Vector3<f64> {
         self.x.fixed_rows::<3>(5).into()
@@ -346,15 +558,12 @@ impl Kalman {
         if (self.psi - self.psi_start).abs() < 1e-12 {
             let d = self.still[usize::from(self.psi > 0.5 * PI)].clone();
             self.propagate(&d);
+        } else if let Some(c) = &self.carousel {
+            let d = Self::turned(c, self.psi_start);
+            self.propagate(&d);
         } else {
-            let n = self.cfg.turn_substeps;
-            let h = self.cfg.update_s / f64::from(n);
-            for j in 0..n {
-                let psi = self.psi_start
-                    + (self.psi - self.psi_start) * (f64::from(j) + 0.5) / f64::from(n);
-                let d = self.discretise(psi, h);
-                self.propagate(&d);
-            }
+            let d = self.turning(self.psi_start, self.psi - self.psi_start);
+            self.propagate(&d);
         }
         // Zero-velocity update: z = V, H picks δV.
         let s_v = self.cfg.velocity_sigma_m_per_s.powi(2);
@@ -380,6 +589,16 @@ impl Kalman {
         }
         self.updates += 1;
         self.psi_start = self.psi;
+        if self.restart_due && self.k as f64 * self.site.dt >= self.cfg.restart_at_s - 1e-9 {
+            self.restart_due = false;
+            // The prior then: the biases' random walks have run since the start.
+            let t = self.k as f64 * self.site.dt;
+            self.x = Vec10::zeros();
+            self.p = self.p0;
+            for i in 5..NX {
+                self.p[(i, i)] += self.q_diag[i] * t;
+            }
+        }
     }
 
     /// The torquing rate \[rad/s, platform axes\] for a step starting at `t`.
@@ -418,11 +637,14 @@ impl Algorithm for Kalman {
             self.end_of_interval();
         }
         self.cmd = self.control(m.t);
+        self.in_flight = self.turn_step(m.t);
         Command::Stabilized { rate: self.cmd }
     }
 
     fn marker(&self) -> Marker {
-        let stage = if self.psi >= PI {
+        let stage = if self.cfg.carousel_rate_deg_per_s > 0.0 {
+            u8::from(self.psi > 0.0)
+        } else if self.psi >= PI {
             2
         } else if self.psi > 0.0 {
             1
@@ -435,15 +657,17 @@ impl Algorithm for Kalman {
         }
     }
 
+    /// ψ_c once the step commanded last is taken: the runner measures the platform after
+    /// the plant's step, before this algorithm sees its measurement.
     fn reference_azimuth(&self) -> f64 {
-        self.psi
+        self.psi + self.in_flight
     }
 
+    /// The predicted RMS of the platform's misalignment, `√(P_ii + Φ̂_i²)`: the filter's
+    /// uncertainty ([`Kalman::estimation_sigma`]) and the correction the closed loop has
+    /// not made yet (it takes `correction_time_s`).
     fn reported_sigma(&self) -> Option<Vector3<f64>> {
-        Some(Vector3::new(
-            self.p[(0, 0)].sqrt(),
-            self.p[(1, 1)].sqrt(),
-            self.p[(2, 2)].sqrt(),
-        ))
+        let (sigma, fix) = (self.estimation_sigma(), self.estimate());
+        Some(sigma.zip_map(&fix, f64::hypot))
     }
 }

@@ -7,9 +7,10 @@
 //! | [`two_stage`] | stabilized | the paper's classical algorithm, eqs. 11–17: leveling, then gyrocompassing |
 //! | [`optimization`] | servo | the paper's proposal, eqs. 18–20: gradient / conjugate-gradient search on averaged readings ([`cg`]) |
 //! | [`analytic`] | servo | average, solve the attitude in one shot (TRIAD / Wahba), rotate there, refine once |
-//! | [`kalman`] | stabilized | zero-velocity Kalman filter with closed-loop torquing, optional two-position schedule |
+//! | [`kalman`] | stabilized | zero-velocity Kalman filter with closed-loop torquing, optional two-position or carousel schedule |
 //!
-//! [`AlgorithmConfig`] names them in configs and builds them; [`AlgorithmSpec`] is a
+//! [`AlgorithmConfig`] names them in configs and builds them — for a [`Site`] and the
+//! [`datasheet::Datasheet`] of the sensors of the noise case run; [`AlgorithmSpec`] is a
 //! scenario's entry of one, with the label its results go by. Conventions are those of
 //! `gyroalign_platform::frames`: n = ENU, misalignment φ with `C_p^n = exp([φ×])`,
 //! pitch = φ_E, roll = φ_N, heading = φ_U.
@@ -18,6 +19,7 @@ pub mod analytic;
 mod caged;
 pub mod cg;
 mod config;
+pub mod datasheet;
 pub mod kalman;
 pub mod optimization;
 pub mod two_stage;
@@ -141,7 +143,8 @@ pub trait Algorithm: CloneAlgorithm {
     /// The azimuth (about Up, counter-clockwise) of the orientation the algorithm aligns the
     /// platform to \[rad\]: 0 (the platform along E, N, U) unless it turns the platform on
     /// purpose, as the two-position schedule does. The misalignment is measured from
-    /// `R_U(reference_azimuth)`.
+    /// `R_U(reference_azimuth)`, after the plant has taken the step last commanded and
+    /// before the algorithm sees its measurement: the azimuth that step reaches.
     fn reference_azimuth(&self) -> f64 {
         0.0
     }

@@ -2,16 +2,17 @@
 //!
 //! The platform is caged and turned through its gimbals. Each **iteration** waits for the
 //! servo to settle after the last move (`settle_s`), averages the sensor outputs over
-//! `window_s`, and evaluates the criterion
+//! `window_s`, and evaluates a criterion ([`Criterion`]) of the horizontal accelerometers
+//! and the **east** gyro (the paper's "north gyro → maximum" has no first-order
+//! sensitivity; SPEC §4), `w = gyro_weight`:
 //!
-//! `ε = ½ [ (f_x/g)² + (f_y/g)² + w (ω_x/(Ω cos L))² ]`
+//! * `paper`: `ε = ½ [ (f_x/g)² + (f_y/g)² + w (ω_x/(Ω cos L))² ]`;
+//! * `weighted` (default): `ε = ½ [ (f_x/g)² + (f_y/g)² + ρ (ω_x/(Ω cos L))² ]`, each term
+//!   over the variance of its window mean (`ρ = w (v_a + φ²)/(w v_g + φ²)`, φ = 1″), searched
+//!   in `(δ_x, δ_y, δ_z/s)`, `s = √(w/ρ)`: no noise, `ρ = w`, `s = 1` — the paper's form.
 //!
-//! — horizontal accelerometers and the **east** gyro to zero (the paper's "north gyro →
-//! maximum" has no first-order sensitivity; SPEC §4), `w = gyro_weight`.
-//!
-//! * **Gradient (eq. 20):** `g = Jᵣᵀ r`, from the sensitivities `∂f/∂δ = [f×]`,
-//!   `∂ω/∂δ = [ω×]` to a rotation δ in platform axes ([`jacobian`], 6×3; the 6×6
-//!   `JacobianForm::AnglesRates` adds the gimbal rates).
+//! * **Gradient (eq. 20):** `g = Jᵣᵀ r`, from `∂f/∂δ = [f×]`, `∂ω/∂δ = [ω×]` ([`jacobian`],
+//!   6×3; the 6×6 `JacobianForm::AnglesRates` adds the gimbal rates).
 //! * **Direction (eq. 18):** `p_k = −g_k + β_k p_{k−1}`, β by a rule of [`super::cg`],
 //!   restarted every three iterations and whenever `p` is not a descent direction.
 //! * **Step:** `μ* = −rᵀJᵣp / |Jᵣp|²`, times `step_scale`, cut to `max_turn_deg`; the
@@ -20,14 +21,16 @@
 //!   `stop_cycles` iterations, or `t ≥ max_time_s`; the platform stays caged.
 //!
 //! Noiseless, the defaults give pitch/roll/heading 42.1/42.1/64.1 s (Table 4: 45/42/65 s).
-//!
-//! Derivation, the servo-settling argument and calibration: `docs/optimization.md`.
+//! Derivation, the weights, servo settling and calibration: `docs/optimization.md`.
 
 use super::caged::{Means, Window, turn};
 use super::cg::{BetaRule, next_direction};
+use super::datasheet::{Datasheet, slow_variance};
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_noise::NoiseModel;
 use gyroalign_platform::check::{non_negative, positive};
+use gyroalign_platform::units::ARCSEC;
 use nalgebra::{Matrix3, Matrix6x3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -41,6 +44,22 @@ pub enum JacobianForm {
     /// Angles and angular rates (6×6): averaging during servo motion.
     AnglesRates,
 }
+
+/// The criterion the iterations minimise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Criterion {
+    /// The paper's: the east gyro weighted by `gyro_weight`, whatever the sensors' noise.
+    Paper,
+    /// Each reading over the variance of its window mean (weighted least squares, the
+    /// maximum-likelihood form), the variances from the [`Datasheet`]: gyro noise cannot
+    /// move the tilt. Without noise, the paper's.
+    #[default]
+    Weighted,
+}
+
+/// The floor φ on each normalised window-mean σ of [`Criterion::Weighted`] \[rad\]: 1″.
+pub const WEIGHT_FLOOR_RAD: f64 = ARCSEC;
 
 /// Parameters of the optimization algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -60,6 +79,8 @@ pub struct OptimizationConfig {
     pub gyro_weight: f64,
     /// Jacobian form.
     pub jacobian: JacobianForm,
+    /// The criterion: `paper` or `weighted`.
+    pub criterion: Criterion,
     /// Eq. 19 tolerance on the turn ordered per channel \[arcmin\].
     pub stop_change_arcmin: f64,
     /// Consecutive iterations under the tolerance that stop the search.
@@ -78,6 +99,7 @@ impl Default for OptimizationConfig {
             max_turn_deg: 5.0,
             gyro_weight: 0.2,
             jacobian: JacobianForm::Angles,
+            criterion: Criterion::Weighted,
             stop_change_arcmin: 0.5,
             stop_cycles: 2,
             max_time_s: 600.0,
@@ -125,6 +147,37 @@ pub fn jacobian(f: &Vector3<f64>, w: &Vector3<f64>) -> Matrix6x3<f64> {
     j
 }
 
+/// The variance of the mean over a window of `t` seconds of one sensor's error \[unit²\]:
+/// white `N²/t`, quantization `3Q²/t²` and random walk `K²t/3` (their Allan variances at
+/// `τ = t`, IEEE Std 952 C.1), the slow part's [`slow_variance`], and the constant bias's
+/// `bias_sigma²` (it does not average out).
+pub fn window_mean_variance(model: &NoiseModel, bias_sigma: f64, t: f64, fs: f64) -> f64 {
+    model.random_walk.powi(2) / t
+        + 3.0 * (model.quantization / t).powi(2)
+        + model.rate_random_walk.powi(2) * t / 3.0
+        + slow_variance(model, t, fs)
+        + bias_sigma.powi(2)
+}
+
+/// The east-gyro weight `ρ` and the heading scale `s` of `criterion` (module docs): the
+/// paper's `(w, 1)`; weighted, `ρ = w (v_a + φ²)/(w v_g + φ²)`, `s = √(w/ρ)`, with `v_a`,
+/// `v_g` the window-mean variances normalised by `g²` and `(Ω cos L)²`.
+pub fn weights(site: &Site, cfg: &OptimizationConfig, sheet: &Datasheet) -> (f64, f64) {
+    let w = cfg.gyro_weight;
+    if cfg.criterion == Criterion::Paper {
+        return (w, 1.0);
+    }
+    let t = cfg.window_s;
+    let va = window_mean_variance(&sheet.accel, sheet.accel_bias_sigma, t, sheet.fs)
+        / site.gravity.powi(2);
+    let vg = window_mean_variance(&sheet.gyro, sheet.gyro_bias_sigma, t, sheet.fs)
+        / site.omega_north().powi(2);
+    let floor = WEIGHT_FLOOR_RAD.powi(2);
+    // Written so that without noise ρ = w and s = 1 exactly (φ²/φ² = 1).
+    let (a, b) = (va + floor, w * vg + floor);
+    (w * (a / b), (b / a).sqrt())
+}
+
 /// Stage names of [`Optimization`].
 pub const STAGES: &[&str] = &["settling", "averaging", "aligned"];
 
@@ -151,15 +204,22 @@ pub struct Optimization {
     iteration: u32,
     quiet: u32,
     aligned_at: Option<f64>,
+    /// East-gyro weight ρ of the criterion ([`weights`]).
+    rho: f64,
+    /// Heading scale s: the search runs in `(δ_x, δ_y, δ_z/s)`.
+    heading_scale: f64,
 }
 
 impl Optimization {
-    /// The algorithm at `site` with `cfg`. Errors: invalid `cfg`; a site too close to a
-    /// pole.
-    pub fn new(site: &Site, cfg: &OptimizationConfig) -> Result<Self> {
+    /// The algorithm at `site` with `cfg`, its sensors' noise as `sheet` tells it (used by
+    /// [`Criterion::Weighted`]). Errors: invalid `cfg`; a site too close to a pole.
+    pub fn new(site: &Site, cfg: &OptimizationConfig, sheet: &Datasheet) -> Result<Self> {
         cfg.validate()?;
         site.require_gyrocompass("optimization")?;
+        let (rho, heading_scale) = weights(site, cfg, sheet);
         Ok(Self {
+            rho,
+            heading_scale,
             cfg: *cfg,
             site: *site,
             phase: Phase::Settling(0.0),
@@ -175,7 +235,7 @@ impl Optimization {
     fn residuals(&self, m: &Means) -> (Vector3<f64>, Matrix3<f64>) {
         let g = self.site.gravity;
         let on = self.site.omega_north();
-        let sw = self.cfg.gyro_weight.sqrt();
+        let sw = self.rho.sqrt();
         let mut gyro = m.gyro;
         if self.cfg.jacobian == JacobianForm::AnglesRates {
             // ω = Ω^p + J(α) α̇: remove the gimbal motion over the window.
@@ -191,6 +251,8 @@ impl Optimization {
         {
             jr.set_row(row, &(j6.row(src) * k));
         }
+        // The search variable z = δ_z/s (s = 1 for the paper's criterion).
+        jr.column_mut(2).scale_mut(self.heading_scale);
         (r, jr)
     }
 
@@ -216,7 +278,8 @@ impl Optimization {
         };
         self.prev = Some((grad, p));
         self.iteration += 1;
-        let delta = p * (mu * self.cfg.step_scale);
+        let mut delta = p * (mu * self.cfg.step_scale);
+        delta.z *= self.heading_scale;
         let limit = self.cfg.max_turn_deg.to_radians();
         let n = delta.norm();
         if n > limit {

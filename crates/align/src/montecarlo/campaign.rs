@@ -26,7 +26,7 @@ use super::record::RunRecord;
 use super::run::{Member, RunOutcome, run_together, run_until};
 use super::scenario::Scenario;
 use super::trace::Trace;
-use crate::{Algorithm, AlignError, BoxedAlgorithm};
+use crate::{Algorithm, AlignError, BoxedAlgorithm, Datasheet};
 use crate::{Result, Site};
 use gyroalign_platform::{Plant, ValidPlantConfig};
 use rand::SeedableRng;
@@ -111,8 +111,8 @@ pub struct Campaign {
     site: Site,
     /// Per case: the plant config with the case's noise, validated.
     plants: Vec<ValidPlantConfig>,
-    /// Each algorithm, built once (cloned for every run).
-    algorithms: Vec<BoxedAlgorithm>,
+    /// Per case, each algorithm built once for the case's sensors (cloned for every run).
+    algorithms: Vec<Vec<BoxedAlgorithm>>,
     /// Per case: `Some` when its runs are all the same run (no random source), holding
     /// the records of its run 0, all algorithms, once computed.
     same_runs: Vec<Option<OnceLock<Vec<RunRecord>>>>,
@@ -130,14 +130,15 @@ impl std::fmt::Debug for Campaign {
 
 impl Campaign {
     /// Validates `scenario` — once: nothing downstream checks it again — and prepares its
-    /// jobs: each case's plant config, each algorithm built (and cloned for every run).
+    /// jobs: each case's plant config, each algorithm built for each case's sensors (and
+    /// cloned for every run).
     ///
     /// ```
     /// let mut s = gyroalign_align::preset("paper").unwrap();
     /// s.runs = 2;
     /// s.duration_s = 10.0;
     /// let c = gyroalign_align::Campaign::new(s).unwrap();
-    /// assert_eq!(c.jobs(), 6 * 2 * 4); // cases × runs × algorithms
+    /// assert_eq!(c.jobs(), 6 * 2 * 5); // cases × runs × algorithms
     /// let records = c.run_all();
     /// assert!(records.iter().all(|r| r.failure.is_none()));
     /// ```
@@ -165,13 +166,16 @@ impl Campaign {
         check_memory(&scenario)?;
         check_work(&scenario)?;
         let site = Site::from_plant(&scenario.plant);
-        let algorithms = scenario
-            .algorithms
-            .iter()
-            // Configs are valid here: only the site can fail (too close to a pole).
-            .map(|a| a.config.build(&site).map_err(|e| e.at("plant")))
-            .collect::<Result<Vec<_>>>()?;
         let cases = plants.len();
+        let algorithms = (0..cases)
+            .map(|c| {
+                let sheet = Datasheet::of(&scenario.plant_for_case(c), scenario.duration_s);
+                (scenario.algorithms.iter())
+                    // Configs are valid here: only the site can fail (too close to a pole).
+                    .map(|a| a.config.build(&site, &sheet).map_err(|e| e.at("plant")))
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
         let mut me = Self {
             steps: scenario.steps(),
             order: JobOrder::new(cases, scenario.runs, scenario.algorithms.len()),
@@ -277,7 +281,7 @@ impl Campaign {
     ) -> Result<RunOutcome> {
         let mut rng = self.rng(job.case, job.run);
         let mut plant = Plant::from_valid(&self.plants[job.case], &mut rng)?;
-        let mut alg = self.algorithms[job.algorithm].clone();
+        let mut alg = self.algorithms[job.case][job.algorithm].clone();
         run_until(
             &mut plant,
             alg.as_mut(),
@@ -338,7 +342,7 @@ impl Campaign {
         let mut plants = vec![source.clone(); recs.len()];
         let mut algs: Vec<BoxedAlgorithm> = algorithms
             .iter()
-            .map(|&a| self.algorithms[a].clone())
+            .map(|&a| self.algorithms[case][a].clone())
             .collect();
         let members: Vec<Member<'_>> = plants
             .iter_mut()
@@ -442,7 +446,7 @@ mod tests {
         let mut s = crate::montecarlo::scenario::paper();
         s.runs = 3;
         let c = Campaign::new(s).unwrap();
-        assert_eq!(c.jobs(), 6 * 4 * 3);
+        assert_eq!(c.jobs(), 6 * 5 * 3);
         use rand::Rng;
         // Same case and run: same stream whatever the algorithm; different runs differ.
         assert_eq!(c.rng(2, 1).next_u64(), c.rng(2, 1).next_u64());
@@ -453,7 +457,7 @@ mod tests {
     #[test]
     fn runs_stepped_together_are_the_runs_alone_bit_for_bit() {
         // Every random source on (per-run errors, colored noise, random and sinusoidal
-        // sway, angle-sensor noise), the four algorithms, a trace: the records of runs
+        // sway, angle-sensor noise), the default job's algorithms, a trace: the records of runs
         // stepped together (one draw for all) must equal each job run alone, bit for
         // bit, and a range cut inside a run must change nothing.
         let mut s = crate::montecarlo::scenario::navigation_grade();
@@ -469,7 +473,7 @@ mod tests {
         let c = Campaign::new(s).unwrap();
         let together = c.run_all();
         let alone: Vec<RunRecord> = (0..c.jobs()).map(|g| c.run_job(g)).collect();
-        assert_eq!(together.len(), 8);
+        assert_eq!(together.len(), 10);
         assert!(together.iter().all(|r| r.failure.is_none()), "{together:?}");
         let bits = |r: &RunRecord| {
             format!(

@@ -186,14 +186,15 @@ impl<'a> Stepper<'a> {
 /// plant's noise from `rng`, recording into `trace` if given.
 ///
 /// ```
-/// use gyroalign_align::{AlgorithmConfig, Site, Trace, run};
+/// use gyroalign_align::{AlgorithmConfig, Datasheet, Site, Trace, run};
 /// use gyroalign_platform::{Plant, PlantConfig};
 /// use rand::SeedableRng;
 ///
 /// let pc = PlantConfig::default(); // perfect sensors, the paper's 3°, 2°, 1° errors, 100 Hz
 /// let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
 /// let mut plant = Plant::new(&pc, &mut rng).unwrap();
-/// let mut alg = AlgorithmConfig::defaults()[2].build(&Site::from_plant(&pc)).unwrap(); // analytic
+/// let sheet = Datasheet::of(&pc, 60.0);
+/// let mut alg = AlgorithmConfig::defaults()[2].build(&Site::from_plant(&pc), &sheet).unwrap(); // analytic
 /// let mut trace = Trace::every(100); // a sample a second
 /// let out = run(&mut plant, alg.as_mut(), 6000, 3.0, &mut rng, Some(&mut trace)).unwrap();
 /// let heading = out.metrics.channels[2];
@@ -342,7 +343,10 @@ mod tests {
     fn run_until_stops_when_told_and_is_run_otherwise() {
         let alg = || {
             crate::AlgorithmConfig::defaults()[2]
-                .build(&crate::Site::from_plant(&PlantConfig::default()))
+                .build(
+                    &crate::Site::from_plant(&PlantConfig::default()),
+                    &crate::Datasheet::perfect(100.0),
+                )
                 .unwrap()
         };
         let start = || {

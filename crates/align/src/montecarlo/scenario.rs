@@ -25,7 +25,7 @@
 //! README's scenario section and `montecarlo --print-preset`.
 
 use crate::error::{AlignError, Result};
-use crate::{AlgorithmConfig, AlgorithmSpec};
+use crate::{AlgorithmConfig, AlgorithmSpec, CAROUSEL_RATE_DEG_PER_S};
 use gyroalign_noise::{Color, NoiseModel};
 use gyroalign_platform::PlantConfig;
 use gyroalign_platform::check::positive;
@@ -159,16 +159,39 @@ pub fn paper() -> Scenario {
         trace_runs: 0,
         plant,
         noise_cases: cases,
+        // The paper's experiment runs the paper's criterion.
         algorithms: AlgorithmConfig::defaults()
             .into_iter()
+            .map(|a| match a {
+                AlgorithmConfig::Optimization(o) => {
+                    AlgorithmConfig::Optimization(crate::OptimizationConfig {
+                        criterion: crate::algorithms::optimization::Criterion::Paper,
+                        ..o
+                    })
+                }
+                other => other,
+            })
             .map(AlgorithmSpec::new)
+            .chain([carousel()])
             .collect(),
         extends: None,
     }
 }
 
+/// The default job's `carousel` row: the Kalman filter turning the platform about its
+/// vertical at [`CAROUSEL_RATE_DEG_PER_S`] (the rate chosen in `docs/carousel.md`).
+pub fn carousel() -> AlgorithmSpec {
+    AlgorithmSpec::labelled(
+        "carousel",
+        AlgorithmConfig::Kalman(crate::KalmanConfig {
+            carousel_rate_deg_per_s: CAROUSEL_RATE_DEG_PER_S,
+            ..crate::KalmanConfig::default()
+        }),
+    )
+}
+
 /// A navigation-grade platform (FOG and vibrating-string accelerometers, typical
-/// datasheet values) with every error term at once, one case, the four algorithms.
+/// datasheet values) with every error term at once, one case, the default job's algorithms.
 pub fn navigation_grade() -> Scenario {
     let mut s = paper();
     s.name = "navigation_grade".into();
@@ -197,6 +220,12 @@ pub fn navigation_grade() -> Scenario {
         gyro: s.plant.gyro.noise.clone(),
         accel: s.plant.accel.noise.clone(),
     }];
+    // A datasheet to weight by: the weighted criterion (`OptimizationConfig`'s default).
+    for a in &mut s.algorithms {
+        if let AlgorithmConfig::Optimization(o) = &mut a.config {
+            o.criterion = crate::algorithms::optimization::Criterion::Weighted;
+        }
+    }
     s
 }
 

@@ -153,7 +153,8 @@ pub struct ChannelSummary {
     pub bound: Option<f64>,
     /// RMS final error over the bound.
     pub rms_over_bound: Option<f64>,
-    /// Mean of the algorithm's own final 1-σ \[arcmin\], if it reports one.
+    /// The algorithm's own final 1-σ \[arcmin\], if it reports one: its RMS over the
+    /// runs, to compare with `final_error.rms`.
     pub reported_sigma: Option<f64>,
 }
 
@@ -244,7 +245,7 @@ fn channel_summary(
         bound: b,
         rms_over_bound: b.zip(fin_stats.rms).map(|(b, r)| r / b),
         final_error: fin_stats,
-        reported_sigma: Stats::of(&sig).mean,
+        reported_sigma: Stats::of(&sig).rms,
     }
 }
 

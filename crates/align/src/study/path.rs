@@ -187,11 +187,24 @@ fn pick(items: &[Value], seg: &str, at: &str) -> Result<Vec<usize>, String> {
         }
         vec![i]
     } else {
-        let named: Vec<usize> = (0..items.len())
-            .filter(|&i| element_names(&items[i]).iter().any(|n| n == seg))
-            .collect();
+        let matching = |names: fn(&Value) -> Vec<String>| -> Vec<usize> {
+            (0..items.len())
+                .filter(|&i| names(&items[i]).iter().any(|n| n == seg))
+                .collect()
+        };
+        // A label first (an unlabelled entry's is its kind), then a kind: `kalman` is the
+        // `kalman` row even beside a `carousel` of kind kalman.
+        let mut named = matching(element_label);
         if named.len() != 1 {
-            let names: Vec<String> = items.iter().flat_map(element_names).collect();
+            named = matching(element_names);
+        }
+        if named.len() != 1 {
+            let mut names: Vec<String> = Vec::new();
+            for n in items.iter().flat_map(element_names) {
+                if !names.contains(&n) {
+                    names.push(n);
+                }
+            }
             return Err(format!(
                 "{at} is a list: the next segment must be `*` (every element), an index 0..{} or {}{}; not {seg:?}",
                 items.len(),
@@ -209,6 +222,19 @@ fn pick(items: &[Value], seg: &str, at: &str) -> Result<Vec<usize>, String> {
         return Err(format!("{at} is an empty list: the path addresses nothing"));
     }
     Ok(picked)
+}
+
+/// The name an element of a list goes by: a case's name, an algorithm's label (its kind
+/// when it has none).
+fn element_label(v: &Value) -> Vec<String> {
+    let names = element_names(v);
+    let labelled = v
+        .as_table()
+        .is_some_and(|t| t.contains_key("label") || t.contains_key("name"));
+    names
+        .into_iter()
+        .take(if labelled { 1 } else { usize::MAX })
+        .collect()
 }
 
 /// The names an element of a list answers to: a case's name, an algorithm's label and
@@ -262,6 +288,14 @@ mod tests {
         set(&mut t, "algorithms.kalman.update_s", 2.0).unwrap();
         let algs = t["algorithms"].as_array().unwrap();
         assert_eq!(algs[3]["kalman"]["update_s"].as_float(), Some(2.0));
+        // The label `kalman` picks the kalman row, not the carousel (of kind kalman).
+        assert_eq!(algs[4]["kalman"]["update_s"].as_float(), Some(1.0));
+        set(&mut t, "algorithms.carousel.carousel_rate_deg_per_s", 3.0).unwrap();
+        let algs = t["algorithms"].as_array().unwrap();
+        assert_eq!(
+            algs[4]["kalman"]["carousel_rate_deg_per_s"].as_float(),
+            Some(3.0)
+        );
         let before = t["noise_cases"][3]["gyro"]["rrw_deg_per_h_per_sqrt_h"]
             .as_float()
             .unwrap();

@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
-use gyroalign_align::{Algorithm, AlgorithmConfig, Site};
+use gyroalign_align::{Algorithm, AlgorithmConfig, Datasheet, Site};
 use gyroalign_align::{RunOutcome, Trace, run};
 use gyroalign_platform::{Plant, PlantConfig};
 use rand::SeedableRng;
@@ -25,7 +25,8 @@ pub fn run_once(
 
 /// One run of the algorithm `cfg` builds.
 pub fn run_config(pc: &PlantConfig, cfg: &AlgorithmConfig, steps: usize, seed: u64) -> RunOutcome {
-    let mut alg = cfg.build(&Site::from_plant(pc)).unwrap();
+    let sheet = Datasheet::of(pc, steps as f64 * pc.dt_s);
+    let mut alg = cfg.build(&Site::from_plant(pc), &sheet).unwrap();
     run_once(pc, alg.as_mut(), steps, seed, None)
 }
 
