@@ -153,3 +153,22 @@ fn a_carousel_rate_out_of_range_or_with_two_positions_is_refused_by_name() {
         assert!(e.starts_with(want), "{e}");
     }
 }
+
+#[test]
+fn a_filter_interval_whose_model_overflows_is_refused_not_run_forever() {
+    // 1e20 s is a whole number of 0.01 s steps; exp(F·T) of it would never end.
+    let cfg = AlgorithmConfig::Kalman(gyroalign_align::KalmanConfig {
+        update_s: 1e20,
+        ..Default::default()
+    });
+    let pc = PlantConfig::default();
+    let e = cfg
+        .build(&Site::from_plant(&pc), &Datasheet::of(&pc, 600.0))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.starts_with("kalman.update_s = 100000000000000000000: times the site's gravity"),
+        "{e}"
+    );
+}

@@ -4,18 +4,8 @@
 //! reaches 1.3× the white-noise bound in `navigation_grade` with its rate random walk ×10,
 //! and levels at least as well as the standing `kalman` row.
 
-use gyroalign_align::{Campaign, Scenario, Summary, summarize};
-
-/// 300 runs of `kalman` and the default job's `carousel` on `base` with `extra` lines.
-fn both(base: &str, extra: &str) -> Summary {
-    let text = format!("extends = \"{base}\"\nruns = 300\n{extra}");
-    let mut s = Scenario::from_toml(&text).unwrap();
-    s.algorithms
-        .retain(|a| ["kalman", "carousel"].contains(&a.label()));
-    assert_eq!(s.algorithms.len(), 2, "the default job has both rows");
-    let c = Campaign::new(s).unwrap();
-    summarize(&c, &c.run_all())
-}
+mod common;
+use common::kalman_rows;
 
 /// Tilt RMS of the carousel over the kalman row's is at most this. 300 runs estimate an
 /// RMS to 4.1 %: "as good" allows 3σ of that ratio (√2 · 4.1 % · 3 = 17 %); measured 0.1.
@@ -23,7 +13,7 @@ const AS_GOOD: f64 = 1.17;
 
 #[test]
 fn the_carousel_goes_through_red_noise() {
-    let s = both("paper", "");
+    let s = kalman_rows("paper", "");
     let red = |label: &str| {
         s.groups
             .iter()
@@ -57,7 +47,7 @@ accel = { vrw_m_per_s_per_sqrt_h = 0.005, bias_instability_ug = 5.0 }
 
 #[test]
 fn with_ten_times_the_random_walk_the_carousel_is_near_the_bound() {
-    let s = both("navigation_grade", RRW_X10);
+    let s = kalman_rows("navigation_grade", RRW_X10);
     let (k, c) = (&s.groups[0], &s.groups[1]);
     assert_eq!(
         (k.algorithm.as_str(), c.algorithm.as_str()),

@@ -4,19 +4,9 @@
 //! `navigation_grade`, and gyro ARW 0.01 °/√h — and is never overconfident below that;
 //! told a fixed datasheet instead, it is (the bug this default fixes).
 
+mod common;
+use common::kalman_rows;
 use gyroalign_align::{Campaign, Scenario, Summary, summarize};
-
-/// The summary of 300 runs of the default job's Kalman filters (`kalman`, `carousel`) on
-/// `base` with `extra` lines.
-fn kalman_summary(base: &str, extra: &str) -> Summary {
-    let text = format!("extends = \"{base}\"\nruns = 300\n{extra}");
-    let mut s = Scenario::from_toml(&text).unwrap();
-    s.algorithms
-        .retain(|a| ["kalman", "carousel"].contains(&a.label()));
-    assert_eq!(s.algorithms.len(), 2);
-    let c = Campaign::new(s).unwrap();
-    summarize(&c, &c.run_all())
-}
 
 /// Checks every case and channel of `s`: the reported σ over the RMS.
 fn check(s: &Summary) {
@@ -44,19 +34,19 @@ fn check(s: &Summary) {
 
 #[test]
 fn told_the_paper_cases_it_reports_its_error() {
-    check(&kalman_summary("paper", ""));
+    check(&kalman_rows("paper", ""));
 }
 
 #[test]
 fn told_navigation_grade_it_reports_its_error() {
-    check(&kalman_summary("navigation_grade", ""));
+    check(&kalman_rows("navigation_grade", ""));
 }
 
 const ARW: &str = "[[noise_cases]]\nname = \"arw\"\ngyro.arw_deg_per_sqrt_h = 0.01";
 
 #[test]
 fn told_an_arw_of_0_01_it_reports_its_error_and_a_datasheet_does_not() {
-    check(&kalman_summary("paper", ARW));
+    check(&kalman_rows("paper", ARW));
     // The old default: the datasheet's ARW 0.001 °/√h, a tenth of the truth (measured:
     // heading σ 3.8′ reported against 9.5′).
     let given =

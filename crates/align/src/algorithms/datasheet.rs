@@ -85,11 +85,8 @@ impl Datasheet {
                 + g.scale_factor_sigma_ppm.powi(2))
             .sqrt())
                 * PPM,
-            gyro_misalignment_sigma: {
-                let m =
-                    g.misalignment_arcsec.scaled(ARCSEC).matrix() - nalgebra::Matrix3::identity();
-                (m.norm_squared() / 6.0).sqrt()
-            },
+            gyro_misalignment_sigma: ((gm - nalgebra::Matrix3::identity()).norm_squared() / 6.0)
+                .sqrt(),
             gyro,
             accel,
             fs,

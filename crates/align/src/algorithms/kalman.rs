@@ -406,14 +406,14 @@ impl Kalman {
         cfg.validate(site.dt)?;
         site.require_gyrocompass("kalman")?;
         let (q_diag, p0) = noise_and_prior(cfg, sheet);
-        // exp(F T) of a model whose entries overflow never ends (nalgebra's squarings are
-        // counted from its norm): refuse what no sensor or site comes near.
+        // nalgebra's exp(F T) counts its squarings from the norm of (F T)^27: past 1e11 that
+        // overflows and the count never ends. Refuse what no sensor or site comes near.
         let size = (site.gravity + q_diag.max()) * cfg.update_s;
-        if size.is_nan() || size >= 1e100 {
+        if size.is_nan() || size >= 1e10 {
             return Err(AlignError::invalid(
                 "kalman.update_s",
                 cfg.update_s,
-                "times the site's gravity and the sensors' noise PSDs must stay below 1e100 (the filter's interval model overflows)",
+                "times the site's gravity and the sensors' noise PSDs must stay below 1e10 (the filter's interval model overflows)",
             ));
         }
         let w_c = cfg.carousel_rate_deg_per_s.to_radians();

@@ -41,3 +41,15 @@ pub fn std(x: &[f64]) -> f64 {
 pub fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
 }
+
+/// The summary of 300 runs of the default job's Kalman filters alone (`kalman`,
+/// `carousel`) on the preset `base` with the TOML lines `extra`.
+pub fn kalman_rows(base: &str, extra: &str) -> gyroalign_align::Summary {
+    let text = format!("extends = \"{base}\"\nruns = 300\n{extra}");
+    let mut s = gyroalign_align::Scenario::from_toml(&text).unwrap();
+    s.algorithms
+        .retain(|a| ["kalman", "carousel"].contains(&a.label()));
+    assert_eq!(s.algorithms.len(), 2, "the default job has both rows");
+    let c = gyroalign_align::Campaign::new(s).unwrap();
+    gyroalign_align::summarize(&c, &c.run_all())
+}
