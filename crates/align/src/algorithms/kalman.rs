@@ -446,8 +446,8 @@ impl Kalman {
         if w_c > 0.0 {
             me.carousel = Some(me.turning(0.0, w_c * cfg.update_s));
         }
-        me.cmd = me.control(0.0);
         me.in_flight = me.turn_step(0.0);
+        me.cmd = me.control();
         Ok(me)
     }
 
@@ -601,11 +601,12 @@ impl Kalman {
         }
     }
 
-    /// The torquing rate \[rad/s, platform axes\] for a step starting at `t`.
-    fn control(&self, t: f64) -> Vector3<f64> {
+    /// The torquing rate \[rad/s, platform axes\] for the next step, which turns by
+    /// `in_flight`.
+    fn control(&self) -> Vector3<f64> {
         let w_n = self.site.earth_rate_n() - self.estimate() / self.cfg.correction_time_s;
         let mut rate = self.nominal.inverse_transform_vector(&w_n) + self.gyro_bias_estimate();
-        rate.z += self.turn_step(t) / self.site.dt;
+        rate.z += self.in_flight / self.site.dt;
         rate
     }
 }
@@ -624,8 +625,7 @@ impl Algorithm for Kalman {
     fn step(&mut self, m: &Measurement) -> Command {
         let dt = self.site.dt;
         // The step just taken: the nominal follows the command, ψ_c the turn.
-        let t0 = m.t - dt;
-        self.psi += self.turn_step(t0);
+        self.psi += self.in_flight;
         let before = self.nominal;
         self.nominal = self.earth_step * self.nominal * exp_rotation_vector(&(self.cmd * dt));
         // Specific force resolved by the nominal at the step's middle (the mean of the
@@ -636,8 +636,8 @@ impl Algorithm for Kalman {
         if self.k.is_multiple_of(self.steps_per_update) {
             self.end_of_interval();
         }
-        self.cmd = self.control(m.t);
         self.in_flight = self.turn_step(m.t);
+        self.cmd = self.control();
         Command::Stabilized { rate: self.cmd }
     }
 
