@@ -14,11 +14,12 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Monte Carlo simulation of the autonomous initial alignment of a gimbaled inertial
-/// platform. With no arguments it runs the paper's experiment (noise cases none, white,
-/// pink, red, blue, violet; the paper's two algorithms and our two), prints tables shaped
-/// like the paper's Tables 2–5 with the paper's values beside ours, and writes
-/// summary.json, summary.csv and runs.csv into the output folder.
+/// Monte Carlo simulation of the autonomous initial alignment of a gimbaled inertial platform
+///
+/// With no arguments it runs the paper's experiment (noise cases none, white, pink, red,
+/// blue, violet; the paper's two algorithms and our three), prints tables shaped like the
+/// paper's Tables 2–5 with the paper's values beside ours, and writes summary.json,
+/// summary.csv and runs.csv into the output folder.
 #[derive(Parser, Debug)]
 #[command(name = "montecarlo", version, args_conflicts_with_subcommands = true)]
 struct Cli {
@@ -136,6 +137,20 @@ enum Command {
     /// requirement, or an error budget (a scenario file with a [study] table; the README's
     /// "Studies"). Writes study.json, study.csv and a campaign folder per point.
     Study(StudyArgs),
+    /// Print the completion script of SHELL (bash, zsh, fish, elvish or powershell), e.g.
+    /// `montecarlo completions bash > ~/.local/share/bash-completion/completions/montecarlo`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `montecarlo man > ~/.local/share/man/man1/montecarlo.1`;
+    /// with --dir, write it and one page per subcommand into DIR instead.
+    Man {
+        /// Folder for montecarlo.1 and montecarlo-<subcommand>.1 (created if missing).
+        #[arg(long, value_name = "DIR")]
+        dir: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args, Debug)]
@@ -566,9 +581,35 @@ fn setup(chunk: usize, threads: Option<usize>) -> Result<(), Fail> {
     Ok(())
 }
 
+/// `montecarlo completions SHELL`, generated from the same clap definition as `--help`.
+fn completions(shell: clap_complete::Shell) -> Result<(), Fail> {
+    let mut cmd = <Cli as clap::CommandFactory>::command();
+    clap_complete::generate(shell, &mut cmd, "montecarlo", &mut std::io::stdout());
+    Ok(())
+}
+
+/// `montecarlo man [--dir DIR]`: the manual page(s), from the clap definition too.
+fn man(dir: Option<&Path>) -> Result<(), Fail> {
+    let cmd = <Cli as clap::CommandFactory>::command();
+    let written = match dir {
+        None => clap_mangen::Man::new(cmd).render(&mut std::io::stdout()),
+        Some(dir) => std::fs::create_dir_all(dir).and_then(|()| clap_mangen::generate_to(cmd, dir)),
+    };
+    written.map_err(|e| match dir {
+        None => Fail(1, format!("cannot write the manual page: {e}")),
+        Some(d) => Fail(
+            2,
+            format!("--dir {}: cannot write the manual pages: {e}", d.display()),
+        ),
+    })
+}
+
 fn main_inner(cli: Cli) -> Result<(), Fail> {
-    if let Some(Command::Study(args)) = &cli.command {
-        return study(args);
+    match &cli.command {
+        Some(Command::Study(args)) => return study(args),
+        Some(Command::Completions { shell }) => return completions(*shell),
+        Some(Command::Man { dir }) => return man(dir.as_deref()),
+        None => {}
     }
     setup(cli.run.chunk, cli.run.threads)?;
     if !cli.merge.is_empty() {

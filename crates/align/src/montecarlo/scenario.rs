@@ -123,7 +123,8 @@ pub const PAPER_LEVELS: [(Color, f64, f64); 5] = [
 /// The paper's experiment (the default job): 52° N, gravity 9.81 m/s² as in the paper,
 /// initial errors pitch 3°, roll 2°, heading 1°, ±3′, 600 s at 100 Hz, calibrated sensors
 /// (paper eq. 4: no systematic errors left), noise cases none, white, pink, red, blue,
-/// violet at [`PAPER_LEVELS`], the two paper algorithms and our two.
+/// violet at [`PAPER_LEVELS`], the two paper algorithms and our three (analytic, kalman,
+/// carousel).
 pub fn paper() -> Scenario {
     let mut plant = PlantConfig::default();
     plant.site.latitude_deg = 52.0;
