@@ -42,6 +42,19 @@ if [ -f pyproject.toml ]; then
     python -m pytest -q python/tests
     step "type stubs (mypy.stubtest)"
     python -m mypy.stubtest pyalign._pyalign
+    step "the wheel as a user installs it, alone in a fresh venv: examples/quickstart.py"
+    rm -rf target/wheels target/wheel-venv
+    maturin build --release --strip --quiet --out target/wheels
+    python -m venv target/wheel-venv
+    wheels=(target/wheels/gyroalign-*.whl)
+    target/wheel-venv/bin/python -m pip install --quiet "${wheels[0]}[plot]"
+    smoke=$(mktemp -d)
+    # From an empty folder, so that `import pyalign` can only find the installed wheel.
+    (cd "$smoke" && "$root/target/wheel-venv/bin/python" -c \
+        'import sys, pyalign; assert pyalign.__file__.startswith(sys.prefix), pyalign.__file__' \
+        && "$root/target/wheel-venv/bin/python" "$root/examples/quickstart.py" > stdout.txt \
+        && test -s fig8.png && grep -q two_stage stdout.txt)
+    rm -rf "$smoke"
 fi
 
 if [ "${BENCH:-1}" != "0" ]; then

@@ -19,7 +19,7 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
 * Shards of a campaign: :func:`run_shard` (a range of jobs → bytes, to run anywhere),
   :func:`merge_shards` (every shard → exactly :func:`montecarlo`'s result),
   :func:`shard_range` (the CLI's ``--shard k/n`` ranges); :mod:`pyalign.distributed` runs
-  campaigns and sweeps on a Dask cluster (``pip install 'pyalign[dask]'``).
+  campaigns and sweeps on a Dask cluster (``pip install 'gyroalign[dask]'``).
 
 Units are SI unless a name says otherwise (``*_arcmin``, ``*_s``). An argument of the
 wrong type raises ``TypeError``, a bad value ``ValueError``, both naming the parameter; a

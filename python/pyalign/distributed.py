@@ -14,7 +14,7 @@ another worker by the scheduler (up to ``distributed.scheduler.allowed-failures`
 3 by default); a shard that raises is retried ``retries`` times. Results are keyed by
 shard and a shard's jobs are merged once, so a retried shard is never double-counted.
 
-Needs ``dask.distributed`` on the client (``pip install 'pyalign[dask]'``) and the same
+Needs ``dask.distributed`` on the client (``pip install 'gyroalign[dask]'``) and the same
 pyalign version installed on every worker (the tasks import it there). Plain
 ``import pyalign`` does not need Dask; the functions here raise :class:`ImportError` saying
 what to install when it is missing.
@@ -66,7 +66,7 @@ def _require_distributed() -> Any:
         import distributed
     except ImportError as e:
         raise ImportError(
-            "pyalign.distributed needs dask.distributed: pip install 'pyalign[dask]'",
+            "pyalign.distributed needs dask.distributed: pip install 'gyroalign[dask]'",
             name="distributed",
         ) from e
     return distributed

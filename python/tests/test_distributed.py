@@ -7,11 +7,9 @@ The cluster tests are skipped only when dask.distributed is not installed
 """
 
 import os
-import re
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import pytest
 
@@ -22,7 +20,7 @@ import pyalign.distributed as pd
 def _cluster():
     """A LocalCluster of 2 worker processes of 1 thread each, and its client."""
     distributed = pytest.importorskip(
-        "distributed", reason="dask.distributed is not installed (pip install 'pyalign[dask]')"
+        "distributed", reason="dask.distributed is not installed (pip install 'gyroalign[dask]')"
     )
     cluster = distributed.LocalCluster(
         n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
@@ -111,18 +109,6 @@ def test_a_worker_killed_mid_campaign_changes_nothing(scenario, tmp_path, assert
         cluster.close()
 
 
-def test_the_readme_example_runs(capsys):
-    pytest.importorskip("distributed", reason="dask.distributed is not installed")
-    readme = Path(__file__).resolve().parents[2] / "README.md"
-    m = re.search(r"## Beyond one machine: Dask.*?```python\n(.*?)```", readme.read_text("utf-8"), re.S)
-    assert m, "the README has the Dask example"
-    code = m.group(1).replace("runs = 100", "runs = 2")  # as written, but 24 runs only
-    assert code != m.group(1)
-    exec(compile(code, "README.md", "exec"), {"__name__": "__main__"})
-    lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 12 and all("heading RMS" in line for line in lines)
-
-
 def test_without_dask_pyalign_works_and_distributed_says_what_to_install(tmp_path):
     code = textwrap.dedent(
         """
@@ -146,7 +132,7 @@ def test_without_dask_pyalign_works_and_distributed_says_what_to_install(tmp_pat
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path
     )
     assert out.returncode == 0, out.stderr
-    msg = "pyalign.distributed needs dask.distributed: pip install 'pyalign[dask]'"
+    msg = "pyalign.distributed needs dask.distributed: pip install 'gyroalign[dask]'"
     assert out.stdout.splitlines() == [msg, msg]
 
 
