@@ -20,9 +20,9 @@
 //! AllanTools (too-long listed taus are errors, every point has an edf, `α` is clamped,
 //! Greenhall's case 4 is completed, non-finite input is rejected): see docs/allan.md.
 //!
-//! The types and entry points are here; the O(N) sums are in `sums`, Greenhall's EDF in
-//! `edf`, the chi-squared intervals in `intervals`, the noise identification in
-//! `noise_id`; [`StreamingAllan`], OADEV in one pass and bounded memory, in `streaming`.
+//! Modules: `sums` (the O(N) sums), `edf` (Greenhall), `intervals` (chi-squared),
+//! `noise_id`, `streaming` ([`StreamingAllan`]: OADEV in one pass, bounded memory) and
+//! `total` (TOTDEV, MTOTDEV, TTOTDEV, HTOTDEV, Theo1: [`total_deviations`], no edf).
 
 use crate::error::{NoiseError, Result, at_least, finite_data, positive};
 use rayon::prelude::*;
@@ -34,11 +34,13 @@ mod intervals;
 mod noise_id;
 mod streaming;
 mod sums;
+mod total;
 
 pub use edf::{edf_greenhall, edf_greenhall_stride};
 pub use intervals::{ONE_SIGMA_CI, chi2_quantile, confidence_interval};
 pub use noise_id::{NOISE_ID_MIN_POINTS, NOISE_ID_RELIABLE_POINTS, NoiseId, noise_id_lag1};
 pub use streaming::StreamingAllan;
+pub use total::{TotalStatistic, htotdev, mtotdev, theo1, total_deviations, totdev, ttotdev};
 
 use edf::edf_alpha_range;
 use intervals::chi2_interval;
@@ -271,45 +273,60 @@ fn prepare<'a>(
     data_type: DataType,
     taus: &Taus,
 ) -> Result<(Cow<'a, [f64]>, Vec<usize>)> {
+    validate(stat.name(), stat.min_phase_points(), &data, rate, data_type)?;
+    let n_data = data.len();
+    let x = to_phase(data, rate, data_type);
+    let ms = averaging_factors(x.len(), stat.max_m(x.len()), n_data, rate, taus)?;
+    Ok((x, ms))
+}
+
+/// Checks `rate` (finite, > 0) and `data` (finite, at least `min_phase_points` phase
+/// points or one rate sample fewer); `stat` names the statistic in the error.
+fn validate(
+    stat: &str,
+    min_phase_points: usize,
+    data: &[f64],
+    rate: f64,
+    data_type: DataType,
+) -> Result<()> {
     positive("rate", rate)?;
-    let min_points = match data_type {
-        DataType::Phase => stat.min_phase_points(),
-        DataType::Rate => stat.min_phase_points() - 1,
+    let (min_points, kind) = match data_type {
+        DataType::Phase => (min_phase_points, "phase points"),
+        DataType::Rate => (min_phase_points - 1, "rate samples"),
     };
     if data.len() < min_points {
-        let kind = match data_type {
-            DataType::Phase => "phase points",
-            DataType::Rate => "rate samples",
-        };
         return Err(NoiseError::TooShort {
             name: "data",
             len: data.len(),
             allowed: format!("at least {min_points} {kind} needed for {stat}"),
         });
     }
-    finite_data("data", &data, min_points)?;
-    let n_data = data.len();
-    let x = match (data_type, data) {
+    finite_data("data", data, min_points)
+}
+
+/// The phase series of validated `data`: borrowed, or integrated from rate (in the
+/// buffer of an owned `Vec`).
+fn to_phase(data: Cow<'_, [f64]>, rate: f64, data_type: DataType) -> Cow<'_, [f64]> {
+    match (data_type, data) {
         (DataType::Phase, data) => data,
         (DataType::Rate, Cow::Borrowed(y)) => frequency_to_phase(y, rate).into(),
         (DataType::Rate, Cow::Owned(y)) => integrate_in_place(y, rate).into(),
-    };
-    let ms = averaging_factors(stat, x.len(), n_data, rate, taus)?;
-    Ok((x, ms))
+    }
 }
 
-/// A deviation curve without error bars: AllanTools' `(taus, devs, errs, ns)`.
+/// A deviation curve without error bars: AllanTools' `(taus, devs, errs, ns)`, of a
+/// [`Statistic`] or (`Deviations<TotalStatistic>`) of a [`TotalStatistic`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Deviations {
+pub struct Deviations<S = Statistic> {
     /// Which statistic.
-    pub statistic: Statistic,
+    pub statistic: S,
     /// Averaging times `m/rate`, s, ascending.
     pub taus: Vec<f64>,
     /// Deviation, unit of the rate (TDEV: unit·s).
     pub devs: Vec<f64>,
-    /// AllanTools' simple 1-σ error `dev/√n`.
+    /// AllanTools' simple 1-σ error `dev/√n` (Theo1: `dev/√(N − m)`).
     pub errs: Vec<f64>,
-    /// Number of terms of each estimate.
+    /// Number of terms of each estimate, as AllanTools reports.
     pub ns: Vec<usize>,
 }
 
@@ -477,15 +494,16 @@ pub fn ohdev(data: &[f64], rate: f64, data_type: DataType, taus: &Taus) -> Resul
     deviation(Statistic::Ohdev, data, rate, data_type, taus)
 }
 
-/// The averaging factors for `taus` (sorted, unique, all with `n ≥ 2`).
+/// The averaging factors for `taus` (sorted, unique, at most `max_m`, the largest with
+/// `n ≥ 2`) on a series of `n_series` points (AllanTools' `len(data)`: phase points,
+/// HTOTDEV's rate samples); `n_data` is the input length, for the error.
 fn averaging_factors(
-    stat: Statistic,
-    n_phase: usize,
+    n_series: usize,
+    max_m: usize,
     n_data: usize,
     rate: f64,
     taus: &Taus,
 ) -> Result<Vec<usize>> {
-    let max_m = stat.max_m(n_phase);
     let ms = match taus {
         Taus::Octave => (0..usize::BITS)
             .map_while(|k| 1usize.checked_shl(k))
@@ -512,8 +530,8 @@ fn averaging_factors(
             // AllanTools: `np.logspace(0, log10(N), int(10 log10(N)))` rounded (ties to
             // even), kept below N and de-duplicated; numpy's linspace sets the last
             // exponent to the end point exactly.
-            // `prepare` guarantees N ≥ 4 phase points, so `count` ≥ 6.
-            let top = (n_phase as f64).log10();
+            // Every caller validated N ≥ 4 points, so `count` ≥ 6.
+            let top = (n_series as f64).log10();
             let count = (10.0 * top) as usize;
             let step = top / (count - 1) as f64;
             let mut ms: Vec<usize> = (0..count)

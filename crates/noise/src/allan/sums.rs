@@ -36,7 +36,7 @@ pub(super) fn deviation_at(stat: Statistic, x: &[f64], rate: f64, m: usize, n: u
 /// `Σ_{k<n} f(k)²`, with four interleaved partial sums (speed; the order is fixed, so the
 /// result is deterministic).
 #[inline(always)]
-fn sum_sq(n: usize, f: impl Fn(usize) -> f64) -> f64 {
+pub(super) fn sum_sq(n: usize, f: impl Fn(usize) -> f64) -> f64 {
     let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
     let mut k = 0;
     while k + 4 <= n {
@@ -56,7 +56,7 @@ fn sum_sq(n: usize, f: impl Fn(usize) -> f64) -> f64 {
 }
 
 /// `Σ_k (x_{i+2m} − 2x_{i+m} + x_i)²` over `i = k·stride`, `k < n`.
-fn sum_sq_second_differences(x: &[f64], m: usize, stride: usize, n: usize) -> f64 {
+pub(super) fn sum_sq_second_differences(x: &[f64], m: usize, stride: usize, n: usize) -> f64 {
     if stride == 1 {
         // The same four partial sums as `sum_sq`, over exact chunks: no bounds checks,
         // so the loop vectorises.
