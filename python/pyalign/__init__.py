@@ -7,7 +7,9 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`mdev`, :func:`tdev`, :func:`hdev` (non-overlapping Hadamard, as AllanTools'),
   :func:`ohdev` → ``(taus, devs, errs, ns)`` (``data_type`` defaults to ``"freq"``, rate
   samples, where AllanTools' default is ``"phase"``); :func:`allan_deviation` → an
-  :class:`AllanDeviation` with edf and 68.27 % confidence intervals.
+  :class:`AllanDeviation` with edf and 68.27 % confidence intervals. Total deviations and
+  Theo1, the same convention, without bias correction (as AllanTools): :func:`totdev`,
+  :func:`mtotdev`, :func:`ttotdev`, :func:`htotdev`, :func:`theo1`.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
   :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
   :func:`identify_from_rate`, :func:`slope_readoff`.
@@ -45,12 +47,14 @@ from ._pyalign import (
     allan_deviation,
     colored_noise,
     hdev,
+    htotdev,
     identify,
     identify_from_rate,
     log_bin,
     mdev,
     merge_shards,
     montecarlo,
+    mtotdev,
     noise,
     oadev,
     ohdev,
@@ -59,6 +63,9 @@ from ._pyalign import (
     simulate,
     slope_readoff,
     tdev,
+    theo1,
+    totdev,
+    ttotdev,
     welch,
 )
 from .studies import StudyResult, study
@@ -78,12 +85,14 @@ __all__ = [
     "allan_deviation",
     "colored_noise",
     "hdev",
+    "htotdev",
     "identify",
     "identify_from_rate",
     "log_bin",
     "mdev",
     "merge_shards",
     "montecarlo",
+    "mtotdev",
     "noise",
     "oadev",
     "ohdev",
@@ -93,5 +102,8 @@ __all__ = [
     "slope_readoff",
     "study",
     "tdev",
+    "theo1",
+    "totdev",
+    "ttotdev",
     "welch",
 ]

@@ -33,6 +33,11 @@ __all__ = [
     "oadev",
     "ohdev",
     "tdev",
+    "totdev",
+    "mtotdev",
+    "ttotdev",
+    "htotdev",
+    "theo1",
     "NoiseFit",
     "NoiseModel",
     "colored_noise",
@@ -127,6 +132,21 @@ def hdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Ta
 
 def ohdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
     """Overlapping Hadamard deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+def totdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Total deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+def mtotdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Modified total deviation (no bias correction) → (taus [s], devs [unit], errs [unit], ns)."""
+
+def ttotdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Time total deviation (no bias correction) → (taus [s], devs [unit·s], errs [unit·s], ns)."""
+
+def htotdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Hadamard total deviation (no bias correction) → (taus [s], devs [unit], errs [unit], ns)."""
+
+def theo1(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
+    """Theo1 at even m, tau = m/rate → (taus [s], devs [unit], errs = dev/√(N−m) [unit], ns)."""
 
 # --- Noise ---------------------------------------------------------------------------
 

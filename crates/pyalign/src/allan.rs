@@ -3,7 +3,7 @@
 use crate::args;
 use crate::args::named;
 use crate::error::Result;
-use gyroalign_noise::allan::{self, Statistic};
+use gyroalign_noise::allan::{self, Statistic, TotalStatistic};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -176,6 +176,9 @@ pub fn allan_deviation(
 
 macro_rules! allantools_fn {
     ($name:ident, $stat:expr, $doc:literal) => {
+        allantools_fn!($name, allan::deviations, $stat, $doc);
+    };
+    ($name:ident, $compute:path, $stat:expr, $doc:literal) => {
         #[doc = concat!(
             $doc,
             "\n\nAllanTools' calling convention: returns (taus, devs, errs, ns), taus in s, \
@@ -198,7 +201,7 @@ macro_rules! allantools_fn {
         ) -> Result<Bound<'py, PyTuple>> {
             // Without the edf and noise identification AllanTools does not return either.
             let d = compute(py, data, data_type, taus, |x, dt, t| {
-                allan::deviations($stat, x, rate, dt, t)
+                $compute($stat, x, rate, dt, t)
             })?;
             allantools_tuple(py, &d.taus, &d.devs, &d.errs, &d.ns)
         }
@@ -234,4 +237,39 @@ allantools_fn!(
     ohdev,
     Statistic::Ohdev,
     "Overlapping Hadamard deviation, NIST SP 1065 eq. (20)."
+);
+allantools_fn!(
+    totdev,
+    allan::total_deviations,
+    TotalStatistic::Totdev,
+    "Total deviation (reflected at both ends), NIST SP 1065 eq. (25); ns = N - 2 at every tau."
+);
+allantools_fn!(
+    mtotdev,
+    allan::total_deviations,
+    TotalStatistic::Mtotdev,
+    "Modified total deviation, NIST SP 1065 eq. (27), without bias correction (as AllanTools); \
+     O(N*m) per tau."
+);
+allantools_fn!(
+    ttotdev,
+    allan::total_deviations,
+    TotalStatistic::Ttotdev,
+    "Time total deviation tau*MTOTDEV/sqrt(3) [unit·s], NIST SP 1065 eq. (28), without bias \
+     correction; O(N*m) per tau."
+);
+allantools_fn!(
+    htotdev,
+    allan::total_deviations,
+    TotalStatistic::Htotdev,
+    "Hadamard total deviation, NIST SP 1065 eq. (29), without bias correction; OHDEV at \
+     m = 1, taus generated from the rate samples (as AllanTools); O(N*m) per tau."
+);
+allantools_fn!(
+    theo1,
+    allan::total_deviations,
+    TotalStatistic::Theo1,
+    "Theo1, NIST SP 1065 eq. (30), at even averaging factors m only, reported at tau = m/rate \
+     (as AllanTools; NIST's effective tau is 0.75*m/rate); errs = dev/sqrt(N - m), \
+     ns = (N - m)*m/2; a listed tau with odd round(tau*rate) is a ValueError; O(N*m) per tau."
 );
