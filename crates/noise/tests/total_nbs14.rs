@@ -11,6 +11,18 @@ mod common;
 use common::{NBS14_10_FREQ, NBS14_10_PHASE, check_published, list, nbs14_1000, rel};
 use gyroalign_noise::allan::{DataType, Taus, TotalStatistic, total_deviations};
 
+/// A statistic's AllanTools table: taus, n, devs from frequency, devs from phase.
+type AllTausRow = (
+    TotalStatistic,
+    &'static [f64],
+    &'static [usize],
+    &'static [f64],
+    &'static [f64],
+);
+
+/// A statistic's published values: taus, the values as printed, n.
+type PublishedRow = (TotalStatistic, [f64; 3], [&'static str; 3], [usize; 3]);
+
 /// Published NBS14 10-point values at tau = 1, 2 without bias correction: TOTDEV (NIST
 /// SP 1065 p. 107), MTOTDEV and TTOTDEV (Stable32 v1.60), HTOTDEV at tau = 1 (= OHDEV).
 /// HTOTDEV at tau = 2 is published only bias-corrected (see `BIAS_CORRECTED`).
@@ -36,7 +48,7 @@ const BIAS_CORRECTED: [(TotalStatistic, f64, [&str; 2]); 3] = [
 /// `allantools.<stat>(data, 1.0, data_type, "all")`): taus, n, devs from frequency input,
 /// devs from the published (rounded) phase.
 #[rustfmt::skip]
-const NBS14_10_ALLANTOOLS: [(TotalStatistic, &[f64], &[usize], &[f64], &[f64]); 5] = [
+const NBS14_10_ALLANTOOLS: [AllTausRow; 5] = [
     (
         TotalStatistic::Totdev,
         &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
@@ -109,7 +121,7 @@ const NBS14_1000_OCTAVE: [(TotalStatistic, &[f64], &[usize]); 5] = [
 /// correction: TOTDEV published (NIST SP 1065 p. 108), MTOTDEV, TTOTDEV and Theo1 from
 /// Stable32 v1.60; and the n AllanTools reports.
 #[rustfmt::skip]
-const NBS14_1000_PUBLISHED: [(TotalStatistic, [f64; 3], [&str; 3], [usize; 3]); 4] = [
+const NBS14_1000_PUBLISHED: [PublishedRow; 4] = [
     (TotalStatistic::Totdev, [1.0, 10.0, 100.0], ["2.922319e-01", "9.134743e-02", "3.406530e-02"], [999, 999, 999]),
     (TotalStatistic::Mtotdev, [1.0, 10.0, 100.0], ["2.0664e-01", "5.5529e-02", "1.9547e-02"], [999, 972, 702]),
     (TotalStatistic::Ttotdev, [1.0, 10.0, 100.0], ["1.1930e-01", "3.2060e-01", "1.1285e+00"], [999, 972, 702]),
@@ -156,14 +168,14 @@ fn nbs14_10_point_bias_corrected_is_uncorrected_over_sqrt_b() {
     ] {
         for (stat, b, published) in BIAS_CORRECTED {
             let r = total_deviations(stat, data, 1.0, data_type, &list(&[1.0, 2.0])).unwrap();
-            for k in 0..2 {
+            for (k, p) in published.iter().enumerate() {
                 let corrected = if stat == TotalStatistic::Htotdev && k == 0 {
                     r.devs[k]
                 } else {
                     r.devs[k] / b.sqrt()
                 };
                 let what = format!("{stat} {data_type:?} tau={}", k + 1);
-                check_published(corrected, published[k], units, &what);
+                check_published(corrected, p, units, &what);
             }
         }
     }
@@ -214,30 +226,20 @@ fn nbs14_1000_point_published() {
         let r = total_deviations(stat, &y, 1.0, DataType::Rate, &list(&taus)).unwrap();
         assert_eq!(r.taus, taus);
         assert_eq!(r.ns, ns, "{stat}");
-        for k in 0..3 {
-            check_published(
-                r.devs[k],
-                published[k],
-                0.5,
-                &format!("{stat} tau={}", taus[k]),
-            );
+        for (k, p) in published.iter().enumerate() {
+            check_published(r.devs[k], p, 0.5, &format!("{stat} tau={}", taus[k]));
         }
     }
     for (stat, b, published) in BIAS_CORRECTED_1000 {
         let r =
             total_deviations(stat, &y, 1.0, DataType::Rate, &list(&[1.0, 10.0, 100.0])).unwrap();
-        for k in 0..3 {
+        for (k, p) in published.iter().enumerate() {
             let f = if stat == TotalStatistic::Htotdev && k == 0 {
                 1.0
             } else {
                 b.sqrt()
             };
-            check_published(
-                r.devs[k] / f,
-                published[k],
-                1.0,
-                &format!("{stat} corrected {k}"),
-            );
+            check_published(r.devs[k] / f, p, 1.0, &format!("{stat} corrected {k}"));
         }
     }
 }
