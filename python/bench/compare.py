@@ -4,7 +4,9 @@ same data.
 * ``pyalign.oadev`` against ``allantools.oadev``: 10⁶ rate samples, octave taus;
 * pyalign's batch coloured noise (``pyalign.colored_noise``) against
   ``colorednoise.powerlaw_psd_gaussian``: 10⁷ samples of each colour, pyalign's spectral
-  method (Timmer & König, as colorednoise) and its fractional-difference method.
+  method (Timmer & König, as colorednoise) and its fractional-difference method;
+* ``pyalign.powerlaw_psd_gaussian`` (colorednoise's own call) against
+  ``colorednoise.powerlaw_psd_gaussian``: pink, 10⁶ and 10⁷ samples (target: ≥ 1).
 
 Each timing is the best of ``--repeat`` calls (default 10), the two contenders' calls
 interleaved so that both see the same state of the machine (on a VM, the cost of fresh
@@ -83,12 +85,25 @@ def main() -> None:
             f"{t_cn / t_fd:>6.2f}x"
         )
 
-    print("\nratios (reference time / pyalign time; targets >= 10):")
+    print("\npowerlaw_psd_gaussian(1, n), the same call in both (times in s):")
+    same_call = {}
+    for n in (10**6, 10**7):
+        t_cn, t_ours = best_of(
+            a.noise_repeat,
+            lambda: colorednoise.powerlaw_psd_gaussian(1.0, n, random_state=1),
+            lambda: pyalign.powerlaw_psd_gaussian(1.0, n, random_state=1),
+        )
+        same_call[n] = t_cn / t_ours
+        print(f"  n = {n:.0e}: colorednoise {t_cn:.3f}, pyalign {t_ours:.3f}, {t_cn / t_ours:.2f}x")
+
+    print("\nratios (reference time / pyalign time; targets >= 10, the same call >= 1):")
     print(f"  oadev vs allantools.oadev (1e6 samples):                 {oadev_ratio:.2f}x")
     print(
         "  colored_noise('pink', spectral) vs powerlaw_psd_gaussian(1) (1e7): "
         f"{ratios['pink'][0]:.2f}x"
     )
+    for n, r in same_call.items():
+        print(f"  powerlaw_psd_gaussian vs colorednoise's ({n:.0e}):              {r:.2f}x")
 
 
 if __name__ == "__main__":

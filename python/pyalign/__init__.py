@@ -9,7 +9,8 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   samples, where AllanTools' default is ``"phase"``); :func:`allan_deviation` → an
   :class:`AllanDeviation` with edf and 68.27 % confidence intervals.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
-  :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
+  :func:`noise`, :func:`powerlaw_psd_gaussian` (PyPI colorednoise's call), :func:`welch`,
+  :func:`log_bin`; identification :func:`identify`,
   :func:`identify_from_rate`, :func:`slope_readoff`.
 * Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
   :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
@@ -54,6 +55,7 @@ from ._pyalign import (
     noise,
     oadev,
     ohdev,
+    powerlaw_psd_gaussian,
     run_shard,
     shard_range,
     simulate,
@@ -87,6 +89,7 @@ __all__ = [
     "noise",
     "oadev",
     "ohdev",
+    "powerlaw_psd_gaussian",
     "run_shard",
     "shard_range",
     "simulate",

@@ -198,6 +198,16 @@ def colored_noise(
     """n samples [unit] of power-law noise S₁(f) = h f^α at fs [Hz] (MemoryError when they
     would not fit in memory)."""
 
+def powerlaw_psd_gaussian(
+    exponent: float,
+    size: Union[int, Iterable[int]],
+    fmin: float = 0.0,
+    random_state: Union[int, np.random.Generator, np.random.RandomState, None] = None,
+) -> npt.NDArray[np.float64]:
+    """Gaussian noise with PSD ∝ 1/f**exponent, unit variance, shape size (the last axis
+    is time): PyPI colorednoise's call and distribution. fmin in [0, 0.5] flattens the PSD
+    below it; a numpy Generator or RandomState random_state gives one 64-bit seed."""
+
 def noise(
     model: NoiseModel,
     n: int,

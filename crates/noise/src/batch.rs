@@ -18,10 +18,12 @@
 //! Gauss–Markov terms use their exact recursion started stationary, the ramp is `±R·kT`.
 //! A seed pins the output whatever the thread count (blocks of 2¹⁶ draws, each from its
 //! own Xoshiro256++ seeded from the caller's RNG); FFT plans are kept per length.
+//! [`powerlaw_psd_gaussian`] is PyPI `colorednoise`'s call: unit-variance `S ∝ f^−β`,
+//! periodic, with its grid, `fmin` rule and normalisation.
 //!
 //! Methods, the choice between them, and the seeding in full: `docs/noise_generators.md`.
 
-use crate::error::{Result, at_least, positive};
+use crate::error::{NoiseError, Result, at_least, positive};
 use crate::gauss::gauss;
 use crate::model::NoiseModel;
 use crate::powerlaw::{Color, PowerLaw};
@@ -155,6 +157,88 @@ fn spectral<R: Rng + ?Sized>(pl: &PowerLaw, n: usize, fs: f64, rng: &mut R) -> V
         .expect("spectrum built with the plan's length and real DC/Nyquist bins");
     out.truncate(n);
     out
+}
+
+/// `rows` independent series of `n` samples each (row after row) with PSD `S(f) ∝ f^−β`
+/// (`β = exponent`; 1 is pink), `f` in cycles per sample: PyPI `colorednoise` 2's
+/// `powerlaw_psd_gaussian` (Timmer & König 1995) in distribution.
+///
+/// Its rules: Fourier amplitudes `f_k^{−β/2}` on `f_k = k/n`, `k = 0..=n/2` (periodic), the
+/// ones below `max(fmin, 1/n)` set to that of the first grid frequency at or above it (a
+/// flat PSD below `fmin`), real DC and (even `n`) Nyquist coefficients of doubled
+/// variance, the output divided by colorednoise's theoretical standard deviation
+/// `σ = 2 √(Σ_{k≥1} w_k²)/n` (`w_k` the amplitudes, the Nyquist one halved for even `n`).
+/// One difference: when no grid frequency reaches `fmin` (`fmin = 0.5`, odd `n`) the
+/// output is white, as its docs say, where colorednoise returns infinities.
+/// `n ≥ 2`, `rows ≥ 1`, `exponent` finite, `fmin` in `[0, 0.5]`. Derivation:
+/// `docs/noise_generators.md`.
+pub fn powerlaw_psd_gaussian<R: Rng + ?Sized>(
+    exponent: f64,
+    rows: usize,
+    n: usize,
+    fmin: f64,
+    rng: &mut R,
+) -> Result<Vec<f64>> {
+    if !exponent.is_finite() {
+        return Err(NoiseError::invalid("exponent", exponent, "must be finite"));
+    }
+    if !(0.0..=0.5).contains(&fmin) {
+        return Err(NoiseError::invalid("fmin", fmin, "must be in [0, 0.5]"));
+    }
+    at_least("size", n, 2)?;
+    at_least("rows", rows, 1)?;
+    let scale = unit_amplitudes(exponent, n, fmin);
+    let bins = scale.len();
+    let w = gauss_vec(rows * 2 * bins, rng);
+    let ifft = planner().plan_fft_inverse(n);
+    let mut out = vec![0.0; rows * n];
+    out.par_chunks_mut(n)
+        .zip(w.par_chunks(2 * bins))
+        .for_each(|(row, w)| {
+            let mut spec: Vec<Complex<f64>> = scale
+                .iter()
+                .enumerate()
+                .map(|(k, s)| Complex::new(w[2 * k] * s, w[2 * k + 1] * s))
+                .collect();
+            // colorednoise: real DC (and even-n Nyquist) coefficients, their real part × √2.
+            let real_bins: &[usize] = if n.is_multiple_of(2) {
+                &[0, bins - 1]
+            } else {
+                &[0]
+            };
+            for &k in real_bins {
+                spec[k] = Complex::new(w[2 * k] * scale[k] * std::f64::consts::SQRT_2, 0.0);
+            }
+            ifft.process(&mut spec, row)
+                .expect("spectrum built with the plan's length and real DC/Nyquist bins");
+        });
+    Ok(out)
+}
+
+/// The amplitudes `f_k^{−β/2}` of [`powerlaw_psd_gaussian`] (clamped below `fmin`) times
+/// `1/(n σ)`, so that the unnormalised inverse FFT gives colorednoise's unit scale.
+fn unit_amplitudes(exponent: f64, n: usize, fmin: f64) -> Vec<f64> {
+    let bins = n / 2 + 1;
+    let fmin = fmin.max(1.0 / n as f64);
+    // The first grid frequency at or above fmin (the last one when none reaches it).
+    let first = (0..bins)
+        .find(|&k| k as f64 / n as f64 >= fmin)
+        .unwrap_or(bins - 1);
+    let f_floor = first as f64 / n as f64;
+    // In logarithms, shifted to a largest amplitude of 1: σ scales out, so any finite
+    // exponent works without overflow.
+    let log_amp: Vec<f64> = (0..bins)
+        .map(|k| -exponent / 2.0 * (k as f64 / n as f64).max(f_floor).ln())
+        .collect();
+    let top = log_amp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut amp: Vec<f64> = log_amp.iter().map(|l| (l - top).exp()).collect();
+    let nyquist_weight = if n.is_multiple_of(2) { 0.5 } else { 1.0 };
+    let sum_w2: f64 = amp[1..bins - 1].iter().map(|a| a * a).sum::<f64>()
+        + (amp[bins - 1] * nyquist_weight).powi(2);
+    // y = irfft(s)/σ with numpy's irfft = (1/n)·(unnormalised inverse), σ = 2√(Σw²)/n.
+    let k = 1.0 / (2.0 * sum_w2.sqrt());
+    amp.iter_mut().for_each(|a| *a *= k);
+    amp
 }
 
 fn fractional_difference<R: Rng + ?Sized>(

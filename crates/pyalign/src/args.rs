@@ -462,6 +462,8 @@ pub mod named {
         rate_ramp,
         flicker_angle,
         flicker_low_hz,
+        exponent,
+        fmin,
     );
 
     /// `data_type`: `"freq"` or `"phase"`.

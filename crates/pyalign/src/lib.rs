@@ -41,7 +41,7 @@ mod _pyalign {
     #[pymodule_export]
     use crate::noise::{
         NoiseFit, NoiseModel, colored_noise, identify, identify_from_rate, log_bin, noise,
-        slope_readoff, welch,
+        powerlaw_psd_gaussian, slope_readoff, welch,
     };
 
     #[pymodule_export]

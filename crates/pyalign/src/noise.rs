@@ -9,7 +9,7 @@ use gyroalign_noise::Color;
 use gyroalign_noise::identify as ident;
 use gyroalign_noise::psd::{self, Psd};
 use gyroalign_noise::{GaussMarkov, PowerLaw, batch};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -294,6 +294,122 @@ pub fn colored_noise<'py>(
     memory::check_noise(n)?;
     let x = py.detach(|| batch::power_law(&pl, n, fs, method, &mut rng))?;
     Ok(PyArray1::from_vec(py, x))
+}
+
+/// Gaussian noise with PSD S(f) ∝ 1/f**exponent, unit variance: PyPI colorednoise's
+/// powerlaw_psd_gaussian (same signature, same distribution), its core in Rust.
+///
+/// exponent: a finite real; 1 is pink, 2 brown (red), 0 white, −1 blue; fractional allowed.
+/// size: an int or a tuple of ints ≥ 1; the last axis is time (≥ 2 samples), the others
+///     independent series.
+/// fmin: low-frequency cutoff in [0, 0.5] cycles per sample, clamped to ≥ 1/size[-1]; the
+///     PSD is flat below it.
+/// random_state: None (fresh entropy), an int in [0, 2**64), or a numpy.random.Generator or
+///     RandomState: one 64-bit seed is drawn from it, so the output follows its state.
+/// A request that would not fit in the memory available raises MemoryError.
+#[pyfunction]
+#[pyo3(signature = (exponent, size, fmin=0.0, random_state=None))]
+pub fn powerlaw_psd_gaussian<'py>(
+    py: Python<'py>,
+    #[pyo3(from_py_with = named::exponent)] exponent: f64,
+    size: &Bound<'py, PyAny>,
+    #[pyo3(from_py_with = named::fmin)] fmin: f64,
+    random_state: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyArrayDyn<f64>>> {
+    let shape = size_arg(size)?;
+    let n = shape[shape.len() - 1];
+    let total = shape.iter().product::<usize>();
+    let mut rng = random_state_rng(random_state)?;
+    memory::check(
+        total as f64 * memory::NOISE_SAMPLE_BYTES,
+        "size",
+        args::short_repr(size),
+        &format!("generating {total} samples"),
+        "a smaller size",
+    )?;
+    let x = py.detach(|| batch::powerlaw_psd_gaussian(exponent, total / n, n, fmin, &mut rng))?;
+    Ok(PyArray1::from_vec(py, x).reshape(shape)?)
+}
+
+/// `size` of powerlaw_psd_gaussian: an int or an iterable of ints, each ≥ 1, the last ≥ 2,
+/// at most `args::MAX_SAMPLES` in all.
+fn size_arg(size: &Bound<'_, PyAny>) -> Result<Vec<usize>> {
+    let what = "an int or a tuple of ints";
+    let dim = |obj: &Bound<'_, PyAny>, name: &str| {
+        args::usize_arg(
+            obj,
+            name,
+            1,
+            args::MAX_SAMPLES,
+            "must be an int in [1, 2**40]",
+        )
+    };
+    let shape = if size.hasattr("__index__")? {
+        vec![dim(size, "size")?]
+    } else {
+        // 32 axes: numpy's limit.
+        args::items(size, "size", what, 32, |i, d| {
+            if d.hasattr("__index__")? {
+                dim(&d, &format!("size[{i}]"))
+            } else {
+                Err(args::wrong_type(&d, &format!("size[{i}]"), "an int"))
+            }
+        })?
+    };
+    let bad = |allowed: &str| invalid("size", args::short_repr(size), allowed);
+    match shape.last() {
+        None => Err(bad("must hold at least one axis (the last one is time)")),
+        Some(&n) if n < 2 => Err(bad("must end with at least 2 samples (the time axis)")),
+        Some(_) => shape
+            .iter()
+            .try_fold(1usize, |acc, &d| {
+                acc.checked_mul(d).filter(|&t| t <= args::MAX_SAMPLES)
+            })
+            .map(|_| shape.clone())
+            .ok_or_else(|| bad("must hold at most 2**40 samples in all")),
+    }
+}
+
+/// `random_state` of powerlaw_psd_gaussian: None, an int seed, or a numpy Generator or
+/// RandomState to draw a 64-bit seed from (uniform on [0, 2**64)).
+fn random_state_rng(obj: Option<&Bound<'_, PyAny>>) -> Result<rand_xoshiro::Xoshiro256PlusPlus> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return args::rng(None);
+    };
+    let py = obj.py();
+    let random = py.import("numpy.random")?;
+    let uint64 = py.import("numpy")?.getattr("uint64")?;
+    let two64 = 1u128 << 64;
+    let draw = if obj.is_instance(&random.getattr("Generator")?)? {
+        Some("integers")
+    } else if obj.is_instance(&random.getattr("RandomState")?)? {
+        Some("randint")
+    } else {
+        None
+    };
+    if let Some(method) = draw {
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("dtype", uint64)?;
+        let seed: u64 = obj
+            .call_method(method, (0, two64), Some(&kwargs))?
+            .extract()?;
+        return Ok(rand::SeedableRng::seed_from_u64(seed));
+    }
+    if !obj.hasattr("__index__")? {
+        return Err(args::wrong_type(
+            obj,
+            "random_state",
+            "None, an int, a numpy.random.Generator or a numpy.random.RandomState",
+        ));
+    }
+    let seed = args::int_arg(
+        obj,
+        "random_state",
+        0,
+        u64::MAX as i128,
+        "must be an int in [0, 2**64)",
+    )?;
+    Ok(rand::SeedableRng::seed_from_u64(seed as u64))
 }
 
 /// n samples of a whole NoiseModel at fs [Hz] (in the model's unit): the sum of its terms,
