@@ -12,8 +12,10 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`noise`, :func:`powerlaw_psd_gaussian` (PyPI colorednoise's call), :func:`welch`,
   :func:`log_bin`; identification :func:`identify`,
   :func:`identify_from_rate`, :func:`slope_readoff`.
-* Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
-  :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
+* Alignment: :class:`Scenario` (presets, TOML, ``to_dict``/``from_dict``, dotted-path
+  edits ``set``), :func:`simulate` (one run → :class:`Trajectory`), :func:`montecarlo` (a
+  campaign → :class:`CampaignResult`: summary, tables, per-run columns, ``to_pandas()``;
+  ``progress=True`` for a bar on stderr).
 * Studies: :func:`study` runs a study file (a scenario plus a ``[study]`` table: a sweep,
   a requirement solve, an error budget) → :class:`StudyResult` (tidy columns,
   ``to_pandas()``); :func:`pyalign.plot.sweep` and :func:`pyalign.plot.budget` draw them.
@@ -34,6 +36,7 @@ allocates; domain failures (gimbal lock) raise :class:`AlignmentError`. :func:`s
 from ._pyalign import (
     ARCMIN_PER_RAD,
     PRESETS,
+    RUNS_COLUMNS,
     TRACE_EVERY,
     AlignmentError,
     AllanDeviation,
@@ -50,8 +53,6 @@ from ._pyalign import (
     identify_from_rate,
     log_bin,
     mdev,
-    merge_shards,
-    montecarlo,
     noise,
     oadev,
     ohdev,
@@ -63,14 +64,17 @@ from ._pyalign import (
     tdev,
     welch,
 )
+from .campaign import CampaignResult, merge_shards, montecarlo
 from .studies import StudyResult, study
 
 __all__ = [
     "ARCMIN_PER_RAD",
     "PRESETS",
+    "RUNS_COLUMNS",
     "TRACE_EVERY",
     "AlignmentError",
     "AllanDeviation",
+    "CampaignResult",
     "NoiseFit",
     "NoiseModel",
     "Scenario",

@@ -11,7 +11,7 @@ simulate, montecarlo, run_shard and merge_shards stop on Ctrl-C (KeyboardInterru
 """
 
 import os
-from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +40,7 @@ __all__ = [
     "identify_from_rate",
     "log_bin",
     "noise",
+    "powerlaw_psd_gaussian",
     "slope_readoff",
     "welch",
     "Scenario",
@@ -52,6 +53,7 @@ __all__ = [
     "study",
     "PRESETS",
     "TRACE_EVERY",
+    "RUNS_COLUMNS",
     "ARCMIN_PER_RAD",
     "__version__",
 ]
@@ -59,6 +61,7 @@ __all__ = [
 __version__: str
 PRESETS: List[str]
 TRACE_EVERY: int
+RUNS_COLUMNS: Tuple[str, ...]
 ARCMIN_PER_RAD: float
 
 class AlignmentError(Exception):
@@ -276,6 +279,13 @@ class Scenario:
     def from_file(path: Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]) -> "Scenario":
         """A missing or unreadable file raises OSError; a path with a NUL byte ValueError."""
     def to_toml(self) -> str: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """The scenario's TOML document as a dict; from_dict reads it back to an equal one."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> "Scenario":
+        """As from_toml: unknown keys and bad values raise ValueError naming the key."""
+    def set(self, path: str, value: float) -> "Scenario":
+        """A copy with the numbers at the dotted path (a study parameter path) set."""
     def __reduce__(self) -> Tuple[Callable[[str], "Scenario"], Tuple[str]]: ...
     def replace(
         self,
@@ -379,9 +389,14 @@ def simulate(
     algorithm by index or name (an algorithm's name is its label, Scenario.algorithm_names).
     Ctrl-C stops it; a trajectory beyond the memory available raises MemoryError."""
 
-def montecarlo(scenario: Scenario, threads: Optional[int] = None) -> Dict[str, Any]:
-    """A whole campaign → {"summary", "tables", "runs", "traces"}; Ctrl-C stops it; a result
-    beyond the memory available raises MemoryError before it starts."""
+def montecarlo(
+    scenario: Scenario,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int], Any]] = None,
+) -> Dict[str, Any]:
+    """A whole campaign → {"summary", "summary_csv", "tables", "runs", "traces"}; progress
+    (a callable) is called with the runs done about every 50 ms and at the end; Ctrl-C
+    stops it; a result beyond the memory available raises MemoryError before it starts."""
 
 def study(
     config: str,

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import hashlib
 import sys
-import time
 import uuid
 import zlib
 from typing import (
@@ -36,7 +35,6 @@ from typing import (
     Mapping,
     Optional,
     Sequence,
-    TextIO,
     Tuple,
     TypeVar,
     Union,
@@ -45,6 +43,8 @@ from typing import (
 )
 
 from . import _pyalign as _core
+from ._progress import Progress
+from .campaign import CampaignResult
 
 __all__ = ["MAX_SHARD_SIZE", "SHARDS_PER_THREAD", "montecarlo", "sweep"]
 
@@ -57,7 +57,7 @@ MAX_SHARD_SIZE = 256
 SHARDS_PER_THREAD = 16
 
 _K = TypeVar("_K", bound=Hashable)
-_Result = Dict[str, Any]
+_Result = CampaignResult
 
 
 def _require_distributed() -> Any:
@@ -92,53 +92,6 @@ def _ranges(jobs: int, shard_size: int) -> List[Tuple[int, int]]:
     possible, the CLI's --shard k/n ranges)."""
     n = max(1, -(-jobs // shard_size))
     return [_core.shard_range(jobs, k, n) for k in range(1, n + 1)]
-
-
-class _Progress:
-    """A text progress bar on stderr: redrawn in place on a terminal, else a line per
-    tenth of the work."""
-
-    def __init__(self, shards: int, jobs: int, steps: int, stream: Optional[TextIO]) -> None:
-        self.shards, self.jobs, self.steps = shards, jobs, steps
-        self.stream = stream
-        self.tty = stream is not None and stream.isatty()
-        self.start = time.perf_counter()
-        self.done_shards = self.done_jobs = 0
-        self.shown_tenths = -1
-        self._show()
-
-    def advance(self, jobs: int) -> None:
-        self.done_shards += 1
-        self.done_jobs += jobs
-        self._show()
-
-    def _show(self) -> None:
-        if self.stream is None:
-            return
-        frac = self.done_jobs / self.jobs if self.jobs else 1.0
-        tenths = int(frac * 10)
-        if not self.tty and tenths == self.shown_tenths:
-            return
-        self.shown_tenths = tenths
-        width = 30
-        fill = int(frac * width)
-        line = (
-            f"pyalign: [{'#' * fill}{'.' * (width - fill)}] {self.done_shards}/{self.shards}"
-            f" shards, {self.done_jobs}/{self.jobs} runs, {time.perf_counter() - self.start:.0f} s"
-        )
-        self.stream.write(("\r" + line) if self.tty else (line + "\n"))
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.stream is None:
-            return
-        secs = max(time.perf_counter() - self.start, 1e-9)
-        end = "\n" if self.tty else ""
-        self.stream.write(
-            f"{end}pyalign: {self.jobs} runs in {secs:.1f} s"
-            f" ({self.steps / secs:.3e} run-steps/s)\n"
-        )
-        self.stream.flush()
 
 
 @overload
@@ -240,7 +193,7 @@ def sweep(
         client.submit(_run_shard, tomls[i], lo, hi, threads, key=key, retries=retries): key
         for key, (i, lo, hi) in tasks.items()
     }
-    bar = _Progress(
+    bar = Progress(
         shards=len(tasks),
         jobs=sum(hi - lo for _, lo, hi in tasks.values()),
         steps=sum((hi - lo) * items[i].steps for i, lo, hi in tasks.values()),
@@ -282,7 +235,7 @@ def sweep(
 def _merge(scenario: _core.Scenario, keys: Sequence[str], blobs: Mapping[str, bytes]) -> _Result:
     """Merges the shards of one scenario, decompressing one at a time."""
     shards: Iterator[bytes] = (zlib.decompress(blobs[k]) for k in keys)
-    return _core.merge_shards(scenario, shards)
+    return CampaignResult(_core.merge_shards(scenario, shards))
 
 
 def montecarlo(

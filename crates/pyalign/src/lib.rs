@@ -24,6 +24,7 @@ mod numpy_init;
 mod shard;
 mod sim;
 mod study;
+mod toml_py;
 
 /// Native core of pyalign: noise generation, Allan deviations, PSD, identification,
 /// alignment runs, Monte Carlo campaigns and their shards (see the pyalign package for the documented
@@ -68,6 +69,12 @@ mod _pyalign {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         crate::numpy_init::prepare(m.py())?;
+        // The columns of the CLI's runs.csv, in its order (montecarlo "runs" has them all).
+        let runs_columns: Vec<&str> = gyroalign_align::run_columns().collect();
+        m.add(
+            "RUNS_COLUMNS",
+            pyo3::types::PyTuple::new(m.py(), runs_columns)?,
+        )?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))
     }
 }

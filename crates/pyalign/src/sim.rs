@@ -3,6 +3,7 @@
 use crate::args;
 use crate::error::{Error, Result, invalid};
 use crate::memory;
+use crate::toml_py;
 use gyroalign_align::montecarlo::campaign::{available_memory, memory_estimate};
 use gyroalign_align::montecarlo::scenario;
 use gyroalign_align::{
@@ -15,7 +16,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
@@ -151,6 +152,34 @@ impl Scenario {
     /// The scenario as TOML (reads back to an equal scenario).
     fn to_toml(&self) -> String {
         self.inner().to_toml()
+    }
+
+    /// The scenario as a dict: its TOML document (tables → dicts, arrays → lists);
+    /// from_dict reads it back to an equal scenario.
+    fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        toml_py::table_to_py(py, &toml_py::table_of(&self.inner().to_toml()))
+    }
+
+    /// A scenario from a dict shaped as its TOML document (what to_dict gives), read as
+    /// from_toml reads the text: unknown keys and bad values raise ValueError naming the
+    /// key's path; a value that no TOML holds, TypeError.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>) -> Result<Self> {
+        let table = toml_py::table_from_py(d, "d")?;
+        validated(scenario::Scenario::from_toml(&toml_py::text_of(&table)?)?)
+    }
+
+    /// A validated copy with every number the dotted path addresses set to value: the
+    /// studies' parameter paths ("plant.site.latitude_deg", "noise_cases.*.gyro.
+    /// arw_deg_per_sqrt_h", "algorithms.kalman.update_s", a last segment "scale" to
+    /// multiply a noise case's levels). A path that addresses no number raises ValueError
+    /// naming it and what is there.
+    fn set(&self, path: &Bound<'_, PyAny>, value: &Bound<'_, PyAny>) -> Result<Self> {
+        let path = args::text(path, "path")?;
+        let value = args::float(value, "value")?;
+        let mut table = toml_py::table_of(&self.inner().to_toml());
+        toml_py::set_path(&mut table, &path, value)?;
+        validated(scenario::Scenario::from_toml(&toml_py::text_of(&table)?)?)
     }
 
     /// Pickling (multiprocessing, joblib, dask): through the TOML text, which reads back
@@ -703,6 +732,7 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 /// "summary": the campaign summary (the CLI's summary.json as a dict: per case and
 ///     algorithm, per channel settle-time, steady-state and final-error statistics;
 ///     times in s, angles in arcmin).
+/// "summary_csv": the CLI's summary.csv (its text: one row per case, algorithm, channel).
 /// "tables": the text the CLI prints (the paper's Tables 2–5 beside ours).
 /// "runs": the CLI's runs.csv as columns of numpy arrays, one entry per job in job order:
 ///     job, case_index, algorithm_index, run (int64), case, algorithm, failure (str; "" when
@@ -718,18 +748,34 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 /// A campaign whose result would not fit in the memory available raises MemoryError before
 /// it starts. Ctrl-C (KeyboardInterrupt) stops the campaign as soon as the runs in
 /// progress end (a tenth of a second for the paper's runs of 600 s).
+///
+/// progress: None, or a callable progress(done) called with the number of runs done (about
+/// every 50 ms while the campaign runs, and once at the end with scenario.jobs); what it
+/// raises stops the campaign. pyalign.montecarlo(progress=True) draws a bar with it.
 #[pyfunction]
-#[pyo3(signature = (scenario, threads=None))]
+#[pyo3(signature = (scenario, threads=None, progress=None))]
 pub fn montecarlo<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyDict>> {
     let scenario = args::instance::<Scenario>(scenario, "scenario", "Scenario")?.get();
     let threads = threads_arg(threads)?;
+    let progress = progress
+        .filter(|p| !p.is_none())
+        .map(|p| {
+            if p.is_callable() {
+                Ok(p.clone().unbind())
+            } else {
+                Err(args::wrong_type(p, "progress", "None or a callable"))
+            }
+        })
+        .transpose()?;
     let campaign = scenario.campaign();
     memory::check_campaign(campaign)?;
-    let records = py.detach(|| run_jobs_interruptible(campaign, 0..campaign.jobs(), threads))?;
+    let records =
+        py.detach(|| run_jobs_reporting(campaign, 0..campaign.jobs(), threads, progress.as_ref()))?;
     campaign_result(py, campaign, records)
 }
 
@@ -745,16 +791,49 @@ pub(crate) fn run_jobs_interruptible(
     range: Range<u64>,
     threads: Option<usize>,
 ) -> Result<Vec<RunRecord>> {
+    run_jobs_reporting(campaign, range, threads, None)
+}
+
+/// [`run_jobs_interruptible`], calling `progress(done)` (if given) with the jobs done so far
+/// whenever it checks for Ctrl-C, and once with them all at the end.
+fn run_jobs_reporting(
+    campaign: &Campaign,
+    range: Range<u64>,
+    threads: Option<usize>,
+    progress: Option<&Py<PyAny>>,
+) -> Result<Vec<RunRecord>> {
     let pool = thread_pool(threads)?;
     let stop = AtomicBool::new(false);
+    let done = AtomicU64::new(0);
+    let report = |n: u64| -> Result<()> {
+        match progress {
+            Some(p) => Python::attach(|py| p.call1(py, (n,)).map(drop).map_err(Error::from)),
+            None => Ok(()),
+        }
+    };
     let mut records = Vec::with_capacity((range.end - range.start) as usize);
     let mut start = range.start;
     while start < range.end {
         let end = (start + CHUNK_JOBS).min(range.end);
-        records.extend(run_chunk(&pool, campaign, start..end, &stop)?);
+        let watch = Watch {
+            stop: &stop,
+            done: &done,
+            report: &report,
+        };
+        records.extend(run_chunk(&pool, campaign, start..end, watch)?);
         start = end;
     }
+    report(done.load(Ordering::Relaxed))?;
     Ok(records)
+}
+
+/// What [`run_chunk`] shares with its caller: the stop flag, the count of jobs done and
+/// the progress report (called with that count at each Ctrl-C check).
+#[derive(Clone, Copy)]
+struct Watch<'a> {
+    stop: &'a AtomicBool,
+    done: &'a AtomicU64,
+    report: &'a dyn Fn(u64) -> Result<()>,
 }
 
 /// Jobs [`run_jobs_interruptible`] collects at a time (their records are gathered run by
@@ -768,8 +847,9 @@ fn run_chunk(
     pool: &rayon::ThreadPool,
     campaign: &Campaign,
     range: Range<u64>,
-    stop: &AtomicBool,
+    watch: Watch<'_>,
 ) -> Result<Vec<RunRecord>> {
+    let Watch { stop, done, report } = watch;
     let a = campaign.scenario().algorithms.len().max(1) as u64;
     let runs = range.start / a..(range.end - 1) / a + 1;
     let (tx, rx) = mpsc::channel();
@@ -781,7 +861,11 @@ fn run_chunk(
                         if stop.load(Ordering::Relaxed) {
                             return Vec::new();
                         }
-                        campaign.run_jobs((r * a).max(range.start)..((r + 1) * a).min(range.end))
+                        let jobs = (r * a).max(range.start)..((r + 1) * a).min(range.end);
+                        let n = jobs.end - jobs.start;
+                        let records = campaign.run_jobs(jobs);
+                        done.fetch_add(n, Ordering::Relaxed);
+                        records
                     })
                     .collect()
             });
@@ -792,9 +876,12 @@ fn run_chunk(
             match rx.recv_timeout(SIGNAL_CHECK_INTERVAL) {
                 Ok(parts) => return Ok(parts.into_iter().flatten().collect()),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
-                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    let checked = Python::attach(|py| py.check_signals())
+                        .map_err(Error::from)
+                        .and_then(|()| report(done.load(Ordering::Relaxed)));
+                    if let Err(e) = checked {
                         stop.store(true, Ordering::Relaxed);
-                        return Err(Error::from(e));
+                        return Err(e);
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
@@ -814,9 +901,9 @@ pub(crate) fn campaign_result<'py>(
     campaign: &Campaign,
     mut records: Vec<RunRecord>,
 ) -> Result<Bound<'py, PyDict>> {
-    let (json, tables) = py.detach(|| {
+    let (json, csv, tables) = py.detach(|| {
         let summary = summarize(campaign, &records);
-        (summary.to_json(), summary.paper_tables())
+        (summary.to_json(), summary.to_csv(), summary.paper_tables())
     });
     let s = campaign.scenario();
     let cases = s.case_names();
@@ -827,6 +914,7 @@ pub(crate) fn campaign_result<'py>(
         "summary",
         py.import("json")?.call_method1("loads", (json,))?,
     )?;
+    out.set_item("summary_csv", csv)?;
     out.set_item("tables", tables)?;
 
     let runs = PyDict::new(py);
