@@ -74,7 +74,6 @@ __all__ = [
     "TRACE_EVERY",
     "AlignmentError",
     "AllanDeviation",
-    "CampaignResult",
     "NoiseFit",
     "NoiseModel",
     "Scenario",

@@ -40,8 +40,9 @@ def test_to_pandas_equals_the_clis_csv_files(small, tmp_path):
     assert list(runs.columns) == list(cli.columns)
     # An empty failure cell is "" here and NaN from read_csv; the rest is the file's, to the
     # last bit (the file writes floats in shortest round-trip form).
-    pandas.testing.assert_frame_equal(runs, cli.fillna({"failure": ""}), check_dtype=False)
-    assert runs["failure"].dtype == object and runs["job"].dtype == np.int64
+    cli["failure"] = ["" if pandas.isna(v) else v for v in cli["failure"]]
+    pandas.testing.assert_frame_equal(runs, cli, check_dtype=False)
+    assert runs["job"].dtype == np.int64 and runs["pitch_final_arcmin"].dtype == np.float64
 
 
 def test_to_pandas_errors(small, monkeypatch):

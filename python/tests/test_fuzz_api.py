@@ -239,6 +239,10 @@ TARGETS: Dict[str, Target] = {
         pyalign.colored_noise,
         {"color": "pink", "n": 64, "h": 1.0, "fs": 1.0, "method": "spectral", "seed": 1},
     ),
+    "powerlaw_psd_gaussian": Target(
+        pyalign.powerlaw_psd_gaussian,
+        {"exponent": 1.0, "size": (2, 64), "fmin": 0.0, "random_state": 1},
+    ),
     "noise": Target(
         pyalign.noise, {"model": MODEL, "n": 64, "fs": 1.0, "method": "spectral", "seed": 1}
     ),
@@ -281,6 +285,9 @@ TARGETS: Dict[str, Target] = {
         pyalign.Scenario.from_file, {"path": str(TOML_FILE)}, extra=(OSError,)
     ),
     "Scenario.to_toml": Target(TINY.to_toml, {}),
+    "Scenario.to_dict": Target(TINY.to_dict, {}),
+    "Scenario.from_dict": Target(pyalign.Scenario.from_dict, {"d": TINY.to_dict()}),
+    "Scenario.set": Target(TINY.set, {"path": "plant.site.latitude_deg", "value": 45.0}),
     "Scenario.replace": Target(
         TINY.replace,
         {
@@ -302,7 +309,9 @@ TARGETS: Dict[str, Target] = {
         {"scenario": TINY, "case": "white", "algorithm": 1, "run": 0, "every": 10},
         extra=(pyalign.AlignmentError,),
     ),
-    "montecarlo": Target(pyalign.montecarlo, {"scenario": TINY, "threads": 1}, examples=30),
+    "montecarlo": Target(
+        pyalign.montecarlo, {"scenario": TINY, "threads": 1, "progress": False}, examples=30
+    ),
     "run_shard": Target(
         pyalign.run_shard, {"scenario": TINY, "start": 0, "stop": 2, "threads": 1}, examples=40
     ),
@@ -318,7 +327,7 @@ TARGETS: Dict[str, Target] = {
 
 # Public names that are not callables to fuzz: constants, and classes whose instances only
 # come from other calls (their constructor refuses every call; their methods are targets).
-NOT_CALLABLES = {"ARCMIN_PER_RAD", "PRESETS", "TRACE_EVERY", "__version__"}
+NOT_CALLABLES = {"ARCMIN_PER_RAD", "PRESETS", "RUNS_COLUMNS", "TRACE_EVERY", "__version__"}
 NO_CONSTRUCTOR = {"AllanDeviation", "NoiseFit", "Scenario", "Trajectory"}
 # A Python exception class (pyo3's create_exception): nothing native to call.
 EXCEPTIONS = {"AlignmentError"}

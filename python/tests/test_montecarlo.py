@@ -12,7 +12,7 @@ def result(small):
 
 
 def test_structure(small, result):
-    assert set(result) == {"summary", "tables", "runs", "traces"}
+    assert set(result) == {"summary", "summary_csv", "tables", "runs", "traces"}
     assert result["traces"] == {}
     s = result["summary"]
     assert (s["scenario"], s["seed"], s["runs"]) == ("paper", 2022, 3)
