@@ -19,11 +19,16 @@ def test_dict_round_trip_is_exact(name):
 def test_from_dict_refuses_what_toml_refuses():
     d = pyalign.Scenario.preset().to_dict()
     d["bogus"] = 1
-    with pytest.raises(ValueError, match="unknown field `bogus`"):
+    with pytest.raises(ValueError, match="^unknown field `bogus`, expected one of `name`"):
+        pyalign.Scenario.from_dict(d)
+    # A nested key by its table's path; no line and column of a text the user never saw.
+    d = pyalign.Scenario.preset().to_dict()
+    d["plant"]["site"]["bogus"] = 1
+    with pytest.raises(ValueError, match="^plant.site: unknown field `bogus`, expected one of"):
         pyalign.Scenario.from_dict(d)
     d = pyalign.Scenario.preset().to_dict()
     d["plant"]["site"]["latitude_deg"] = "north"
-    with pytest.raises(ValueError, match="plant.site.latitude_deg: invalid type"):
+    with pytest.raises(ValueError, match="^plant.site.latitude_deg: invalid type"):
         pyalign.Scenario.from_dict(d)
     d = pyalign.Scenario.preset().to_dict()
     d["plant"]["site"]["latitude_deg"] = 95.0

@@ -166,7 +166,7 @@ impl Scenario {
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyAny>) -> Result<Self> {
         let table = toml_py::table_from_py(d, "d")?;
-        validated(scenario::Scenario::from_toml(&toml_py::text_of(&table)?)?)
+        validated(toml_py::scenario_of(&toml_py::text_of(&table)?)?)
     }
 
     /// A validated copy with every number the dotted path addresses set to value: the
@@ -179,7 +179,7 @@ impl Scenario {
         let value = args::float(value, "value")?;
         let mut table = toml_py::table_of(&self.inner().to_toml());
         toml_py::set_path(&mut table, &path, value)?;
-        validated(scenario::Scenario::from_toml(&toml_py::text_of(&table)?)?)
+        validated(toml_py::scenario_of(&toml_py::text_of(&table)?)?)
     }
 
     /// Pickling (multiprocessing, joblib, dask): through the TOML text, which reads back

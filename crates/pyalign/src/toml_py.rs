@@ -6,6 +6,8 @@
 
 use crate::args;
 use crate::error::{Error, Result};
+use gyroalign_align::AlignError;
+use gyroalign_align::montecarlo::scenario::Scenario;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -22,6 +24,26 @@ pub fn text_of(table: &Table) -> Result<String> {
         Error::from(PyValueError::new_err(format!(
             "the dict cannot be written as TOML: {e}"
         )))
+    })
+}
+
+/// The scenario that TOML `text` written from a dict (or an edited tree) stands for, as
+/// `Scenario::from_toml` reads it; its messages without their "line …, column …: "
+/// position, which is in text the user never saw (the key's path stays).
+pub fn scenario_of(text: &str) -> Result<Scenario> {
+    Scenario::from_toml(text).map_err(|e| match e {
+        AlignError::Config(m) => {
+            let at = m.strip_prefix("line ").and_then(|r| r.split_once(": "));
+            let positioned = at.is_some_and(|(pos, _)| {
+                pos.split_once(", column ")
+                    .is_some_and(|(l, c)| l.parse::<usize>().is_ok() && c.parse::<usize>().is_ok())
+            });
+            match at {
+                Some((_, rest)) if positioned => Error::from(AlignError::Config(rest.to_string())),
+                _ => Error::from(AlignError::Config(m)),
+            }
+        }
+        other => Error::from(other),
     })
 }
 
