@@ -58,6 +58,12 @@ class Progress:
         self.stream.write(("\r" + line) if self.tty else (line + "\n"))
         self.stream.flush()
 
+    def abort(self) -> None:
+        """The work stopped (an exception): end the bar's line on a terminal."""
+        if self.tty and self.stream is not None:
+            self.stream.write("\n")
+            self.stream.flush()
+
     def close(self) -> None:
         if self.stream is None:
             return

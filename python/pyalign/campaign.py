@@ -58,7 +58,11 @@ def montecarlo(
     if not isinstance(scenario, _pyalign.Scenario):
         raise TypeError(f"scenario must be a Scenario, not {type(scenario).__name__}")
     bar = Progress(scenario.jobs, scenario.jobs * scenario.steps, sys.stderr)
-    result = CampaignResult(_pyalign.montecarlo(scenario, threads, bar.update))
+    try:
+        result = CampaignResult(_pyalign.montecarlo(scenario, threads, bar.update))
+    except BaseException:  # KeyboardInterrupt included: the bar's line ends, then it goes on
+        bar.abort()
+        raise
     bar.close()
     return result
 
