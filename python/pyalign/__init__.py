@@ -11,10 +11,13 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   Theo1, the same convention, without bias correction (as AllanTools): :func:`totdev`,
   :func:`mtotdev`, :func:`ttotdev`, :func:`htotdev`, :func:`theo1`.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
-  :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
+  :func:`noise`, :func:`powerlaw_psd_gaussian` (PyPI colorednoise's call), :func:`welch`,
+  :func:`log_bin`; identification :func:`identify`,
   :func:`identify_from_rate`, :func:`slope_readoff`.
-* Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
-  :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
+* Alignment: :class:`Scenario` (presets, TOML, ``to_dict``/``from_dict``, dotted-path
+  edits ``set``), :func:`simulate` (one run → :class:`Trajectory`), :func:`montecarlo` (a
+  campaign → :class:`CampaignResult`: summary, tables, per-run columns, ``to_pandas()``;
+  ``progress=True`` for a bar on stderr).
 * Studies: :func:`study` runs a study file (a scenario plus a ``[study]`` table: a sweep,
   a requirement solve, an error budget) → :class:`StudyResult` (tidy columns,
   ``to_pandas()``); :func:`pyalign.plot.sweep` and :func:`pyalign.plot.budget` draw them.
@@ -35,6 +38,7 @@ allocates; domain failures (gimbal lock) raise :class:`AlignmentError`. :func:`s
 from ._pyalign import (
     ARCMIN_PER_RAD,
     PRESETS,
+    RUNS_COLUMNS,
     TRACE_EVERY,
     AlignmentError,
     AllanDeviation,
@@ -52,12 +56,11 @@ from ._pyalign import (
     identify_from_rate,
     log_bin,
     mdev,
-    merge_shards,
-    montecarlo,
     mtotdev,
     noise,
     oadev,
     ohdev,
+    powerlaw_psd_gaussian,
     run_shard,
     shard_range,
     simulate,
@@ -68,11 +71,13 @@ from ._pyalign import (
     ttotdev,
     welch,
 )
+from .campaign import CampaignResult, merge_shards, montecarlo
 from .studies import StudyResult, study
 
 __all__ = [
     "ARCMIN_PER_RAD",
     "PRESETS",
+    "RUNS_COLUMNS",
     "TRACE_EVERY",
     "AlignmentError",
     "AllanDeviation",
@@ -96,6 +101,7 @@ __all__ = [
     "noise",
     "oadev",
     "ohdev",
+    "powerlaw_psd_gaussian",
     "run_shard",
     "shard_range",
     "simulate",
