@@ -6,11 +6,14 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
 * Allan family, AllanTools' calling convention: :func:`adev`, :func:`oadev`,
   :func:`mdev`, :func:`tdev`, :func:`hdev` (non-overlapping Hadamard, as AllanTools'),
   :func:`ohdev` → ``(taus, devs, errs, ns)`` (``data_type`` defaults to ``"freq"``, rate
-  samples, where AllanTools' default is ``"phase"``); :func:`allan_deviation` → an
-  :class:`AllanDeviation` with edf and 68.27 % confidence intervals.
+  samples, where AllanTools' default is ``"phase"``; tau lists trimmed as AllanTools
+  trims them); :func:`allan_deviation` → an :class:`AllanDeviation` with edf and
+  chi-squared confidence intervals (``ci=``, 68.27 % by default);
+  :func:`frequency2phase`, :func:`phase2frequency` as AllanTools'.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
-  :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify`,
-  :func:`identify_from_rate`, :func:`slope_readoff`.
+  :func:`noise`, :func:`welch`, :func:`log_bin`; identification :func:`identify` (of
+  an :class:`AllanDeviation`, an AllanTools tuple, ``taus, devs`` arrays of a datasheet
+  or a :func:`read_stable32` table), :func:`identify_from_rate`, :func:`slope_readoff`.
 * Alignment: :class:`Scenario` (presets, TOML), :func:`simulate` (one run →
   :class:`Trajectory`), :func:`montecarlo` (a campaign → summary, tables, per-run columns).
 * Studies: :func:`study` runs a study file (a scenario plus a ``[study]`` table: a sweep,
@@ -44,6 +47,7 @@ from ._pyalign import (
     adev,
     allan_deviation,
     colored_noise,
+    frequency2phase,
     hdev,
     identify,
     identify_from_rate,
@@ -54,6 +58,7 @@ from ._pyalign import (
     noise,
     oadev,
     ohdev,
+    phase2frequency,
     run_shard,
     shard_range,
     simulate,
@@ -61,6 +66,7 @@ from ._pyalign import (
     tdev,
     welch,
 )
+from .curves import Stable32Curve, read_stable32
 from .studies import StudyResult, study
 
 __all__ = [
@@ -77,6 +83,7 @@ __all__ = [
     "adev",
     "allan_deviation",
     "colored_noise",
+    "frequency2phase",
     "hdev",
     "identify",
     "identify_from_rate",
@@ -87,6 +94,8 @@ __all__ = [
     "noise",
     "oadev",
     "ohdev",
+    "phase2frequency",
+    "read_stable32",
     "run_shard",
     "shard_range",
     "simulate",

@@ -33,6 +33,8 @@ __all__ = [
     "oadev",
     "ohdev",
     "tdev",
+    "frequency2phase",
+    "phase2frequency",
     "NoiseFit",
     "NoiseModel",
     "colored_noise",
@@ -89,11 +91,14 @@ class AllanDeviation:
     def edf(self) -> _F64:
         """Equivalent degrees of freedom (Greenhall)."""
     @property
+    def ci(self) -> float:
+        """Two-sided confidence of dev_low..dev_high (0.6827 unless ci= said otherwise)."""
+    @property
     def dev_low(self) -> _F64:
-        """Lower end of the 68.27 % interval [unit]."""
+        """Lower end of the chi-squared interval at confidence ci [unit]."""
     @property
     def dev_high(self) -> _F64:
-        """Upper end of the 68.27 % interval [unit]."""
+        """Upper end of the chi-squared interval at confidence ci [unit]."""
     @property
     def alpha(self) -> npt.NDArray[np.int32]:
         """Power-law exponent α identified at each tau."""
@@ -107,8 +112,10 @@ def allan_deviation(
     data_type: str = "freq",
     taus: _Taus = None,
     statistic: str = "oadev",
+    *,
+    ci: float = 0.6826894921370859,
 ) -> AllanDeviation:
-    """One Allan-family statistic with edf and 68.27 % confidence intervals."""
+    """One Allan-family statistic with edf and chi-squared intervals at confidence ci in (0, 1)."""
 
 def adev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
     """Allan deviation (non-overlapping) → (taus [s], devs [unit], errs [unit], ns)."""
@@ -127,6 +134,12 @@ def hdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Ta
 
 def ohdev(data: _ArrayLike, rate: float = 1.0, data_type: str = "freq", taus: _Taus = None) -> _AllanTuple:
     """Overlapping Hadamard deviation → (taus [s], devs [unit], errs [unit], ns)."""
+
+def frequency2phase(freqdata: _ArrayLike, rate: float) -> _F64:
+    """AllanTools' frequency2phase: N rate samples [unit] → N + 1 phase points [unit·s], mean removed."""
+
+def phase2frequency(phase: _ArrayLike, rate: float) -> _F64:
+    """AllanTools' phase2frequency: N phase points [unit·s] → N − 1 rate samples [unit]."""
 
 # --- Noise ---------------------------------------------------------------------------
 
@@ -243,8 +256,16 @@ class NoiseFit:
     @property
     def chi2(self) -> float: ...
 
-def identify(curve: AllanDeviation) -> NoiseFit:
-    """Fits Q, N, B, K, R to an ADEV/OADEV curve."""
+def identify(
+    curve: Any,
+    devs: Optional[_ArrayLike] = None,
+    *,
+    errs: Optional[_ArrayLike] = None,
+    edf: Optional[_ArrayLike] = None,
+) -> NoiseFit:
+    """Fits Q, N, B, K, R to an ADEV/OADEV curve: an AllanDeviation, an AllanTools
+    (taus, devs, errs, ns) tuple, an object with taus and devs (read_stable32's), or taus
+    [s] with devs= [unit]; weighted by edf= or errs= (1-σ), or equally when neither."""
 
 def identify_from_rate(data: _ArrayLike, fs: float = 1.0) -> NoiseFit:
     """Identifies Q, N, B, K, R from rate samples [unit] at fs [Hz]."""

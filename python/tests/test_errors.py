@@ -77,20 +77,27 @@ def test_unknown_taus_keyword():
         pyalign.oadev(X, taus="log2")
 
 
-def test_tau_too_long():
-    with raises("taus: tau = 1000 s .* is too long for 500 data points"):
-        pyalign.oadev(X, taus=[1.0, 1000.0])
+def test_no_listed_tau_in_range():
+    # A too-long tau among good ones is dropped (as AllanTools); only none left is an error.
+    assert list(pyalign.oadev(X, taus=[1.0, 1000.0])[0]) == [1.0]
+    with raises(
+        r"taus: none of the 2 listed taus \(0.1 s to 1000 s\) is in range for 500 data "
+        r"points: each must round to m = round\(tau \* rate\) >= 1 \(tau > 0.5 s\) and be "
+        r"at most 249 s"
+    ):
+        pyalign.oadev(X, taus=[1000.0, 0.1])
 
 
-@pytest.mark.parametrize("tau", [0.0, -2.0, np.nan, 0.1])
-def test_tau_not_positive_or_below_one_sample(tau):
-    with raises("taus"):
-        pyalign.oadev(X, taus=[tau])
+@pytest.mark.parametrize("tau", [-2.0, np.nan, -np.inf])
+def test_tau_negative_or_nan(tau):
+    with raises("taus = .*: must be >= 0 s and not NaN"):
+        pyalign.oadev(X, taus=[1.0, tau])
 
 
-def test_empty_tau_list():
-    with raises("taus"):
-        pyalign.adev(X, taus=[])
+def test_empty_tau_array():
+    # An empty list means octave, as in AllanTools; an empty array is refused.
+    with raises("taus has 0 points"):
+        pyalign.adev(X, taus=np.array([]))
 
 
 def test_unknown_statistic():

@@ -203,6 +203,7 @@ SHARD = pyalign.run_shard(TINY, 0, TINY.jobs)
 TRAJECTORY = pyalign.simulate(TINY, "white", "analytic", every=10)
 FIT = pyalign.identify(CURVE)
 TOML_FILE = pathlib.Path(tempfile.mkdtemp(prefix="pyalign-fuzz-")) / "tiny.toml"
+STABLE32 = pathlib.Path(__file__).with_name("data") / "stable32_gps_adev_decade.txt"
 TOML_FILE.write_text(TINY.to_toml())
 TINY_STUDY = TINY.to_toml() + (
     '\n[study]\nkind = "sweep"\nparameters = { "plant.site.latitude_deg" = [30, 50] }\n'
@@ -233,8 +234,17 @@ TARGETS: Dict[str, Target] = {
     "ohdev": _allan(pyalign.ohdev),
     "allan_deviation": Target(
         pyalign.allan_deviation,
-        {"data": DATA, "rate": 1.0, "data_type": "freq", "taus": None, "statistic": "oadev"},
+        {
+            "data": DATA,
+            "rate": 1.0,
+            "data_type": "freq",
+            "taus": None,
+            "statistic": "oadev",
+            "ci": 0.9,
+        },
     ),
+    "frequency2phase": Target(pyalign.frequency2phase, {"freqdata": DATA, "rate": 1.0}),
+    "phase2frequency": Target(pyalign.phase2frequency, {"phase": DATA, "rate": 1.0}),
     "colored_noise": Target(
         pyalign.colored_noise,
         {"color": "pink", "n": 64, "h": 1.0, "fs": 1.0, "method": "spectral", "seed": 1},
@@ -247,7 +257,14 @@ TARGETS: Dict[str, Target] = {
         pyalign.log_bin,
         {"freqs": np.linspace(0.0, 0.5, 65), "psd": np.ones(65), "bins_per_decade": 10},
     ),
-    "identify": Target(pyalign.identify, {"curve": CURVE}),
+    "identify": Target(pyalign.identify, {"curve": CURVE, "devs": None, "errs": None, "edf": None}),
+    "identify(arrays)": Target(
+        pyalign.identify,
+        {"curve": CURVE.taus, "devs": CURVE.devs, "errs": CURVE.errs, "edf": None},
+    ),
+    "read_stable32": Target(
+        pyalign.read_stable32, {"path": str(STABLE32)}, extra=(OSError,)
+    ),
     "identify_from_rate": Target(pyalign.identify_from_rate, {"data": DATA, "fs": 1.0}),
     "slope_readoff": Target(pyalign.slope_readoff, {"curve": CURVE}),
     "NoiseModel": Target(
@@ -322,6 +339,10 @@ NOT_CALLABLES = {"ARCMIN_PER_RAD", "PRESETS", "TRACE_EVERY", "__version__"}
 NO_CONSTRUCTOR = {"AllanDeviation", "NoiseFit", "Scenario", "Trajectory"}
 # A Python exception class (pyo3's create_exception): nothing native to call.
 EXCEPTIONS = {"AlignmentError"}
+# Written in Python (pyalign/curves.py), so not in the native module's stub.
+PYTHON_ONLY = {"read_stable32"}
+# A second target of one callable, with other valid arguments: "name(what)".
+VARIANTS = {"identify(arrays)"}
 
 # Dunder methods with arguments (the others take none: covered by test_every_getter).
 DUNDERS = {"__eq__", "__ne__", "__reduce__", "__len__", "__repr__"}
@@ -372,15 +393,16 @@ def _stub_callables() -> set:
 
 def test_every_public_callable_is_fuzzed():
     runtime = _runtime_callables()
-    assert runtime == set(TARGETS), (
-        f"not fuzzed: {sorted(runtime - set(TARGETS))}; "
-        f"no longer public: {sorted(set(TARGETS) - runtime)}"
+    targets = set(TARGETS) - VARIANTS
+    assert runtime == targets, (
+        f"not fuzzed: {sorted(runtime - targets)}; "
+        f"no longer public: {sorted(targets - runtime)}"
     )
-    assert _stub_callables() == runtime, "the stub and the module list different callables"
+    assert _stub_callables() == runtime - PYTHON_ONLY, "the stub and the module list different callables"
     # Every public name of the module is either a target, a class of targets, or listed.
-    classes = {t.split(".")[0] for t in TARGETS}
+    classes = {t.split(".")[0] for t in targets}
     assert set(pyalign.__all__) == (
-        {t for t in TARGETS if "." not in t} | classes | NOT_CALLABLES | NO_CONSTRUCTOR | EXCEPTIONS
+        {t for t in targets if "." not in t} | classes | NOT_CALLABLES | NO_CONSTRUCTOR | EXCEPTIONS
     )
 
 

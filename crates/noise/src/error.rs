@@ -40,18 +40,25 @@ pub enum NoiseError {
         /// The value.
         value: f64,
     },
-    /// A requested averaging time is longer than the data allow.
+    /// No averaging time of an explicit list is in range for the data (each is dropped
+    /// when `round(tau·rate)` is 0 or gives fewer than two terms).
     #[error(
-        "taus: tau = {tau} s (m = {m}) is too long for {len} data points; the longest allowed is {max_tau} s"
+        "taus: none of the {count} listed taus ({shortest} s to {longest} s) is in range for \
+         {len} data points: each must round to m = round(tau * rate) >= 1 (tau > {min_tau} s) \
+         and be at most {max_tau} s"
     )]
-    TauTooLong {
-        /// The requested tau in seconds.
-        tau: f64,
-        /// The averaging factor it corresponds to.
-        m: usize,
+    NoTauInRange {
+        /// Number of listed taus.
+        count: usize,
+        /// The shortest listed tau, s.
+        shortest: f64,
+        /// The longest listed tau, s.
+        longest: f64,
         /// Number of data points.
         len: usize,
-        /// The longest tau the statistic allows on this data.
+        /// Half a sample interval, s: shorter taus round to `m = 0`.
+        min_tau: f64,
+        /// The longest tau the statistic allows on this data, s.
         max_tau: f64,
     },
 }

@@ -27,11 +27,15 @@ fn bad_input_is_an_error_naming_the_parameter() {
         }
     }
     // The exact limits of the example in the docs.
-    let e = oadev(&y, 1.0, DataType::Rate, &list(&[500.0])).unwrap_err();
+    let e = oadev(&y, 1.0, DataType::Rate, &list(&[500.0, 0.25])).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "taus: tau = 500 s (m = 500) is too long for 1000 data points; the longest allowed is 499 s"
+        "taus: none of the 2 listed taus (0.25 s to 500 s) is in range for 1000 data points: \
+         each must round to m = round(tau * rate) >= 1 (tau > 0.5 s) and be at most 499 s"
     );
+    // One tau in range is enough: the others are dropped, as AllanTools drops them.
+    let r = oadev(&y, 1.0, DataType::Rate, &list(&[500.0, 0.25, 499.0])).unwrap();
+    assert_eq!(r.taus, vec![499.0]);
     // Minimum lengths: 3 rate samples (4 phase points), 4 (5) for Hadamard.
     assert!(adev(&[1.0, 2.0, 4.0], 1.0, DataType::Rate, t).is_ok());
     assert!(adev(&[1.0, 2.0], 1.0, DataType::Rate, t).is_err());
@@ -90,9 +94,9 @@ fn assert_rate_errors(stat: Statistic, data_type: DataType, y: &[f64]) {
     }
 }
 
-/// Bad, empty and too-long tau lists: errors naming `taus`.
+/// Bad and empty tau lists, and lists of which no tau is in range: errors naming `taus`.
 fn assert_tau_errors(stat: Statistic, data_type: DataType, y: &[f64]) {
-    for tau in [0.0, -1.0, f64::NAN, f64::INFINITY, 0.4] {
+    for tau in [-1.0, f64::NAN, f64::NEG_INFINITY] {
         let e = deviation(stat, y, 1.0, data_type, &list(&[1.0, tau])).unwrap_err();
         assert!(
             matches!(e, NoiseError::InvalidParameter { name: "taus", .. }),
@@ -111,20 +115,14 @@ fn assert_tau_errors(stat: Statistic, data_type: DataType, y: &[f64]) {
         ),
         "{e}"
     );
-    let e = deviation(stat, y, 1.0, data_type, &list(&[1.0, 1e6])).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            NoiseError::TauTooLong {
-                m: 1_000_000,
-                len: 1000,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    let e = deviation(stat, y, 1.0, data_type, &list(&[1e300])).unwrap_err();
-    assert!(matches!(e, NoiseError::TauTooLong { .. }), "{e}");
+    for taus in [&[0.0, 0.4, 1e6][..], &[1e300, f64::INFINITY]] {
+        let e = deviation(stat, y, 1.0, data_type, &list(taus)).unwrap_err();
+        assert!(
+            matches!(e, NoiseError::NoTauInRange { count, len: 1000, min_tau: 0.5, .. } if count == taus.len()),
+            "{e}"
+        );
+        assert!(e.to_string().starts_with("taus: none of the"), "{e}");
+    }
 }
 
 proptest! {

@@ -1,6 +1,6 @@
 //! Contract: the 68.27 % chi-squared intervals of every point are AllanTools' (1e-9) and
-//! Stable32's (5e-4), and `confidence_interval` validates its arguments and stays
-//! continuous and fast at huge edf.
+//! Stable32's (5e-4), `with_confidence` gives `confidence_interval` at any level, and
+//! `confidence_interval` validates its arguments and stays continuous and fast at huge edf.
 
 mod common;
 
@@ -109,4 +109,34 @@ fn confidence_interval_validates() {
     // Huge edf does not hang.
     let (e, f) = confidence_interval(1.0, 1e300, ONE_SIGMA_CI).unwrap();
     assert!(e <= 1.0 && f >= 1.0);
+}
+
+#[test]
+fn with_confidence_is_confidence_interval_at_that_level() {
+    let y = nbs14_1000();
+    let base = oadev(&y, 1.0, DataType::Rate, &Taus::Octave).unwrap();
+    assert_eq!(base.ci, ONE_SIGMA_CI);
+    for ci in [0.1, 0.5, 0.9, 0.95, 0.999] {
+        let r = base.clone().with_confidence(ci).unwrap();
+        assert_eq!(r.ci, ci);
+        // Only the interval changes.
+        assert_eq!(
+            (&r.devs, &r.edf, &r.alpha),
+            (&base.devs, &base.edf, &base.alpha)
+        );
+        for k in 0..r.devs.len() {
+            let (lo, hi) = confidence_interval(r.devs[k], r.edf[k], ci).unwrap();
+            assert_eq!((r.dev_low[k], r.dev_high[k]), (lo, hi), "ci {ci} k {k}");
+        }
+    }
+    // The 68.27 % level is the default's, bit for bit.
+    let same = base.clone().with_confidence(ONE_SIGMA_CI).unwrap();
+    assert_eq!(same, base);
+    for ci in [0.0, 1.0, -0.5, f64::NAN] {
+        let e = base.clone().with_confidence(ci).unwrap_err();
+        assert!(
+            matches!(e, NoiseError::InvalidParameter { name: "ci", .. }),
+            "{e}"
+        );
+    }
 }

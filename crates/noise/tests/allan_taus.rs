@@ -1,6 +1,7 @@
 //! Contract: the tau generators (octave, decade, log10, all) give AllanTools' averaging
 //! factors, stopped at two terms; listed taus round like numpy, are sorted and merged,
-//! and a listed tau that is too long is an error naming the longest allowed.
+//! those too long or too short are dropped as AllanTools drops them, and a list of which
+//! none remains is an error naming the range allowed.
 
 mod common;
 
@@ -86,16 +87,26 @@ fn tau_generators_match_allantools() {
         // The reported taus are m / rate.
         let r = deviation(stat, &x, rate, DataType::Phase, &Taus::Octave).unwrap();
         assert_eq!(r.taus[0], 0.5);
-        // The longest "all" tau is accepted in a list, one sample more is too long.
+        // The longest "all" tau is kept in a list, one sample more is dropped, and a list
+        // of only too-long taus is an error giving the range.
         let max_tau = all_max as f64 / rate;
-        assert!(deviation(stat, &x, rate, DataType::Phase, &list(&[max_tau])).is_ok());
+        let r = deviation(
+            stat,
+            &x,
+            rate,
+            DataType::Phase,
+            &list(&[max_tau + 0.5, max_tau]),
+        );
+        assert_eq!(r.unwrap().taus, vec![max_tau]);
         let e = deviation(stat, &x, rate, DataType::Phase, &list(&[max_tau + 0.5])).unwrap_err();
         assert_eq!(
             e,
-            NoiseError::TauTooLong {
-                tau: max_tau + 0.5,
-                m: all_max + 1,
+            NoiseError::NoTauInRange {
+                count: 1,
+                shortest: max_tau + 0.5,
+                longest: max_tau + 0.5,
                 len: n,
+                min_tau: 0.5 / rate,
                 max_tau
             }
         );

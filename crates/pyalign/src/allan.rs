@@ -65,13 +65,19 @@ impl AllanDeviation {
         f64s(py, &self.inner.edf)
     }
 
-    /// Lower end of the 68.27 % chi-squared interval [unit of devs] (float64).
+    /// Two-sided confidence of dev_low..dev_high (the `ci` it was computed with).
+    #[getter]
+    fn ci(&self) -> f64 {
+        self.inner.ci
+    }
+
+    /// Lower end of the chi-squared interval at confidence `ci` [unit of devs] (float64).
     #[getter]
     fn dev_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         f64s(py, &self.inner.dev_low)
     }
 
-    /// Upper end of the 68.27 % chi-squared interval [unit of devs] (float64).
+    /// Upper end of the chi-squared interval at confidence `ci` [unit of devs] (float64).
     #[getter]
     fn dev_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         f64s(py, &self.inner.dev_high)
@@ -146,8 +152,8 @@ fn statistic(name: &str) -> Result<Statistic> {
         .unwrap_or(Statistic::Oadev))
 }
 
-/// One statistic of the Allan family with its error bars (edf, 68.27 % chi-squared
-/// interval, identified noise type), as an `AllanDeviation`.
+/// One statistic of the Allan family with its error bars (edf, chi-squared interval at
+/// confidence `ci`, identified noise type), as an `AllanDeviation`.
 ///
 /// data: rate samples (data_type="freq"; e.g. rad/s) or their integral, the phase/angle
 ///     (data_type="phase"; e.g. rad); 1-D, finite, at least 3 rate samples (4 for the
@@ -155,10 +161,12 @@ fn statistic(name: &str) -> Result<Statistic> {
 /// rate: sample rate [Hz], finite and > 0.
 /// taus: "octave", "decade", "log10", "all", None (octave) or a sequence of averaging times [s].
 /// statistic: "adev", "oadev", "mdev", "tdev", "hdev" or "ohdev".
+/// ci: two-sided confidence of dev_low..dev_high, in (0, 1) (default erf(1/√2) ≈ 0.6827,
+///     ±1 σ), as AllanTools' confidence_interval(dev, edf, ci) for ci ≥ 0.5.
 ///
 /// Deviations are in the unit of the rate (TDEV: unit·s); taus in s.
 #[pyfunction]
-#[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None, statistic="oadev"))]
+#[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None, statistic="oadev", *, ci=allan::ONE_SIGMA_CI))]
 pub fn allan_deviation(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,
@@ -166,10 +174,11 @@ pub fn allan_deviation(
     #[pyo3(from_py_with = named::data_type)] data_type: &'static str,
     taus: Option<&Bound<'_, PyAny>>,
     #[pyo3(from_py_with = named::statistic)] statistic: &'static str,
+    #[pyo3(from_py_with = named::ci)] ci: f64,
 ) -> Result<AllanDeviation> {
     let stat = self::statistic(statistic)?;
     let inner = compute(py, data, data_type, taus, |x, dt, t| {
-        allan::deviation(stat, x, rate, dt, t)
+        allan::deviation(stat, x, rate, dt, t)?.with_confidence(ci)
     })?;
     Ok(AllanDeviation { inner })
 }
@@ -185,7 +194,9 @@ macro_rules! allantools_fn {
              (data_type=\"phase\", e.g. rad); 1-D and finite.\n\
              rate: sample rate [Hz], finite and > 0.\n\
              taus: \"octave\", \"decade\", \"log10\", \"all\", None (octave) or a sequence of averaging \
-             times [s]; a listed tau too long for the data is a ValueError (AllanTools drops it)."
+             times [s]; as AllanTools, listed taus that round (m = round(tau*rate)) to 0 or to too \
+             few terms are dropped, the rest sorted and de-duplicated; a ValueError if none \
+             remains or a tau is negative or not finite."
         )]
         #[pyfunction]
         #[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None))]
@@ -235,3 +246,37 @@ allantools_fn!(
     Statistic::Ohdev,
     "Overlapping Hadamard deviation, NIST SP 1065 eq. (20)."
 );
+
+/// Integrates rate samples into phase, as AllanTools' frequency2phase:
+/// x[0] = 0, x[i+1] = Σ_{k≤i} (y[k] − mean(y)) / rate, so N samples give N + 1 points.
+///
+/// freqdata: rate samples [unit], 1-D and finite. rate: sample rate [Hz], finite and > 0.
+/// Returns the phase [unit·s] (float64).
+#[pyfunction]
+#[pyo3(signature = (freqdata, rate))]
+pub fn frequency2phase<'py>(
+    py: Python<'py>,
+    freqdata: &Bound<'py, PyAny>,
+    #[pyo3(from_py_with = named::rate)] rate: f64,
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let y = args::float_vec(freqdata, "freqdata")?;
+    let x = py.detach(|| allan::frequency_to_phase_checked(&y, rate))?;
+    Ok(PyArray1::from_vec(py, x))
+}
+
+/// Differentiates phase into rate, as AllanTools' phase2frequency:
+/// y[i] = rate·(x[i+1] − x[i]), so N points give N − 1 samples.
+///
+/// phase: phase [unit·s], 1-D and finite. rate: sample rate [Hz], finite and > 0.
+/// Returns the rate samples [unit] (float64).
+#[pyfunction]
+#[pyo3(signature = (phase, rate))]
+pub fn phase2frequency<'py>(
+    py: Python<'py>,
+    phase: &Bound<'py, PyAny>,
+    #[pyo3(from_py_with = named::rate)] rate: f64,
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let x = args::float_vec(phase, "phase")?;
+    let y = py.detach(|| allan::phase_to_frequency(&x, rate))?;
+    Ok(PyArray1::from_vec(py, y))
+}

@@ -15,7 +15,7 @@ use gyroalign_noise::batch::Method;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyString, PyTuple};
+use pyo3::types::{PyBytes, PyList, PyString, PyTuple};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::path::PathBuf;
@@ -321,10 +321,11 @@ pub fn data_type(value: &str) -> Result<DataType> {
     })
 }
 
-/// `taus`: `"octave"`, `"decade"`, `"log10"`, `"all"`, `None` (octave, as AllanTools) or a
-/// sequence of averaging times in seconds.
+/// `taus`: `"octave"`, `"decade"`, `"log10"`, `"all"`, `None` or `[]` (an empty `list`:
+/// octave, as AllanTools) or a sequence of averaging times in seconds.
 pub fn taus(obj: Option<&Bound<'_, PyAny>>) -> Result<Taus> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+    let empty_list = |o: &Bound<'_, PyAny>| o.cast::<PyList>().is_ok_and(|l| l.is_empty());
+    let Some(obj) = obj.filter(|o| !o.is_none() && !empty_list(o)) else {
         return Ok(Taus::Octave);
     };
     if obj.is_instance_of::<PyString>() {
@@ -462,6 +463,7 @@ pub mod named {
         rate_ramp,
         flicker_angle,
         flicker_low_hz,
+        ci,
     );
 
     /// `data_type`: `"freq"` or `"phase"`.

@@ -36,7 +36,10 @@ mod _pyalign {
     use crate::error::AlignmentError;
 
     #[pymodule_export]
-    use crate::allan::{AllanDeviation, adev, allan_deviation, hdev, mdev, oadev, ohdev, tdev};
+    use crate::allan::{
+        AllanDeviation, adev, allan_deviation, frequency2phase, hdev, mdev, oadev, ohdev,
+        phase2frequency, tdev,
+    };
 
     #[pymodule_export]
     use crate::noise::{

@@ -480,15 +480,121 @@ impl NoiseFit {
     }
 }
 
-/// Fits the five IEEE Std 952 terms (Q, N, B, K, R) to an ADEV or OADEV curve: weighted
-/// (by each point's edf), non-negative, iteratively re-weighted least squares.
+/// Fits the five IEEE Std 952 terms (Q, N, B, K, R) to an ADEV or OADEV curve: weighted,
+/// non-negative, iteratively re-weighted least squares.
+///
+/// curve: an AllanDeviation (weighted by its edf); an AllanTools (taus, devs, errs, ns)
+///     tuple (or (taus, devs[, errs])); an object with taus and devs attributes (and
+///     errs or edf, e.g. read_stable32's); or the taus [s] with devs= given.
+/// devs: the Allan deviations [unit] at the taus, when curve is the taus.
+/// errs: 1-σ errors of devs [unit], weighting as edf = devs²/(2 errs²).
+/// edf: equivalent chi-squared degrees of freedom of each dev.
+/// Without errs or edf, all points weigh the same relatively and the sigmas come from the
+/// scatter of the residuals (docs/allan.md, "identify from any curve").
 #[pyfunction]
-pub fn identify(py: Python<'_>, curve: &Bound<'_, PyAny>) -> Result<NoiseFit> {
-    let curve = args::instance::<AllanDeviation>(curve, "curve", "AllanDeviation")?;
-    let c = curve.get().inner.clone();
+#[pyo3(signature = (curve, devs=None, *, errs=None, edf=None))]
+pub fn identify(
+    py: Python<'_>,
+    curve: &Bound<'_, PyAny>,
+    devs: Option<&Bound<'_, PyAny>>,
+    errs: Option<&Bound<'_, PyAny>>,
+    edf: Option<&Bound<'_, PyAny>>,
+) -> Result<NoiseFit> {
+    let [devs, errs, edf] = [devs, errs, edf].map(|a| a.filter(|a| !a.is_none()));
+    if let Ok(c) = curve.cast::<AllanDeviation>() {
+        if devs.is_some() || errs.is_some() || edf.is_some() {
+            return Err(invalid(
+                "curve",
+                "an AllanDeviation",
+                "carries its own devs and edf: give devs, errs or edf only with taus",
+            ));
+        }
+        let c = c.get().inner.clone();
+        return Ok(NoiseFit {
+            inner: py.detach(|| ident::fit(&c))?,
+        });
+    }
+    let p = CurvePoints::read(curve, devs, errs, edf)?;
+    let weights = match &p.weights {
+        Some((true, v)) => ident::Weights::Edf(v),
+        Some((false, v)) => ident::Weights::Errors(v),
+        None => ident::Weights::Unknown,
+    };
     Ok(NoiseFit {
-        inner: py.detach(|| ident::fit(&c))?,
+        inner: py.detach(|| ident::fit_curve(&p.taus, &p.devs, weights))?,
     })
+}
+
+/// A curve given as arrays: taus, devs and the edf (`true`) or errs (`false`), if any.
+struct CurvePoints {
+    taus: Vec<f64>,
+    devs: Vec<f64>,
+    weights: Option<(bool, Vec<f64>)>,
+}
+
+impl CurvePoints {
+    /// The arrays of `identify`'s arguments (see there), each error naming its argument.
+    fn read(
+        curve: &Bound<'_, PyAny>,
+        devs: Option<&Bound<'_, PyAny>>,
+        errs: Option<&Bound<'_, PyAny>>,
+        edf: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
+        if errs.is_some() && edf.is_some() {
+            return Err(invalid(
+                "errs",
+                "given with edf",
+                "give errs or edf, not both",
+            ));
+        }
+        let mut errs = errs.cloned();
+        let mut edf = edf.cloned();
+        let (taus, devs) = if let Some(devs) = devs {
+            (curve.clone(), devs.clone())
+        } else if let (Some(t), Some(d)) = (curve.getattr_opt("taus")?, curve.getattr_opt("devs")?)
+        {
+            if let Some(stat) = curve.getattr_opt("statistic")?.filter(|s| !s.is_none()) {
+                let stat = args::text(&stat, "curve.statistic")?;
+                args::choice(&stat, "curve.statistic", &["adev", "oadev"])?;
+            }
+            if errs.is_none() && edf.is_none() {
+                edf = curve.getattr_opt("edf")?.filter(|a| !a.is_none());
+                if edf.is_none() {
+                    errs = curve.getattr_opt("errs")?.filter(|a| !a.is_none());
+                }
+            }
+            (t, d)
+        } else {
+            let items = args::items(
+                curve,
+                "curve",
+                "an AllanDeviation, a (taus, devs[, errs[, ns]]) tuple or an object with taus and devs",
+                4,
+                |_, item| Ok(item),
+            )?;
+            if items.len() < 2 {
+                return Err(invalid(
+                    "curve",
+                    format!("a sequence of {} items", items.len()),
+                    "must be (taus, devs[, errs[, ns]]) as AllanTools returns",
+                ));
+            }
+            if items.len() >= 3 && errs.is_none() && edf.is_none() {
+                errs = Some(items[2].clone());
+            }
+            (items[0].clone(), items[1].clone())
+        };
+        let weights = match (edf, errs) {
+            (Some(e), _) => Some((true, args::float_vec(&e, "edf")?)),
+            (None, Some(e)) => Some((false, args::float_vec(&e, "errs")?)),
+            (None, None) => None,
+        };
+        Ok(CurvePoints {
+            taus: args::float_vec(&taus, "taus")?,
+            devs: args::float_vec(&devs, "devs")?,
+            weights,
+        })
+    }
 }
 
 /// Identifies the IEEE terms of a rate record (a sensor log): the overlapping Allan

@@ -18,10 +18,21 @@ pub const ONE_SIGMA_CI: f64 = 0.682_689_492_137_085_9;
 pub fn confidence_interval(dev: f64, edf: f64, ci: f64) -> Result<(f64, f64)> {
     non_negative("dev", dev)?;
     positive("edf", edf)?;
-    if !(ci > 0.0 && ci < 1.0) {
-        return Err(NoiseError::invalid("ci", ci, "must be in (0, 1)"));
-    }
+    check_ci(ci)?;
     Ok(chi2_interval(dev, edf, ci))
+}
+
+/// `ci` must be a coverage in (0, 1), both ends excluded.
+pub(super) fn check_ci(ci: f64) -> Result<f64> {
+    if ci > 0.0 && ci < 1.0 {
+        Ok(ci)
+    } else {
+        Err(NoiseError::invalid(
+            "ci",
+            ci,
+            "must be in (0, 1), both ends excluded",
+        ))
+    }
 }
 
 /// [`confidence_interval`] without validation: NaN where undefined.

@@ -3,8 +3,7 @@
 //!
 //! Everything here follows AllanTools (PyPI `allantools` 2024.6, A. Wallin et al.)
 //! convention for convention: deviations, taus and `n` agree with it to rounding and with
-//! the published NBS14 values of NIST SP 1065 to their digits; confidence intervals agree
-//! with AllanTools, and with Stable32 to ~3e-4.
+//! NIST SP 1065's NBS14 values to their digits; intervals with AllanTools, Stable32 ~3e-4.
 //!
 //! In short: the input is a rate series ([`DataType::Rate`], AllanTools `"freq"`) or its
 //! integral, phase ([`DataType::Phase`], `"phase"`), sampled at `rate` Hz; rate input is
@@ -12,13 +11,14 @@
 //! phase, at `τ = m τ₀` for the integer factors `m` that [`Taus`] chooses, keeping only
 //! results with `n ≥ 2` terms. Deviations are in the unit of the rate (TDEV: unit·s).
 //! `errs` is AllanTools' naive `σ/√n`; `dev_low..dev_high` is the 68.27 %
-//! ([`ONE_SIGMA_CI`]) chi-squared interval ([`confidence_interval`], NIST SP 1065
+//! ([`ONE_SIGMA_CI`]; [`AllanDeviation::with_confidence`]) chi-squared interval ([`confidence_interval`], NIST SP 1065
 //! eq. 45) with Greenhall's edf ([`edf_greenhall`]) for the noise type identified at each
 //! τ by the lag-1 autocorrelation ([`noise_id_lag1`]).
 //!
 //! The full conventions and references, and where this module deliberately differs from
-//! AllanTools (too-long listed taus are errors, every point has an edf, `α` is clamped,
-//! Greenhall's case 4 is completed, non-finite input is rejected): see docs/allan.md.
+//! AllanTools (a tau list of which no tau is left, or with a negative or NaN tau, is an
+//! error; every point has an edf, `α` is clamped, Greenhall's case 4 is completed,
+//! non-finite input is rejected): see docs/allan.md.
 //!
 //! The types and entry points are here; the O(N) sums are in `sums`, Greenhall's EDF in
 //! `edf`, the chi-squared intervals in `intervals`, the noise identification in
@@ -41,7 +41,7 @@ pub use noise_id::{NOISE_ID_MIN_POINTS, NOISE_ID_RELIABLE_POINTS, NoiseId, noise
 pub use streaming::StreamingAllan;
 
 use edf::edf_alpha_range;
-use intervals::chi2_interval;
+use intervals::{check_ci, chi2_interval};
 use noise_id::noise_id_core;
 use sums::deviation_at;
 
@@ -67,9 +67,11 @@ pub enum DataType {
 ///
 /// each stopped at the largest `m` that still gives two terms for the statistic. For
 /// [`Taus::List`], the taus (seconds) become `m = round(tau·rate)` (ties to even, like
-/// numpy), sorted and de-duplicated; a tau that is too long is an error
-/// ([`NoiseError::TauTooLong`]) instead of being dropped. The reported taus are always
-/// `m/rate`.
+/// numpy); as AllanTools, the `m` that give fewer than two terms (too long) or `m = 0`
+/// (shorter than half a sample interval) are dropped, and the rest sorted and
+/// de-duplicated. A list of which no tau remains is an error
+/// ([`NoiseError::NoTauInRange`]), and so is a negative or NaN tau. The reported
+/// taus are always `m/rate`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Taus {
     /// Powers of two.
@@ -212,13 +214,33 @@ pub struct AllanDeviation {
     pub ns: Vec<usize>,
     /// Equivalent chi-squared degrees of freedom ([`edf_greenhall`] at `alpha`).
     pub edf: Vec<f64>,
-    /// Lower end of the 68.27 % chi-squared interval (NIST SP 1065 eq. 45).
+    /// Two-sided confidence of `dev_low..dev_high`: [`ONE_SIGMA_CI`] (68.27 %) unless
+    /// changed by [`AllanDeviation::with_confidence`].
+    pub ci: f64,
+    /// Lower end of the chi-squared interval at confidence `ci` (NIST SP 1065 eq. 45).
     pub dev_low: Vec<f64>,
-    /// Upper end of the 68.27 % chi-squared interval.
+    /// Upper end of the chi-squared interval at confidence `ci`.
     pub dev_high: Vec<f64>,
     /// Power-law exponent α of `S_y(f) ∝ f^α` used for `edf` (see docs/allan.md for how
     /// it is identified and when it falls back).
     pub alpha: Vec<i32>,
+}
+
+impl AllanDeviation {
+    /// The same curve with `dev_low..dev_high` the chi-squared interval at two-sided
+    /// confidence `ci` (NIST SP 1065 eq. 45, [`confidence_interval`]; AllanTools'
+    /// `confidence_interval(dev, edf, ci)`), from the same `devs` and `edf`.
+    ///
+    /// `ci` must be in (0, 1) (an error naming `ci` otherwise). AllanTools takes
+    /// `ci < 0.5` as `1 − ci`; here `ci` is always the coverage as given.
+    pub fn with_confidence(mut self, ci: f64) -> Result<Self> {
+        check_ci(ci)?;
+        for k in 0..self.devs.len() {
+            (self.dev_low[k], self.dev_high[k]) = chi2_interval(self.devs[k], self.edf[k], ci);
+        }
+        self.ci = ci;
+        Ok(self)
+    }
 }
 
 /// Integrates rate samples into phase, AllanTools' `frequency2phase`:
@@ -231,6 +253,25 @@ pub fn frequency_to_phase(y: &[f64], rate: f64) -> Vec<f64> {
     let mut x = Vec::with_capacity(y.len() + 1);
     x.extend_from_slice(y);
     integrate_in_place(x, rate)
+}
+
+/// [`frequency_to_phase`] with its input checked, AllanTools' `frequency2phase(freqdata,
+/// rate)`: `freqdata` finite (any length), `rate` finite and > 0; errors name them.
+/// (AllanTools trims leading and trailing NaNs instead.)
+pub fn frequency_to_phase_checked(freqdata: &[f64], rate: f64) -> Result<Vec<f64>> {
+    positive("rate", rate)?;
+    finite_data("freqdata", freqdata, 0)?;
+    Ok(frequency_to_phase(freqdata, rate))
+}
+
+/// Differentiates phase into rate, AllanTools' `phase2frequency(phase, rate)`:
+/// `y[i] = rate·(x[i+1] − x[i])`, so `N` points give `N − 1` samples (none for `N ≤ 1`).
+/// Units: `x` in unit·s, `rate` in Hz, `y` in unit. `phase` must be finite and `rate`
+/// finite and > 0 (errors name them).
+pub fn phase_to_frequency(phase: &[f64], rate: f64) -> Result<Vec<f64>> {
+    positive("rate", rate)?;
+    finite_data("phase", phase, 0)?;
+    Ok(phase.windows(2).map(|w| rate * (w[1] - w[0])).collect())
 }
 
 /// [`frequency_to_phase`] in the buffer of `y` (one more element pushed): the phase at
@@ -352,7 +393,7 @@ pub fn deviations<'a>(
 }
 
 /// Computes one statistic of `data` at the averaging times `taus`, with edf and 68.27 %
-/// confidence intervals.
+/// confidence intervals ([`AllanDeviation::with_confidence`] for another level).
 ///
 /// * `data`: rate (unit) or phase (unit·s) samples, per `data_type`; finite, at least
 ///   4 phase points (3 rate samples), 5 (4) for HDEV/OHDEV. A slice, or a `Vec` given
@@ -367,7 +408,7 @@ pub fn deviations<'a>(
 /// parameter: `rate` ([`NoiseError::InvalidParameter`]), `data`
 /// ([`NoiseError::TooShort`], [`NoiseError::NonFinite`]), `taus`
 /// ([`NoiseError::InvalidParameter`], [`NoiseError::TooShort`] for an empty list,
-/// [`NoiseError::TauTooLong`]).
+/// [`NoiseError::NoTauInRange`] when no listed tau fits the data).
 pub fn deviation<'a>(
     stat: Statistic,
     data: impl Into<Cow<'a, [f64]>>,
@@ -396,6 +437,7 @@ pub fn deviation<'a>(
         errs: Vec::with_capacity(ms.len()),
         ns: Vec::with_capacity(ms.len()),
         edf: Vec::with_capacity(ms.len()),
+        ci: ONE_SIGMA_CI,
         dev_low: Vec::with_capacity(ms.len()),
         dev_high: Vec::with_capacity(ms.len()),
         alpha: Vec::with_capacity(ms.len()),
@@ -527,36 +569,47 @@ fn averaging_factors(
             ms
         }
         Taus::All => (1..=max_m).collect(),
-        Taus::List(list) => {
-            at_least("taus", list.len(), 1)?;
-            let mut ms = Vec::with_capacity(list.len());
-            for &tau in list {
-                positive("taus", tau)?;
-                let mf = (tau * rate).round_ties_even();
-                if mf < 1.0 {
-                    return Err(NoiseError::invalid(
-                        "taus",
-                        tau,
-                        "must be at least half a sample interval (round(tau * rate) >= 1)",
-                    ));
-                }
-                // Saturating float-to-int conversion: huge taus become usize::MAX.
-                let m = mf as usize;
-                if m > max_m {
-                    return Err(NoiseError::TauTooLong {
-                        tau,
-                        m,
-                        len: n_data,
-                        max_tau: max_m as f64 / rate,
-                    });
-                }
-                ms.push(m);
-            }
-            ms.sort_unstable();
-            ms.dedup();
-            ms
-        }
+        Taus::List(list) => listed_factors(list, rate, max_m, n_data)?,
     };
+    Ok(ms)
+}
+
+/// The averaging factors of an explicit tau list, as AllanTools' `tau_generator` and
+/// `remove_small_ns`: `m = round(tau·rate)` (ties to even, like numpy), the `m` outside
+/// `1..=max_m` dropped (+inf too), the rest sorted and de-duplicated. A negative or NaN tau
+/// is an error, and so is a list of which no tau remains.
+fn listed_factors(list: &[f64], rate: f64, max_m: usize, n_data: usize) -> Result<Vec<usize>> {
+    at_least("taus", list.len(), 1)?;
+    let mut ms = Vec::with_capacity(list.len());
+    for &tau in list {
+        if tau.is_nan() || tau < 0.0 {
+            return Err(NoiseError::invalid(
+                "taus",
+                tau,
+                "must be >= 0 s and not NaN",
+            ));
+        }
+        // Saturating float-to-int conversion: huge taus and inf become usize::MAX.
+        let m = (tau * rate).round_ties_even() as usize;
+        if (1..=max_m).contains(&m) {
+            ms.push(m);
+        }
+    }
+    if ms.is_empty() {
+        let (shortest, longest) = list.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+        return Err(NoiseError::NoTauInRange {
+            count: list.len(),
+            shortest,
+            longest,
+            len: n_data,
+            min_tau: 0.5 / rate,
+            max_tau: max_m as f64 / rate,
+        });
+    }
+    ms.sort_unstable();
+    ms.dedup();
     Ok(ms)
 }
 

@@ -313,6 +313,7 @@ impl StreamingAllan {
             errs: Vec::with_capacity(pts.len()),
             ns: Vec::with_capacity(pts.len()),
             edf: Vec::with_capacity(pts.len()),
+            ci: ONE_SIGMA_CI,
             dev_low: Vec::with_capacity(pts.len()),
             dev_high: Vec::with_capacity(pts.len()),
             alpha: Vec::with_capacity(pts.len()),

@@ -12,7 +12,8 @@
 //! fitted: a Gauss–Markov term shows as a bump that the fit spreads over N, B and K.
 //!
 //! The coefficients come back in SI, as the fields of [`NoiseModel`], so that the fitted
-//! model can be handed to the simulation as is (example at [`Fit`]). The weighted
+//! model can be handed to the simulation as is (example at [`Fit`]). [`fit_curve`] fits
+//! a curve given as numbers (a datasheet, AllanTools, Stable32). The weighted
 //! non-negative least squares behind [`fit`] are in `nnls`.
 
 use crate::allan::{AllanDeviation, DataType, Statistic, StreamingAllan, Taus, oadev};
@@ -115,8 +116,7 @@ pub struct Readoff {
 }
 
 /// Checks that `adev` is an Allan deviation curve the IEEE model applies to: ADEV or
-/// OADEV, at least one tau, `taus` finite, > 0 and strictly increasing, `devs` and `edf`
-/// finite and > 0 with one value per tau.
+/// OADEV, and [`validate_curve`] on its taus, devs and edf (named `adev.*`).
 fn validate(adev: &AllanDeviation) -> Result<()> {
     if !matches!(adev.statistic, Statistic::Adev | Statistic::Oadev) {
         return Err(NoiseError::invalid(
@@ -125,9 +125,31 @@ fn validate(adev: &AllanDeviation) -> Result<()> {
             "must be adev or oadev (the IEEE Std 952 model is that of the Allan variance)",
         ));
     }
-    let len = adev.taus.len();
-    for (name, v) in [("adev.devs", &adev.devs), ("adev.edf", &adev.edf)] {
-        if v.len() != len {
+    validate_curve(
+        ["adev.taus", "adev.devs", "adev.edf"],
+        &adev.taus,
+        &adev.devs,
+        Some(&adev.edf),
+    )
+}
+
+/// Checks a curve: at least one tau, `taus` finite, > 0 and strictly increasing, `devs`
+/// and `weights` (if any) finite and > 0 with one value per tau; errors use `names`.
+fn validate_curve(
+    names: [&'static str; 3],
+    taus: &[f64],
+    devs: &[f64],
+    weights: Option<&[f64]>,
+) -> Result<()> {
+    let [taus_name, devs_name, weights_name] = names;
+    let len = taus.len();
+    let columns = [
+        (taus_name, Some(taus)),
+        (devs_name, Some(devs)),
+        (weights_name, weights),
+    ];
+    for (name, v) in columns.iter().skip(1) {
+        if let Some(v) = v.filter(|v| v.len() != len) {
             return Err(NoiseError::invalid(
                 name,
                 format!("{} values for {len} taus", v.len()),
@@ -135,11 +157,8 @@ fn validate(adev: &AllanDeviation) -> Result<()> {
             ));
         }
     }
-    for (name, v) in [
-        ("adev.taus", &adev.taus),
-        ("adev.devs", &adev.devs),
-        ("adev.edf", &adev.edf),
-    ] {
+    for (name, v) in columns {
+        let Some(v) = v else { continue };
         finite_data(name, v, 1)?;
         if let Some(i) = v.iter().position(|&x| x <= 0.0) {
             return Err(NoiseError::invalid(
@@ -149,19 +168,91 @@ fn validate(adev: &AllanDeviation) -> Result<()> {
             ));
         }
     }
-    if let Some(i) = adev.taus.windows(2).position(|w| w[1] <= w[0]) {
+    if let Some(i) = taus.windows(2).position(|w| w[1] <= w[0]) {
         return Err(NoiseError::invalid(
-            "adev.taus",
-            format!(
-                "{} after {} at index {}",
-                adev.taus[i + 1],
-                adev.taus[i],
-                i + 1
-            ),
+            taus_name,
+            format!("{} after {} at index {}", taus[i + 1], taus[i], i + 1),
             "must be strictly increasing",
         ));
     }
     Ok(())
+}
+
+/// What is known of the uncertainty of each point of a curve given as numbers
+/// ([`fit_curve`]); see docs/allan.md, "identify from any curve".
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Weights<'a> {
+    /// Equivalent chi-squared degrees of freedom `ν` of each deviation, as
+    /// [`AllanDeviation::edf`]: the weights of [`fit`].
+    Edf(&'a [f64]),
+    /// 1-σ error `s` of each deviation `σ̂`, taken as `ν = σ̂²/(2 s²)` degrees of freedom:
+    /// the delta method on `var(σ̂²) = 2σ⁴/ν` gives `s = σ/√(2ν)`. AllanTools' naive
+    /// `errs = σ/√n` thus mean `ν = n/2`.
+    Errors(&'a [f64]),
+    /// Unknown (a datasheet curve): every point the same relative uncertainty (the same
+    /// `ν`), and the sigmas of the estimates scaled to the scatter of the residuals
+    /// about the fit, as unweighted least squares do.
+    Unknown,
+}
+
+/// [`fit`] on a curve given as numbers: the Allan deviation `devs` (unit) of a rate
+/// signal at `taus` (s), e.g. read off a datasheet, from AllanTools or from Stable32,
+/// weighted as `weights` says.
+///
+/// With [`Weights::Unknown`], the fit is that of [`fit`] with one `ν` for all points,
+/// and each sigma is multiplied by `√(χ²/dof)` of that fit (`dof` = taus − free
+/// coefficients; the sigmas are infinite when `dof = 0`; the upper bound of a pinned
+/// coefficient by the square root of that); [`Fit::chi2`] is then that of `ν = 1`. Errors: as [`fit`], naming
+/// `taus`, `devs`, `edf` or `errs`.
+pub fn fit_curve(taus: &[f64], devs: &[f64], weights: Weights<'_>) -> Result<Fit> {
+    let (name, given) = match weights {
+        Weights::Edf(v) => ("edf", Some(v)),
+        Weights::Errors(v) => ("errs", Some(v)),
+        Weights::Unknown => ("edf", None),
+    };
+    validate_curve(["taus", "devs", name], taus, devs, given)?;
+    let edf: Vec<f64> = match weights {
+        Weights::Edf(v) => v.to_vec(),
+        // In units of the deviation, so that squaring cannot overflow.
+        Weights::Errors(s) => devs
+            .iter()
+            .zip(s)
+            .map(|(d, s)| 0.5 * (d / s).powi(2))
+            .collect(),
+        Weights::Unknown => vec![1.0; taus.len()],
+    };
+    if let Some(i) = edf.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(NoiseError::invalid(
+            "errs",
+            format!(
+                "{} for devs {} at index {i}",
+                given.map_or(0.0, |g| g[i]),
+                devs[i]
+            ),
+            "must give a finite devs²/(2 errs²) > 0",
+        ));
+    }
+    let mut f = fit_points(taus, devs, &edf);
+    if weights == Weights::Unknown {
+        let free = [f.q, f.n, f.b, f.k, f.r]
+            .iter()
+            .filter(|e| e.value > 0.0)
+            .count();
+        let dof = taus.len().saturating_sub(free);
+        let scale = if dof == 0 {
+            f64::INFINITY
+        } else {
+            (f.chi2 / dof as f64).sqrt()
+        };
+        // (An infinite bound stays infinite, also when the fit is exact: scale 0.)
+        for e in [&mut f.q, &mut f.n, &mut f.b, &mut f.k, &mut f.r] {
+            if e.sigma.is_finite() {
+                // A pinned coefficient's bound is the square root of a sigma of its square.
+                e.sigma *= if e.value > 0.0 { scale } else { scale.sqrt() };
+            }
+        }
+    }
+    Ok(f)
 }
 
 /// Fits the five IEEE Std 952 terms to an Allan deviation curve (IEEE Std 952-1997
@@ -221,11 +312,15 @@ fn validate(adev: &AllanDeviation) -> Result<()> {
 /// ```
 pub fn fit(adev: &AllanDeviation) -> Result<Fit> {
     validate(adev)?;
-    let design: Vec<[f64; TERMS]> = adev.taus.iter().map(|&t| basis(t)).collect();
+    Ok(fit_points(&adev.taus, &adev.devs, &adev.edf))
+}
+
+/// The fit of [`fit`] on validated points.
+fn fit_points(taus: &[f64], devs: &[f64], edf: &[f64]) -> Fit {
+    let design: Vec<[f64; TERMS]> = taus.iter().map(|&t| basis(t)).collect();
     // Work in units of the largest deviation, so that squaring cannot overflow.
-    let unit = adev.devs.iter().cloned().fold(0.0, f64::max);
-    let measured: Vec<f64> = adev.devs.iter().map(|d| (d / unit).powi(2)).collect();
-    let edf = adev.edf.clone();
+    let unit = devs.iter().cloned().fold(0.0, f64::max);
+    let measured: Vec<f64> = devs.iter().map(|d| (d / unit).powi(2)).collect();
     let mut reference = measured.clone();
     let mut iterations = 0;
     loop {
@@ -233,7 +328,7 @@ pub fn fit(adev: &AllanDeviation) -> Result<Fit> {
         // Standard deviation of each σ̂², √(2/ν) σ².
         let sd: Vec<f64> = reference
             .iter()
-            .zip(&edf)
+            .zip(edf)
             .map(|(s2, nu)| s2 * (2.0 / nu).sqrt())
             .collect();
         let (c, sigma_c) = weighted_nnls(&design, &measured, &sd);
@@ -277,7 +372,7 @@ pub fn fit(adev: &AllanDeviation) -> Result<Fit> {
                 rate_ramp: est[4].value,
                 ..NoiseModel::default()
             };
-            return Ok(Fit {
+            return Fit {
                 model,
                 q: est[0],
                 n: est[1],
@@ -285,9 +380,9 @@ pub fn fit(adev: &AllanDeviation) -> Result<Fit> {
                 k: est[3],
                 r: est[4],
                 iterations,
-                taus_used: adev.taus.len(),
+                taus_used: taus.len(),
                 chi2,
-            });
+            };
         }
         reference = model;
     }

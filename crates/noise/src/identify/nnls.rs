@@ -183,7 +183,7 @@ fn least_squares(a: &[[f64; TERMS]], cols: &[usize], b: &[f64]) -> Option<(Vec<f
 mod tests {
     use super::super::{basis, fit};
     use super::*;
-    use crate::allan::{AllanDeviation, Statistic};
+    use crate::allan::{AllanDeviation, ONE_SIGMA_CI, Statistic};
     use crate::model::NoiseModel;
     use rand::RngExt;
     use rand::SeedableRng;
@@ -208,6 +208,7 @@ mod tests {
             statistic: Statistic::Oadev,
             taus: taus.to_vec(),
             errs: devs.clone(),
+            ci: ONE_SIGMA_CI,
             dev_low: devs.clone(),
             dev_high: devs.clone(),
             devs,

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use gyroalign_noise::NoiseModel;
-use gyroalign_noise::allan::{AllanDeviation, DataType, Statistic, Taus, oadev};
+use gyroalign_noise::allan::{AllanDeviation, DataType, ONE_SIGMA_CI, Statistic, Taus, oadev};
 use gyroalign_noise::batch::{self, Method};
 use gyroalign_noise::identify::Estimate;
 use rand::SeedableRng;
@@ -106,6 +106,7 @@ pub fn exact_curve(
         statistic: Statistic::Oadev,
         taus: taus.to_vec(),
         errs: devs.clone(),
+        ci: ONE_SIGMA_CI,
         dev_low: devs.clone(),
         dev_high: devs.clone(),
         devs,
