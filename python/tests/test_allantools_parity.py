@@ -8,8 +8,10 @@ ValueError, AllanTools drops it) is asserted on its own below.
 """
 
 import contextlib
+import inspect
 import io
 import itertools
+import math
 
 import allantools
 import numpy as np
@@ -148,7 +150,9 @@ def test_ci_is_the_chi2_interval_of_nist_sp1065_eq45(white, ci):
 def test_default_ci_is_one_sigma_and_changes_nothing_else(white):
     a = pyalign.allan_deviation(white[:5000], rate=10.0)
     b = pyalign.allan_deviation(white[:5000], rate=10.0, ci=0.95)
-    assert a.ci == pytest.approx(0.6826894921370859, rel=1e-15)
+    # The default shown in the signature is the one used (ONE_SIGMA_CI), = erf(1/√2).
+    default = inspect.signature(pyalign.allan_deviation).parameters["ci"].default
+    assert a.ci == default == pytest.approx(math.erf(1 / math.sqrt(2)), rel=1e-15)
     for name in ("taus", "devs", "errs", "ns", "edf", "alpha"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert (b.dev_low < a.dev_low).all() and (b.dev_high > a.dev_high).all()

@@ -165,8 +165,10 @@ fn statistic(name: &str) -> Result<Statistic> {
 ///     ±1 σ), as AllanTools' confidence_interval(dev, edf, ci) for ci ≥ 0.5.
 ///
 /// Deviations are in the unit of the rate (TDEV: unit·s); taus in s.
+// `ci`'s default is allan::ONE_SIGMA_CI written out, so that Python's signature shows it
+// (python/tests/test_allantools_parity.py checks that they agree).
 #[pyfunction]
-#[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None, statistic="oadev", *, ci=allan::ONE_SIGMA_CI))]
+#[pyo3(signature = (data, rate=1.0, data_type="freq", taus=None, statistic="oadev", *, ci=0.6826894921370859))]
 pub fn allan_deviation(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,
