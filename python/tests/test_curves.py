@@ -180,6 +180,10 @@ def test_a_table_without_intervals_has_no_errs_and_is_fitted_unweighted(tmp_path
     assert c.statistic == "oadev" and c.errs is None
     f = pyalign.identify(c)
     assert f.n[0] == pytest.approx(TRUTH["n"], rel=0.01)
+    # Its AllanTools-ordered tuple, errs None, is the same unweighted fit.
+    g = pyalign.identify(c.as_tuple())
+    for name in "qnbkr":
+        assert getattr(g, name) == getattr(f, name)
 
 
 @pytest.mark.parametrize(

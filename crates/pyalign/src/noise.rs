@@ -580,7 +580,7 @@ impl CurvePoints {
                 ));
             }
             if items.len() >= 3 && errs.is_none() && edf.is_none() {
-                errs = Some(items[2].clone());
+                errs = Some(items[2].clone()).filter(|a| !a.is_none());
             }
             (items[0].clone(), items[1].clone())
         };

@@ -202,8 +202,9 @@ pub enum Weights<'a> {
 /// With [`Weights::Unknown`], the fit is that of [`fit`] with one `ν` for all points,
 /// and each sigma is multiplied by `√(χ²/dof)` of that fit (`dof` = taus − free
 /// coefficients; the sigmas are infinite when `dof = 0`; the upper bound of a pinned
-/// coefficient by the square root of that); [`Fit::chi2`] is then that of `ν = 1`. Errors: as [`fit`], naming
-/// `taus`, `devs`, `edf` or `errs`.
+/// coefficient by the square root of that); [`Fit::chi2`] is then that of `ν = 1`.
+///
+/// Errors: as [`fit`], naming `taus`, `devs`, `edf` or `errs`.
 pub fn fit_curve(taus: &[f64], devs: &[f64], weights: Weights<'_>) -> Result<Fit> {
     let (name, given) = match weights {
         Weights::Edf(v) => ("edf", Some(v)),
@@ -213,7 +214,7 @@ pub fn fit_curve(taus: &[f64], devs: &[f64], weights: Weights<'_>) -> Result<Fit
     validate_curve(["taus", "devs", name], taus, devs, given)?;
     let edf: Vec<f64> = match weights {
         Weights::Edf(v) => v.to_vec(),
-        // In units of the deviation, so that squaring cannot overflow.
+        // The ratio first: squaring a tiny deviation alone could underflow.
         Weights::Errors(s) => devs
             .iter()
             .zip(s)
@@ -221,7 +222,7 @@ pub fn fit_curve(taus: &[f64], devs: &[f64], weights: Weights<'_>) -> Result<Fit
             .collect(),
         Weights::Unknown => vec![1.0; taus.len()],
     };
-    if let Some(i) = edf.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+    if let Some(i) = edf.iter().position(|v| !v.is_finite() || *v <= 0.0) {
         return Err(NoiseError::invalid(
             "errs",
             format!(
