@@ -6,14 +6,17 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
 * Allan family, AllanTools' calling convention: :func:`adev`, :func:`oadev`,
   :func:`mdev`, :func:`tdev`, :func:`hdev` (non-overlapping Hadamard, as AllanTools'),
   :func:`ohdev` → ``(taus, devs, errs, ns)`` (``data_type`` defaults to ``"freq"``, rate
-  samples, where AllanTools' default is ``"phase"``); :func:`allan_deviation` → an
-  :class:`AllanDeviation` with edf and 68.27 % confidence intervals. Total deviations and
+  samples, where AllanTools' default is ``"phase"``; tau lists trimmed as AllanTools
+  trims them); :func:`allan_deviation` → an :class:`AllanDeviation` with edf and
+  chi-squared confidence intervals (``ci=``, 68.27 % by default). Total deviations and
   Theo1, the same convention, without bias correction (as AllanTools): :func:`totdev`,
-  :func:`mtotdev`, :func:`ttotdev`, :func:`htotdev`, :func:`theo1`.
+  :func:`mtotdev`, :func:`ttotdev`, :func:`htotdev`, :func:`theo1`; :func:`frequency2phase`,
+  :func:`phase2frequency` as AllanTools'.
 * Noise: :class:`NoiseModel` (IEEE Std 952 terms in SI), :func:`colored_noise`,
   :func:`noise`, :func:`powerlaw_psd_gaussian` (PyPI colorednoise's call), :func:`welch`,
-  :func:`log_bin`; identification :func:`identify`,
-  :func:`identify_from_rate`, :func:`slope_readoff`.
+  :func:`log_bin`; identification :func:`identify` (of an :class:`AllanDeviation`, an
+  AllanTools tuple, ``taus, devs`` arrays of a datasheet or a :func:`read_stable32`
+  table), :func:`identify_from_rate`, :func:`slope_readoff`.
 * Alignment: :class:`Scenario` (presets, TOML, ``to_dict``/``from_dict``, dotted-path
   edits ``set``), :func:`simulate` (one run → :class:`Trajectory`), :func:`montecarlo` (a
   campaign → :class:`CampaignResult`: summary, tables, per-run columns, ``to_pandas()``;
@@ -50,6 +53,7 @@ from ._pyalign import (
     adev,
     allan_deviation,
     colored_noise,
+    frequency2phase,
     hdev,
     htotdev,
     identify,
@@ -60,6 +64,7 @@ from ._pyalign import (
     noise,
     oadev,
     ohdev,
+    phase2frequency,
     powerlaw_psd_gaussian,
     run_shard,
     shard_range,
@@ -72,6 +77,7 @@ from ._pyalign import (
     welch,
 )
 from .campaign import CampaignResult, merge_shards, montecarlo
+from .curves import Stable32Curve, read_stable32
 from .studies import StudyResult, study
 
 __all__ = [
@@ -89,6 +95,7 @@ __all__ = [
     "adev",
     "allan_deviation",
     "colored_noise",
+    "frequency2phase",
     "hdev",
     "htotdev",
     "identify",
@@ -101,7 +108,9 @@ __all__ = [
     "noise",
     "oadev",
     "ohdev",
+    "phase2frequency",
     "powerlaw_psd_gaussian",
+    "read_stable32",
     "run_shard",
     "shard_range",
     "simulate",

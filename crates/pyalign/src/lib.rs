@@ -38,8 +38,8 @@ mod _pyalign {
 
     #[pymodule_export]
     use crate::allan::{
-        AllanDeviation, adev, allan_deviation, hdev, htotdev, mdev, mtotdev, oadev, ohdev, tdev,
-        theo1, totdev, ttotdev,
+        AllanDeviation, adev, allan_deviation, frequency2phase, hdev, htotdev, mdev, mtotdev,
+        oadev, ohdev, phase2frequency, tdev, theo1, totdev, ttotdev,
     };
 
     #[pymodule_export]
