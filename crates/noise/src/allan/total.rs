@@ -238,49 +238,115 @@ fn htotdev_points(
 /// `9m`-point sequence. Windows run in parallel in blocks of about 4096/m (fixed by `m`,
 /// summed in order: deterministic).
 fn reflected_window_sum(series: &[f64], m: usize) -> f64 {
-    let windows = series.len() + 1 - 3 * m;
+    let len = 3 * m;
+    let windows = series.len() + 1 - len;
+    let half = (len / 2) as f64;
+    // R_k = Σ_{t<k} (t − ⌊3m/2⌋): prefix sums of the trend's abscissa about the middle.
+    let ramp: Vec<f64> = (0..=len)
+        .map(|k| {
+            let k = k as f64;
+            k * (k - 1.0) / 2.0 - half * k
+        })
+        .collect();
     let block = (4096 / m).max(1);
     let partial: Vec<f64> = (0..windows.div_ceil(block))
         .into_par_iter()
         .map(|b| {
-            let mut star = Vec::with_capacity(9 * m);
-            let mut sums = Vec::with_capacity(8 * m);
-            (b * block..((b + 1) * block).min(windows))
-                .map(|i| window_sum(&series[i..i + 3 * m], m, &mut star, &mut sums))
+            let (start, end) = (b * block, ((b + 1) * block).min(windows));
+            let mut prefix = vec![0.0; len + 1];
+            let mut z = vec![0.0; len + 1];
+            let mut sums = vec![0.0; 8 * m];
+            (start..end)
+                .map(|i| {
+                    if (i - start) % RESUM == 0 {
+                        prefix_sums(&series[i..i + len], &mut prefix);
+                    } else {
+                        slide(&mut prefix, series[i - 1], series[i + len - 1]);
+                    }
+                    window_sum(&prefix, &ramp, m, &mut z, &mut sums)
+                })
                 .sum::<f64>()
         })
         .collect();
     partial.iter().sum()
 }
 
-/// One window's `Σ_{j<6m} (B_j − 2B_{j+m} + B_{j+2m})²` (see [`reflected_window_sum`]);
-/// `star`, `sums` are scratch buffers.
+/// Windows between two exact prefix sums (the others slide, see [`slide`]): the rounding
+/// of sliding grows as √steps, so at most ~8 ulps of a prefix sum.
+const RESUM: usize = 64;
+
+/// `prefix[k] = Σ_{t<k} w[t]`, `k = 0 … w.len()`.
+fn prefix_sums(w: &[f64], prefix: &mut [f64]) {
+    let mut s = 0.0;
+    prefix[0] = 0.0;
+    for (p, &v) in prefix[1..].iter_mut().zip(w) {
+        s += v;
+        *p = s;
+    }
+}
+
+/// The window's prefix sums moved on by one point: `out` leaves, `inn` enters.
+fn slide(prefix: &mut [f64], out: f64, inn: f64) {
+    let len = prefix.len() - 1;
+    let last = prefix[len] - out + inn;
+    prefix.copy_within(1.., 0);
+    for p in &mut prefix[..len] {
+        *p -= out;
+    }
+    prefix[len] = last;
+}
+
+/// One window's `Σ_{j<6m} (B_j − 2B_{j+m} + B_{j+2m})²` (see [`reflected_window_sum`])
+/// from its prefix sums `c` and the `ramp`; `z` (the detrended prefix sums) and `sums`
+/// are scratch.
 ///
 /// The trend is AllanTools': the slope between the means of the first `⌊3m/2⌋` and the
 /// last `⌊3m/2⌋` points, whose centres are `⌊3m/2⌋` apart (`+ 1` for odd `3m`). It is
 /// removed about the window's middle (AllanTools: about its start for MTOTDEV); the
-/// constant this changes cancels in every second difference of `m`-point sums.
-fn window_sum(w: &[f64], m: usize, star: &mut Vec<f64>, sums: &mut Vec<f64>) -> f64 {
-    let len = w.len();
+/// constant this changes cancels in every second difference of `m`-point sums. The sums
+/// `B_j` over the reflected sequence `[rev z, z, rev z]` are differences of the detrended
+/// prefix sums `Z` (AllanTools and Stable32's MTC.c run one `m`-point sum over the `9m`
+/// points: the same sums, rounded differently).
+fn window_sum(c: &[f64], ramp: &[f64], m: usize, z: &mut [f64], sums: &mut [f64]) -> f64 {
+    let len = c.len() - 1;
     let half = len / 2;
-    let mean1 = w[..half].iter().sum::<f64>() / half as f64;
-    let mean2 = w[len - half..].iter().sum::<f64>() / half as f64;
+    let mean1 = (c[half] - c[0]) / half as f64;
+    let mean2 = (c[len] - c[len - half]) / half as f64;
     let dist = if len % 2 == 1 { half + 1 } else { half };
     let slope = (mean2 - mean1) / dist as f64;
-    let detrended = |(k, &v): (usize, &f64)| v - slope * (k as f64 - half as f64);
-    star.clear();
-    star.extend(w.iter().enumerate().rev().map(detrended));
-    star.extend(w.iter().enumerate().map(detrended));
-    star.extend_from_within(..len);
-    // Running m-point sums B_0 … B_{8m−1}, as AllanTools (and Stable32's MTC.c).
-    sums.clear();
-    let mut b: f64 = star[..m].iter().sum();
-    sums.push(b);
-    for k in 0..8 * m - 1 {
-        b += star[k + m] - star[k];
-        sums.push(b);
+    for ((v, &p), r) in z.iter_mut().zip(c).zip(ramp) {
+        *v = p - slope * r;
     }
-    sum_sq(6 * m, |j| sums[j] - 2.0 * sums[j + m] + sums[j + 2 * m])
+    // B_j = Σ of the reflected sequence over [j, j + m): its point t is z_{L−1−t} for
+    // t < L = 3m, z_{t−L} for t < 2L, z_{3L−1−t} after. Five stretches of j, as
+    // branch-free loops: inside one third, across the first joint, inside the middle,
+    // across the second joint, inside the last third.
+    let (z0, zl) = (z[0], z[len]);
+    for ((b, &hi), &lo) in sums[..=2 * m]
+        .iter_mut()
+        .zip(z[m..].iter().rev())
+        .zip(z[..=2 * m].iter().rev())
+    {
+        *b = hi - lo;
+    }
+    for j in 2 * m + 1..len {
+        sums[j] = (z[len - j] - z0) + (z[j + m - len] - z0);
+    }
+    for ((b, &hi), &lo) in sums[len..=5 * m].iter_mut().zip(&z[m..]).zip(&z[..=2 * m]) {
+        *b = hi - lo;
+    }
+    for j in 5 * m + 1..2 * len {
+        sums[j] = (zl - z[j - len]) + (zl - z[3 * len - j - m]);
+    }
+    for ((b, &hi), &lo) in sums[2 * len..]
+        .iter_mut()
+        .zip(z[m + 1..].iter().rev())
+        .zip(z[1..=2 * m].iter().rev())
+    {
+        *b = hi - lo;
+    }
+    let (b0, b1, b2) = (&sums[..6 * m], &sums[m..7 * m], &sums[2 * m..]);
+    sum_sq(6 * m, |j| b0[j] - 2.0 * b1[j] + b2[j])
 }
 
 /// Theo1 (eq. 30) of phase `x` at even `m`; the `δ` run in parallel, summed in order.
