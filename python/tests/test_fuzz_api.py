@@ -231,6 +231,11 @@ TARGETS: Dict[str, Target] = {
     "tdev": _allan(pyalign.tdev),
     "hdev": _allan(pyalign.hdev),
     "ohdev": _allan(pyalign.ohdev),
+    "totdev": _allan(pyalign.totdev),
+    "mtotdev": _allan(pyalign.mtotdev),
+    "ttotdev": _allan(pyalign.ttotdev),
+    "htotdev": _allan(pyalign.htotdev),
+    "theo1": _allan(pyalign.theo1),
     "allan_deviation": Target(
         pyalign.allan_deviation,
         {"data": DATA, "rate": 1.0, "data_type": "freq", "taus": None, "statistic": "oadev"},
