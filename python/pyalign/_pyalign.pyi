@@ -326,6 +326,10 @@ class Scenario:
         """As from_toml: unknown keys and bad values raise ValueError naming the key."""
     def set(self, path: str, value: float) -> "Scenario":
         """A copy with the numbers at the dotted path (a study parameter path) set."""
+    def with_noise_case(
+        self, name: str, gyro: Optional[NoiseModel] = None, accel: Optional[NoiseModel] = None
+    ) -> "Scenario":
+        """A copy with the noise case `name` of SI models (replaced, or added last)."""
     def __reduce__(self) -> Tuple[Callable[[str], "Scenario"], Tuple[str]]: ...
     def replace(
         self,

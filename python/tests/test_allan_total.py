@@ -113,10 +113,12 @@ def test_bad_input_names_the_parameter(func, kwargs, error, names):
         getattr(pyalign, func)(**args)
 
 
-def test_theo1_refuses_an_odd_listed_averaging_factor():
-    # AllanTools silently drops it; here it is an error naming taus and the value.
-    with pytest.raises(ValueError, match=r"taus.*3") as info:
-        pyalign.theo1(DATA["white"], rate=1.0, taus=[2.0, 3.0])
-    assert "even" in str(info.value)
+def test_theo1_drops_an_odd_listed_averaging_factor_as_allantools():
+    ours = pyalign.theo1(DATA["white"], rate=1.0, taus=[2.0, 3.0])
     theirs = allantools.theo1(DATA["white"], rate=1.0, data_type="freq", taus=np.array([2.0, 3.0]))
-    np.testing.assert_array_equal(theirs[0], [2.0])
+    np.testing.assert_array_equal(ours[0], [2.0])
+    np.testing.assert_array_equal(theirs[0], ours[0])
+    np.testing.assert_allclose(ours[1], theirs[1], rtol=1e-9)
+    # None left: an error naming taus (AllanTools returns empty arrays).
+    with pytest.raises(ValueError, match=r"taus.*even"):
+        pyalign.theo1(DATA["white"], rate=1.0, taus=[1.0, 3.0])

@@ -18,6 +18,7 @@ EXAMPLES = ROOT / "examples"
 EXPECTED = {
     "quickstart.py": (r"two_stage", 1, ["fig8.png"]),
     "dask_sweep.py": (r"heading RMS +\d+\.\d\d′$", 12, []),
+    "datasheet_to_montecarlo.py": (r"heading RMS +\d+\.\d\d′, \d+% of runs within ±3′", 5, []),
     "study_latitude.py": (r"° N: best \w+, \d+% of runs within ±3′", 4, ["latitude_sweep.png"]),
 }
 

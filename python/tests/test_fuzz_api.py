@@ -310,6 +310,9 @@ TARGETS: Dict[str, Target] = {
     "Scenario.to_dict": Target(TINY.to_dict, {}),
     "Scenario.from_dict": Target(pyalign.Scenario.from_dict, {"d": TINY.to_dict()}),
     "Scenario.set": Target(TINY.set, {"path": "plant.site.latitude_deg", "value": 45.0}),
+    "Scenario.with_noise_case": Target(
+        TINY.with_noise_case, {"name": "fitted", "gyro": MODEL, "accel": None}
+    ),
     "Scenario.replace": Target(
         TINY.replace,
         {

@@ -1,5 +1,8 @@
 """Scenario.to_dict / from_dict (the TOML document as a dict, read by the TOML checks) and
-Scenario.set (the studies' dotted parameter paths)."""
+Scenario.set (the studies' dotted parameter paths), Scenario.with_noise_case (a case of SI
+noise models, e.g. fitted ones)."""
+
+import math
 
 import pytest
 
@@ -98,3 +101,34 @@ def test_set_validates_and_types():
         s.set("plant.site.latitude_deg", "45")
     with pytest.raises(TypeError, match="path must be a str"):
         s.set(3, 45)
+
+
+def test_with_noise_case_adds_or_replaces_a_case_of_si_models():
+    # The navigation-grade gyro in SI: ARW 0.002 °/√h, bias instability 0.003 °/h.
+    deg = math.pi / 180
+    gyro = pyalign.NoiseModel(random_walk=0.002 * deg / 60, bias_instability=0.003 * deg / 3600)
+    s = pyalign.Scenario.preset()  # cases none, white, pink, red, blue, violet
+    added = s.with_noise_case("fitted", gyro=gyro)
+    cases = added.to_dict()["noise_cases"]
+    assert [c["name"] for c in cases][-1] == "fitted" and len(cases) == 7
+    g, a = cases[-1]["gyro"], cases[-1]["accel"]
+    # The same unit conversion as the TOML keys: exact to the last bits of the constants.
+    assert g["arw_deg_per_sqrt_h"] == pytest.approx(0.002, rel=1e-12)
+    assert g["bias_instability_deg_per_h"] == pytest.approx(0.003, rel=1e-12)
+    assert a["vrw_m_per_s_per_sqrt_h"] == 0.0 and a["bias_instability_ug"] == 0.0  # None: noiseless
+    replaced = added.with_noise_case("white", accel=pyalign.NoiseModel(random_walk=1e-4))
+    names = [c["name"] for c in replaced.to_dict()["noise_cases"]]
+    assert names == ["none", "white", "pink", "red", "blue", "violet", "fitted"]
+    white = replaced.to_dict()["noise_cases"][1]
+    assert white["gyro"]["arw_deg_per_sqrt_h"] == 0.0
+    assert white["accel"]["vrw_m_per_s_per_sqrt_h"] == pytest.approx(1e-4 * 60, rel=1e-12)
+
+
+def test_with_noise_case_refuses_what_is_not_a_model():
+    s = pyalign.Scenario.preset()
+    with pytest.raises(TypeError, match="gyro must be a pyalign.NoiseModel or None, not dict"):
+        s.with_noise_case("x", gyro={"random_walk": 1e-6})
+    with pytest.raises(TypeError, match="name must be"):
+        s.with_noise_case(None)
+    with pytest.raises(ValueError, match="name"):
+        s.with_noise_case("")  # a case name must be non-empty, as in TOML

@@ -7,9 +7,11 @@ use crate::toml_py;
 use gyroalign_align::montecarlo::campaign::{available_memory, memory_estimate};
 use gyroalign_align::montecarlo::scenario;
 use gyroalign_align::{
-    AlignError, Campaign, Job, MAX_RUNS, METRIC_COLUMNS, RunRecord, TRACE_GROUPS, Trace,
+    AlignError, Campaign, Job, MAX_RUNS, METRIC_COLUMNS, NoiseCase, RunRecord, TRACE_GROUPS, Trace,
     metric_row, summarize,
 };
+use gyroalign_noise::NoiseModel;
+use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
@@ -180,6 +182,42 @@ impl Scenario {
         let mut table = toml_py::table_of(&self.inner().to_toml());
         toml_py::set_path(&mut table, &path, value)?;
         validated(toml_py::scenario_of(&toml_py::text_of(&table)?)?)
+    }
+
+    /// A validated copy with the noise case `name` made of SI noise models (gyro in rad/s,
+    /// accelerometer in m/s²; e.g. `identify(...).model`; None: that sensor noiseless):
+    /// it replaces the case of that name, or is added after the others. Run it alone with
+    /// `.replace(cases=[name])`.
+    #[pyo3(signature = (name, gyro=None, accel=None))]
+    fn with_noise_case(
+        &self,
+        name: &Bound<'_, PyAny>,
+        gyro: Option<&Bound<'_, PyAny>>,
+        accel: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
+        let name = args::text(name, "name")?;
+        let model = |obj: Option<&Bound<'_, PyAny>>, what: &str| -> Result<NoiseModel> {
+            match obj.filter(|o| !o.is_none()) {
+                None => Ok(NoiseModel::none()),
+                Some(o) => Ok(o
+                    .cast::<crate::noise::NoiseModel>()
+                    .map_err(|_| args::wrong_type(o, what, "a pyalign.NoiseModel or None"))?
+                    .get()
+                    .inner
+                    .clone()),
+            }
+        };
+        let case = NoiseCase {
+            name,
+            gyro: GyroNoiseConfig::from_model(&model(gyro, "gyro")?),
+            accel: AccelNoiseConfig::from_model(&model(accel, "accel")?),
+        };
+        let mut s = self.inner().clone();
+        match s.noise_cases.iter_mut().find(|c| c.name == case.name) {
+            Some(c) => *c = case,
+            None => s.noise_cases.push(case),
+        }
+        validated(s)
     }
 
     /// Pickling (multiprocessing, joblib, dask): through the TOML text, which reads back

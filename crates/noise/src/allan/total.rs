@@ -90,8 +90,8 @@ type Point = (f64, f64, usize);
 /// Arguments and errors as [`deviations`](super::deviations), with at least 4 phase
 /// points (3 rate samples), 5 (4) for HTOTDEV. The taus follow [`Taus`] with each
 /// statistic's largest `m` ([`TotalStatistic`]); HTOTDEV's are generated, like
-/// AllanTools', from the `M` rate samples; Theo1 keeps the even `m` and refuses a listed
-/// tau whose `m` is odd ([`NoiseError::InvalidParameter`]; AllanTools drops it).
+/// AllanTools', from the `M` rate samples; Theo1 keeps the even `m` only, of a list too
+/// (as AllanTools; [`NoiseError::InvalidParameter`] naming `taus` if none is left).
 ///
 /// Cost per tau: TOTDEV O(N) (on a `3N`-point reflected copy), MTOTDEV, TTOTDEV, HTOTDEV
 /// and Theo1 O(N·m). The taus run in parallel with rayon, and so do the windows
@@ -141,22 +141,22 @@ pub fn total_deviations<'a>(
     })
 }
 
-/// Theo1's factors: the even ones (AllanTools' `tau_generator(even=True)`); an odd
-/// factor of an explicit list is an error.
+/// Theo1's factors: the even ones (AllanTools' `tau_generator(even=True)`, which drops
+/// the odd ones of an explicit list too); an error naming `taus` when none is left.
 fn even_factors(ms: Vec<usize>, rate: f64, taus: &Taus) -> Result<Vec<usize>> {
-    if let (Taus::List(list), Some(&odd)) = (taus, ms.iter().find(|&&m| m % 2 == 1)) {
-        let tau = list
-            .iter()
-            .copied()
-            .find(|t| (t * rate).round_ties_even() as usize == odd)
-            .unwrap_or(odd as f64 / rate);
+    let even: Vec<usize> = ms.iter().copied().filter(|m| m % 2 == 0).collect();
+    if even.is_empty() {
+        let tau = match taus {
+            Taus::List(list) => list.iter().copied().fold(0.0, f64::max),
+            _ => ms.last().map_or(0.0, |&m| m as f64 / rate),
+        };
         return Err(NoiseError::invalid(
             "taus",
             tau,
-            "theo1 needs an even averaging factor round(tau * rate)",
+            "theo1 needs an even averaging factor round(tau * rate) >= 2 in range, and none is",
         ));
     }
-    Ok(ms.into_iter().filter(|m| m % 2 == 0).collect())
+    Ok(even)
 }
 
 /// TOTDEV, NIST SP 1065 eq. (25), on `x* = [2x₀ − x_{N−2}, …, 2x₀ − x₁, x, 2x_{N−1} −
