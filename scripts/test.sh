@@ -47,7 +47,7 @@ if [ -f pyproject.toml ]; then
     maturin build --release --strip --quiet --out target/wheels
     python -m venv target/wheel-venv
     wheels=(target/wheels/gyroalign-*.whl)
-    target/wheel-venv/bin/python -m pip install --quiet "${wheels[0]}[plot]"
+    target/wheel-venv/bin/python -m pip install --quiet "${wheels[0]}[plot,pandas]"
     smoke=$(mktemp -d)
     # From an empty folder, so that `import pyalign` can only find the installed wheel.
     (cd "$smoke" && "$root/target/wheel-venv/bin/python" -c \
