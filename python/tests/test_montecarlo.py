@@ -23,7 +23,10 @@ def test_structure(small, result):
     for g in s["groups"]:
         assert [c["channel"] for c in g["channels"]] == ["pitch", "roll", "heading"]
         assert g["runs"] == 3 and g["failed"] == 0
-    assert isinstance(result["tables"], str) and "Table 2" in result["tables"]
+    # The CLI's tables; a 60 s run is not the paper's experiment: no paper values.
+    tables = result["tables"]
+    assert isinstance(tables, str) and "two_stage — settle time" in tables
+    assert "[paper" not in tables
 
 
 def test_run_columns(small, result):

@@ -318,6 +318,6 @@ fn summary_files_carry_the_intervals() {
     assert_eq!(num("final_p95_abs_arcmin"), ch["p95_abs"].as_f64().unwrap());
     assert_eq!(col("final_p95_lo_arcmin"), "");
     // The tables print the share's interval beside it.
-    let tables = gyroalign_align::summarize(&c, &records).paper_tables();
+    let tables = gyroalign_align::summarize(&c, &records).paper_tables(c.scenario());
     assert!(tables.contains(" % ["), "{tables}");
 }

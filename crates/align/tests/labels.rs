@@ -94,7 +94,7 @@ fn two_kalmans_labelled_apart_are_two_groups_in_every_file() {
     );
     assert_ne!(traces[0].1, traces[1].1);
     // The tables: each label's own, set apart by its kind, not in the paper.
-    let tables = summarize(&c, &records).paper_tables();
+    let tables = summarize(&c, &records).paper_tables(c.scenario());
     for label in ["kalman_1pos", "kalman_2pos"] {
         let title = format!("\n{label} (kalman) — settle time");
         assert_eq!(tables.matches(&title).count(), 1, "{tables}");
@@ -103,12 +103,14 @@ fn two_kalmans_labelled_apart_are_two_groups_in_every_file() {
 
 #[test]
 fn a_labelled_paper_algorithm_keeps_the_papers_values_beside_it() {
+    // The paper's experiment (its 600 s runs: the paper's values stand beside that only),
+    // one run of the preset's two-stage under another label.
     let s = Scenario::from_toml(
-        "runs = 1\nduration_s = 10.0\n[[algorithms]]\nlabel = \"classic\"\n[algorithms.two_stage]",
+        "runs = 1\n[[algorithms]]\nlabel = \"classic\"\n[algorithms.two_stage]",
     )
     .unwrap();
     let c = Campaign::new(s).unwrap();
-    let tables = summarize(&c, &c.run_all()).paper_tables();
+    let tables = summarize(&c, &c.run_all()).paper_tables(c.scenario());
     assert!(
         tables.contains("classic (two_stage) — settle time") && tables.contains("[paper Table 2]"),
         "{tables}"

@@ -193,6 +193,7 @@ fn a_killed_campaign_resumed_gives_the_uninterrupted_summary() {
     let o = mc(&["--config", cfg, "--out", cut.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 runs to do"));
+    // The paper's experiment read back from its TOML (4 runs of 600 s): its values beside.
     assert!(String::from_utf8_lossy(&o.stdout).contains("paper Table 2"));
     assert_eq!(read(&cut.join("runs.sqlite")), db);
     assert_eq!(read(&cut.join("runs.csv")), read(&full.join("runs.csv")));

@@ -67,7 +67,7 @@ fn threads_and_merged_shards_give_the_same_study() {
         "{printed}"
     );
     assert!(
-        printed.contains("white.scale=0.1  white/two_stage"),
+        printed.contains("white.scale=0.1 | white/two_stage |"),
         "{printed}"
     );
     assert!(printed.contains("heading rms at 30 s <= 3"), "{printed}");

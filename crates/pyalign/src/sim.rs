@@ -816,7 +816,7 @@ pub(crate) fn campaign_result<'py>(
 ) -> Result<Bound<'py, PyDict>> {
     let (json, tables) = py.detach(|| {
         let summary = summarize(campaign, &records);
-        (summary.to_json(), summary.paper_tables())
+        (summary.to_json(), summary.paper_tables(campaign.scenario()))
     });
     let s = campaign.scenario();
     let cases = s.case_names();

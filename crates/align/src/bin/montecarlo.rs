@@ -374,7 +374,7 @@ fn finish(folder: &CampaignFolder, quiet: bool) -> Result<(), Fail> {
             folder.dir().display()
         ),
         None => {
-            println!("{}", summarize(c, recs).paper_tables());
+            println!("{}", summarize(c, recs).paper_tables(c.scenario()));
             println!("\nresults in {}", folder.dir().display());
         }
     }

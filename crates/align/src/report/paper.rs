@@ -1,5 +1,14 @@
 //! The paper's published results (Naumchenko et al. 2022, Tables 2–5), to print beside
 //! ours. Channels in the paper's order: pitch ν, roll γ, heading ψ.
+//!
+//! They stand beside a row of ours only where that row repeats the paper's experiment
+//! ([`beside`]): the scenario's plant, run length and settling band are the `paper`
+//! preset's, its noise case of that name is the preset's, and the algorithm's parameters
+//! are the preset's algorithm of that kind. Name, label, runs and seed do not matter (a
+//! copy of the preset under another name or with more runs is still the experiment); any
+//! other change does (`navigation_grade`, `paper_matched`'s scaled colours, a shorter run).
+
+use crate::Scenario;
 
 /// One row of Table 3 / 5: noise, std (— for none), mean \[deg\].
 pub type SteadyRow = (&'static str, Option<[f64; 3]>, [f64; 3]);
@@ -62,6 +71,27 @@ pub fn tables(algorithm: &str) -> Option<&'static PaperTables> {
         "optimization" => Some(&OPTIMIZATION),
         _ => None,
     }
+}
+
+/// The paper's tables for the row of noise case `case` and the algorithm labelled `label`
+/// of scenario `s`, where that row is the paper's experiment (the module's rule);
+/// `paper` is the `paper` preset ([`crate::preset`]), passed in to be built once.
+pub fn beside(
+    paper: &Scenario,
+    s: &Scenario,
+    case: &str,
+    label: &str,
+) -> Option<&'static PaperTables> {
+    let spec = s.algorithms.iter().find(|a| a.label() == label)?;
+    let theirs = tables(spec.config.name())?;
+    let ours = s.noise_cases.iter().find(|c| c.name == case);
+    let same = s.plant == paper.plant
+        && s.duration_s == paper.duration_s
+        && s.tolerance_arcmin == paper.tolerance_arcmin
+        && ours.is_some()
+        && ours == paper.noise_cases.iter().find(|c| c.name == case)
+        && paper.algorithms.iter().any(|a| a.config == spec.config);
+    same.then_some(theirs)
 }
 
 impl PaperTables {

@@ -446,10 +446,11 @@ impl Summary {
     }
 
     /// The paper's Tables 2–5 (for two_stage and optimization) and the same tables for
-    /// every other algorithm, ours beside the paper's where it has a value
-    /// ([`super::tables`]).
-    pub fn paper_tables(&self) -> String {
-        super::tables::paper_tables(self)
+    /// every other algorithm, ours beside the paper's where the row is the paper's
+    /// experiment ([`super::tables`], [`super::paper::beside`]). `scenario`: the campaign's,
+    /// the one this summary is of.
+    pub fn paper_tables(&self, scenario: &crate::Scenario) -> String {
+        super::tables::paper_tables(self, scenario)
     }
 }
 

@@ -1,35 +1,69 @@
-//! The tables `montecarlo` prints: for each algorithm, the paper's Tables 2–5 shapes —
-//! settle time ([`settle_table`]), steady state ([`steady_table`]) — and the final error
-//! against the white-noise bound ([`final_table`]), ours beside the paper's values
-//! ([`super::paper`]) where it has them. An algorithm is named by its label; the paper's
-//! values are its kind's (a labelled `two_stage` is set beside the paper's Tables 2, 3).
+//! The tables `montecarlo` prints ([`paper_tables`]): for each algorithm, the paper's
+//! Tables 2–5 shapes — settle time, steady state — and the final error against the
+//! white-noise bound, ours beside the paper's values in
+//! brackets where the row is the paper's experiment ([`super::paper::beside`]). An
+//! algorithm is named by its label; the paper's values are its kind's (a labelled
+//! `two_stage` of the preset's parameters is set beside the paper's Tables 2, 3).
+//!
+//! Laid out by [`super::grid`]: aligned for any label length, no signed zeros. Angles are
+//! in arcmin throughout (the paper's degrees converted), to [`super::grid::sig`] significant
+//! digits.
 
-use super::summary::{GroupSummary, Summary};
-use std::fmt::Write;
+use super::grid::{Grid, fixed, sig, signed};
+use super::paper::{PaperTables, beside};
+use super::summary::{ChannelSummary, GroupSummary, Summary};
+use crate::Scenario;
 
-/// One table: a title line, a header, then a row per noise case with a cell per channel
-/// (`cell(case, group, channel)`), for the groups of algorithm `alg`.
-fn table(
-    s: &Summary,
-    title: &str,
-    width: usize,
-    alg: &str,
-    cell: &dyn Fn(&str, &GroupSummary, usize) -> String,
-) -> String {
-    let mut out = format!("{title}\n");
-    let _ = write!(out, "  {:<8}", "noise");
-    for ch in ["pitch ν", "roll γ", "heading ψ"] {
-        let _ = write!(out, " | {ch:^width$}");
+/// The channel heads, in the paper's order.
+const HEADS: [&str; 3] = ["pitch ν", "roll γ", "heading ψ"];
+
+/// The legend of the final-error table's `(×b)`: what the white-noise bound is (SPEC §4,
+/// [`crate::white_noise_bound`]), two lines.
+pub const BOUND_LEGEND: &str = "  \
+     (×b): the RMS over b, the white-noise bound: the least error that the case's white sensor\n  \
+     noise alone allows over the whole run T, heading b = N_g/(Ω cos L √T), tilt b = N_a/(g √T)\n  \
+     (N_g the gyro's ARW, N_a the accelerometer's VRW; Titterton & Weston §10.2.3).\n";
+
+/// One algorithm's rows: the groups of label `alg` with the paper's tables beside each
+/// (where the row is the paper's experiment).
+struct Rows<'a> {
+    groups: Vec<(&'a GroupSummary, Option<&'static PaperTables>)>,
+}
+
+impl<'a> Rows<'a> {
+    fn new(s: &'a Summary, scenario: &Scenario, paper: &Scenario, alg: &str) -> Self {
+        let groups = s
+            .groups
+            .iter()
+            .filter(|g| g.algorithm == alg)
+            .map(|g| (g, beside(paper, scenario, &g.case, alg)))
+            .collect();
+        Rows { groups }
     }
-    out.push('\n');
-    for g in s.groups.iter().filter(|g| g.algorithm == alg) {
-        let _ = write!(out, "  {:<8}", g.case);
-        for ch in 0..g.channels.len() {
-            let _ = write!(out, " | {}", cell(&g.case, g, ch));
+
+    /// Whether any row has the paper's values beside it.
+    fn any_paper(&self) -> bool {
+        self.groups.iter().any(|(_, p)| p.is_some())
+    }
+
+    /// The table: a row per group, a cell per channel from `cell(group, channel, paper)`.
+    fn grid(
+        &self,
+        cell: &dyn Fn(&GroupSummary, &ChannelSummary, usize, Option<&PaperTables>) -> Vec<String>,
+    ) -> String {
+        let mut g = Grid::new(std::iter::once("noise").chain(HEADS));
+        for (gr, p) in &self.groups {
+            let mut row = vec![vec![gr.case.clone()]];
+            row.extend(
+                gr.channels
+                    .iter()
+                    .enumerate()
+                    .map(|(ch, c)| cell(gr, c, ch, *p)),
+            );
+            g.row(row);
         }
-        out.push('\n');
+        g.render()
     }
-    out
 }
 
 /// The kind of the algorithm labelled `alg` (its groups say it where it is not `alg`).
@@ -53,104 +87,129 @@ fn titled(s: &Summary, alg: &str) -> String {
 /// The paper's table numbers for the algorithm of kind `kind`: (settle, steady state).
 fn paper_names(kind: &str) -> (&'static str, &'static str) {
     match kind {
-        "two_stage" => ("paper Table 2", "paper Table 3"),
         "optimization" => ("paper Table 4", "paper Table 5"),
-        _ => ("not in the paper", "not in the paper"),
+        _ => ("paper Table 2", "paper Table 3"),
     }
 }
 
 /// Settle time (paper Tables 2, 4): the mean for `none`, the change of the mean for the
-/// others, with the share of runs that settled where not all did. `alg`: a label.
-pub fn settle_table(s: &Summary, alg: &str) -> String {
-    let paper = super::paper::tables(kind(s, alg));
+/// others, with the share of runs that settled where not all did.
+fn settle_table(s: &Summary, rows: &Rows, alg: &str) -> String {
     let tol = s.tolerance_arcmin;
-    let title = format!(
-        "\n{} — settle time (last exit from ±{tol}′; none: mean, others: change of the mean), ours [{}]",
+    let theirs = if rows.any_paper() {
+        format!(", ours [{}]", paper_names(kind(s, alg)).0)
+    } else {
+        String::new()
+    };
+    let mut out = format!(
+        "\n{} — settle time (last exit from ±{tol}′; none: mean, others: change of the mean){theirs}\n",
         titled(s, alg),
-        paper_names(kind(s, alg)).0
     );
-    table(s, &title, 26, alg, &|case, g, ch| {
-        let c = &g.channels[ch];
-        let ours = match (case == "none", c.settle_increase_pct, c.settle_time.mean) {
-            (false, Some(p), _) => format!("{p:+.1} %"),
-            (_, _, Some(m)) => format!("{m:.1} s"),
+    out += &rows.grid(&|g, c, ch, p| {
+        let ours = match (g.case == "none", c.settle_increase_pct, c.settle_time.mean) {
+            (false, Some(pct), _) => format!("{} %", signed(pct, 1)),
+            (_, _, Some(m)) => format!("{} s", fixed(m, 1)),
             (_, _, None) => "never".into(),
         };
-        let ours = if c.settled < g.runs {
-            format!("{ours} ({} of {})", c.settled, g.runs)
+        let few = if c.settled < g.runs {
+            format!("({} of {})", c.settled, g.runs)
         } else {
-            ours
+            String::new()
         };
-        let theirs = paper
-            .and_then(|p| p.settle(case, ch))
+        let paper = p
+            .and_then(|p| p.settle(&g.case, ch))
             .map_or(String::new(), |v| {
-                if case == "none" {
+                if g.case == "none" {
                     format!("[{v} s]")
                 } else {
                     format!("[+{v} %]")
                 }
             });
-        format!("{ours:>15} {theirs:>10}")
-    })
+        vec![ours, few, paper]
+    });
+    if rows
+        .groups
+        .iter()
+        .any(|(g, _)| g.channels.iter().any(|c| c.settled < g.runs))
+    {
+        out += "  (k of n): only k of the n runs settled; the statistic is over those k.\n";
+    }
+    out
 }
 
-/// Steady state (paper Tables 3, 5): std / mean in degrees over the last third of a run.
-/// `alg`: a label.
-pub fn steady_table(s: &Summary, alg: &str) -> String {
-    let paper = super::paper::tables(kind(s, alg));
-    let title = format!(
-        "{} — steady state (last third of the run), std / mean [deg], ours [{}]",
+/// The paper's value `deg` \[deg\] in arcmin, as exactly as it converts (0.015° → 0.9′).
+fn paper_arcmin(deg: f64) -> String {
+    let s = format!("{}", (deg * 60.0 * 1e3).round() / 1e3);
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// Steady state (paper Tables 3, 5): std / mean in arcmin over the last third of a run.
+fn steady_table(s: &Summary, rows: &Rows, alg: &str) -> String {
+    let theirs = if rows.any_paper() {
+        format!(
+            ", ours [{}, its degrees converted to arcmin]",
+            paper_names(kind(s, alg)).1
+        )
+    } else {
+        String::new()
+    };
+    let mut out = format!(
+        "{} — steady state (last third of the run): std / mean [arcmin]{theirs}\n",
         titled(s, alg),
-        paper_names(kind(s, alg)).1
     );
-    table(s, &title, 34, alg, &|case, g, ch| {
-        let c = &g.channels[ch];
-        let deg = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4}", x / 60.0));
-        let ours = format!("{} / {}", deg(c.steady_std), deg(c.steady_mean));
-        let theirs = paper
-            .and_then(|p| p.steady(case, ch))
-            .map_or(String::new(), |(s, m)| {
-                format!("[{} / {m}]", s.map_or("—".into(), |s| s.to_string()))
-            });
-        format!("{ours:>17} {theirs:>16}")
-    })
+    out += &rows.grid(&|g, c, ch, p| {
+        let am = |v: Option<f64>| v.map_or("—".into(), |x| format!("{}′", sig(x, 2)));
+        let mut cell = vec![am(c.steady_std), "/".into(), am(c.steady_mean)];
+        if let Some((sd, m)) = p.and_then(|p| p.steady(&g.case, ch)) {
+            let sd = sd.map_or("—".into(), |v| format!("{}′", paper_arcmin(v)));
+            cell.extend([
+                format!("[{sd}"),
+                "/".into(),
+                format!("{}′]", paper_arcmin(m)),
+            ]);
+        }
+        cell
+    });
+    out
 }
 
 /// Final error across runs: RMS with its 95 % interval (× the white-noise bound) and the
 /// share within ±tolerance with its Wilson 95 % interval, in whole percent rounded outward
-/// (the printed interval holds the computed one). `alg`: a label.
-pub fn final_table(s: &Summary, alg: &str) -> String {
+/// (the printed interval holds the computed one).
+fn final_table(s: &Summary, rows: &Rows, alg: &str) -> String {
     let tol = s.tolerance_arcmin;
-    let title = format!(
-        "{} — final error across runs: RMS [arcmin] [95 % interval] (× white-noise bound), \
-         share within ±{tol}′ [95 % interval]",
+    let mut out = format!(
+        "{} — final error across runs: RMS [arcmin] [95 % interval] (×b: over the white-noise \
+         bound), share within ±{tol}′ [95 % interval]\n",
         titled(s, alg)
     );
-    table(s, &title, 46, alg, &|_, g, ch| {
-        let c = &g.channels[ch];
+    out += &rows.grid(&|_, c, _, _| {
+        let rms = c.final_error.rms.map_or("—".into(), |r| sig(r, 3));
+        let rms_ci = c.final_error.rms_ci.map_or(String::new(), |[lo, hi]| {
+            format!("[{}, {}]", sig(lo, 3), sig(hi, 3))
+        });
         let b = c
             .rms_over_bound
-            .map_or(String::new(), |r| format!(" (×{r:.1})"));
-        let rms = c.final_error.rms.map_or("—".into(), |r| format!("{r:.3}"));
-        let rms_ci = c
-            .final_error
-            .rms_ci
-            .map_or(String::new(), |[lo, hi]| format!(" [{lo:.3}, {hi:.3}]"));
+            .map_or(String::new(), |r| format!("(×{})", fixed(r, 1)));
         let [lo, hi] = c.within_tolerance_ci.map(|v| 100.0 * v);
-        let share = format!(
-            "{:.0} % [{:.0}, {:.0}]",
-            100.0 * c.within_tolerance,
-            lo.floor(),
-            hi.ceil()
-        );
-        let cell = format!("{rms}{rms_ci}{b} {share}");
-        format!("{cell:>46}")
-    })
+        let share = format!("{} %", fixed(100.0 * c.within_tolerance, 0));
+        let share_ci = format!("[{}, {}]", fixed(lo.floor(), 0), fixed(hi.ceil(), 0));
+        vec![rms, rms_ci, b, share, share_ci]
+    });
+    if rows
+        .groups
+        .iter()
+        .any(|(g, _)| g.channels.iter().any(|c| c.rms_over_bound.is_some()))
+    {
+        out += BOUND_LEGEND;
+    }
+    out
 }
 
-/// Every table of every algorithm of the campaign (by label), in the order of its
-/// algorithms.
-pub fn paper_tables(s: &Summary) -> String {
+/// Every table of every algorithm of the campaign of `scenario` (by label), in the order
+/// of its algorithms; the paper's values beside the rows that are its experiment.
+pub fn paper_tables(s: &Summary, scenario: &Scenario) -> String {
+    let paper = crate::preset("paper").expect("the paper preset exists");
     let mut algs: Vec<&str> = Vec::new();
     for g in &s.groups {
         if !algs.contains(&g.algorithm.as_str()) {
@@ -158,6 +217,9 @@ pub fn paper_tables(s: &Summary) -> String {
         }
     }
     algs.iter()
-        .map(|alg| settle_table(s, alg) + &steady_table(s, alg) + &final_table(s, alg))
+        .map(|alg| {
+            let rows = Rows::new(s, scenario, &paper, alg);
+            settle_table(s, &rows, alg) + &steady_table(s, &rows, alg) + &final_table(s, &rows, alg)
+        })
         .collect()
 }

@@ -4,6 +4,7 @@
 
 use super::spec::Requirement;
 use crate::report::files::{csv_table, opt};
+use crate::report::grid::{Grid, fixed, sig};
 use crate::report::summary::SUMMARY_COLUMNS;
 use crate::{CHANNELS, GroupSummary, Summary};
 use serde::Serialize;
@@ -230,47 +231,28 @@ impl StudyResult {
 
     fn point_tables(&self) -> String {
         let mut out = String::new();
-        let name_w = self
-            .points
-            .iter()
-            .map(|p| p.name.len())
-            .max()
-            .unwrap_or(5)
-            .max(5);
         let Some(first) = self.points.first() else {
             return out;
         };
-        let group_w = first
-            .summary
-            .groups
-            .iter()
-            .map(|g| g.case.len() + g.algorithm.len() + 1)
-            .max()
-            .unwrap_or(5)
-            .max(5);
+        let tol = first.summary.tolerance_arcmin;
         let _ = writeln!(
             out,
-            "{} study: final error RMS [95 % interval] in arcmin, share within ±{}′",
-            self.kind, first.summary.tolerance_arcmin
+            "{} study: final error RMS [95 % interval] in arcmin, share within ±{tol}′",
+            self.kind
         );
-        let _ = write!(
-            out,
-            "  {:<name_w$}  {:<group_w$}",
-            "point", "case/algorithm"
-        );
-        for ch in CHANNELS {
-            let _ = write!(out, "  {:<24}", format!("{ch} RMS"));
-        }
-        let _ = write!(out, "  {:<22}", "heading within");
+        let mut heads: Vec<String> = vec!["point".into(), "case/algorithm".into()];
+        heads.extend(CHANNELS.iter().map(|ch| format!("{ch} RMS")));
+        heads.push(format!("heading within ±{tol}′"));
         if let Some(r) = &self.requirement {
-            let _ = write!(out, "  {}", r.describe());
+            heads.push(r.describe());
         }
-        out.push('\n');
+        let mut grid = Grid::new(heads).labels(2);
         for p in &self.points {
             for g in &p.summary.groups {
-                out.push_str(&Self::point_row(p, g, name_w, group_w));
+                grid.row(Self::point_row(p, g));
             }
         }
+        out += &grid.render();
         if let (Some(s), Some(r)) = (&self.solution, &self.requirement) {
             let _ = writeln!(
                 out,
@@ -296,95 +278,76 @@ impl StudyResult {
         out
     }
 
-    /// One row of the point table: point `p`, group `g`.
-    fn point_row(p: &PointResult, g: &GroupSummary, name_w: usize, group_w: usize) -> String {
-        let mut out = String::new();
-        let _ = write!(
-            out,
-            "  {:<name_w$}  {:<group_w$}",
-            p.name,
-            format!("{}/{}", g.case, g.algorithm)
+    /// One row of the point table: point `p`, group `g`, each cell its parts.
+    fn point_row(p: &PointResult, g: &GroupSummary) -> Vec<Vec<String>> {
+        let mut row = vec![
+            vec![p.name.clone()],
+            vec![format!("{}/{}", g.case, g.algorithm)],
+        ];
+        row.extend(
+            g.channels
+                .iter()
+                .map(|c| with_ci(c.final_error.rms, c.final_error.rms_ci)),
         );
-        for c in &g.channels {
-            let _ = write!(
-                out,
-                "  {:<24}",
-                with_ci(c.final_error.rms, c.final_error.rms_ci, 3)
-            );
-        }
         let h = &g.channels[2];
-        let _ = write!(
-            out,
-            "  {:<22}",
-            format!(
-                "{:.0} % [{:.0}, {:.0}]",
-                100.0 * h.within_tolerance,
-                100.0 * h.within_tolerance_ci[0],
-                100.0 * h.within_tolerance_ci[1]
-            )
-        );
+        let [lo, hi] = h.within_tolerance_ci.map(|v| 100.0 * v);
+        row.push(vec![
+            format!("{} %", fixed(100.0 * h.within_tolerance, 0)),
+            format!("[{}, {}]", fixed(lo.floor(), 0), fixed(hi.ceil(), 0)),
+        ]);
         if let Some(e) = p
             .requirement
             .iter()
             .find(|e| e.case == g.case && e.algorithm == g.algorithm)
         {
-            let _ = write!(
-                out,
-                "  {} {}",
-                with_ci(Some(e.estimate.value), e.estimate.ci, 4),
-                if e.met { "met" } else { "not met" }
-            );
+            let mut cell = with_ci(Some(e.estimate.value), e.estimate.ci);
+            cell.push(if e.met { "met" } else { "not met" }.into());
+            row.push(cell);
         }
-        out.push('\n');
-        out
+        row
     }
 
     fn budget_tables(&self) -> String {
         let mut out = String::from(
             "error budget: final-error RMS of each source alone [arcmin] and its share of the variance\n",
         );
-        let w = self
-            .budget
-            .iter()
-            .flat_map(|r| r.parts.iter().map(|p| p.source.len()))
-            .max()
-            .unwrap_or(6)
-            .max(24);
         for r in &self.budget {
             let _ = writeln!(out, "\n  {} / {} — {}", r.case, r.algorithm, r.channel);
+            let mut grid = Grid::new(["source", "RMS [arcmin]", "share"]);
             for p in &r.parts {
-                let _ = writeln!(
-                    out,
-                    "    {:<w$}  {:>11.4}  {:>5.1} %",
-                    p.source,
-                    p.rms,
-                    100.0 * p.share
-                );
+                grid.row(vec![
+                    vec![p.source.clone()],
+                    vec![sig(p.rms, 3)],
+                    vec![format!("{} %", fixed(100.0 * p.share, 1))],
+                ]);
             }
-            let _ = writeln!(
-                out,
-                "    {:<w$}  {:>11.4}\n    {:<w$}  {:>11.4}  (rss / all = {})",
-                "root-sum-square",
-                r.rss,
-                "all sources together",
-                r.all_rms,
-                r.rss_over_all.map_or("-".into(), |x| format!("{x:.3}"))
-            );
+            let ratio = r.rss_over_all.map_or("-".into(), |x| fixed(x, 3));
+            grid.row(vec![
+                vec!["root-sum-square".into()],
+                vec![sig(r.rss, 3)],
+                vec![format!("rss / all = {ratio}")],
+            ]);
+            grid.row(vec![
+                vec!["all sources together".into()],
+                vec![sig(r.all_rms, 3)],
+            ]);
             if let Some(d) = r.deterministic {
-                let _ = writeln!(out, "    {:<w$}  {:>+11.4}", "no source (transient)", d);
+                grid.row(vec![vec!["no source (transient)".into()], vec![sig(d, 3)]]);
             }
+            out += &grid.render();
         }
         out
     }
 }
 
-/// `v [lo, hi]` with `digits` significant-ish decimals; `-` without a value.
-fn with_ci(v: Option<f64>, ci: Option<[f64; 2]>, digits: usize) -> String {
+/// The parts of `v [lo, hi]`, each to 3 significant digits ([`sig`]); `-` without a value.
+fn with_ci(v: Option<f64>, ci: Option<[f64; 2]>) -> Vec<String> {
     let Some(v) = v.filter(|v| v.is_finite()) else {
-        return "-".into();
+        return vec!["-".into()];
     };
-    match ci {
-        Some([lo, hi]) => format!("{v:.digits$} [{lo:.digits$}, {hi:.digits$}]"),
-        None => format!("{v:.digits$}"),
+    let mut parts = vec![sig(v, 3)];
+    if let Some([lo, hi]) = ci {
+        parts.push(format!("[{}, {}]", sig(lo, 3), sig(hi, 3)));
     }
+    parts
 }
