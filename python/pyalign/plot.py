@@ -23,13 +23,16 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from . import _pyalign as _core
 
 __all__ = [
+    "ALGORITHM_TITLES",
     "COLORS",
     "PLOT_COLORS",
     "alignment",
+    "algorithm_title",
     "allan",
     "budget",
     "montecarlo_histograms",
@@ -60,6 +63,54 @@ PLOT_COLORS: Mapping[str, str] = {
 }
 
 CHANNELS = ("pitch", "roll", "heading")
+
+#: Each algorithm kind (and the default job's ``carousel`` label) in words, for titles and
+#: legends; :func:`algorithm_title` uses it.
+ALGORITHM_TITLES: Mapping[str, str] = {
+    "two_stage": "two-stage gyrocompassing",
+    "optimization": "optimization alignment",
+    "analytic": "analytic alignment",
+    "kalman": "Kalman filter alignment",
+    "carousel": "Kalman filter on a carousel",
+}
+
+
+def algorithm_title(name: str) -> str:
+    """An algorithm's kind or label in words: :data:`ALGORITHM_TITLES`, else the label with
+    its underscores as spaces (``"kalman_2pos"`` → ``"kalman 2pos"``)."""
+    return ALGORITHM_TITLES.get(name, name.replace("_", " "))
+
+
+def _case_title(case: str) -> str:
+    """A noise case in words: ``none`` is the noiseless run, underscores are spaces."""
+    return "noiseless" if case == "none" else f"{case.replace('_', ' ')} noise"
+
+
+def _error_axis(ax: Axes, tolerance_arcmin: float, data: npt.ArrayLike) -> None:
+    """Make ``ax``'s y axis an error axis [arcmin] for ``data``: matplotlib's symlog scale,
+    linear inside the ±tolerance band (linthresh = the tolerance), logarithmic outside,
+    the band 30–45 % of the height; ticks at 0, ±tolerance and, past twice the tolerance,
+    at the powers of ten and the tolerance times them that the data reach, as plain
+    numbers (no crowded 10⁰ labels)."""
+    y = np.asarray(data, dtype=float)
+    y = y[np.isfinite(y)]
+    top = float(np.max(np.abs(y))) if y.size else tolerance_arcmin
+    decades = max(np.log10(max(top, tolerance_arcmin) / tolerance_arcmin), 1.0)
+    # symlog's linscale k: each half of the band is as tall as k decades. The band's 2·k
+    # against the data's decades past it, on one side (44 %) or both (29 %), k = 0.4·decades.
+    ax.set_yscale("symlog", linthresh=tolerance_arcmin, linscale=0.4 * decades)
+    ticks = [0.0, tolerance_arcmin, -tolerance_arcmin]
+    k = 10.0 ** np.floor(np.log10(tolerance_arcmin))
+    while k <= top:
+        for p in (k, k * tolerance_arcmin):
+            if 2 * tolerance_arcmin < p <= top * 1.0001:
+                ticks += [p, -p] if (y < -p).any() else [p]
+        k *= 10
+    ax.set_yticks(sorted(ticks), [f"{t:g}".replace("-", "−") for t in sorted(ticks)])
+    minor = [f * tolerance_arcmin for f in (-2 / 3, -1 / 3, 1 / 3, 2 / 3)]
+    ax.set_yticks(minor, minor=True)
+    lo = float(np.min(y)) if y.size else -tolerance_arcmin
+    ax.set_ylim(min(lo * 1.3, -1.3 * tolerance_arcmin), max(top * 1.3, 1.3 * tolerance_arcmin))
 
 _AllanLike = Union[
     _core.AllanDeviation,
@@ -186,8 +237,8 @@ def alignment(
     """Paper Figs. 8–9: pitch, roll and heading errors [arcmin] of one run against time
     [s], one panel each, with the ±``tolerance_arcmin`` band shaded.
 
-    yscale: "symlog" (linear within the band, logarithmic outside: the initial degrees and
-        the final arcseconds on one plot) or "linear".
+    yscale: "symlog" (linear within the band with ticks at 0 and ±tolerance, logarithmic
+        outside: the initial degrees and the settled arcminutes on one plot) or "linear".
     """
     if yscale not in ("symlog", "linear"):
         raise ValueError(f'yscale = {yscale!r}: must be "symlog" or "linear"')
@@ -203,7 +254,7 @@ def alignment(
         ax.axhline(-tolerance_arcmin, color="tab:green", lw=0.8, ls="--")
         ax.plot(t, err[:, i], color="k", lw=1.0)
         if yscale == "symlog":
-            ax.set_yscale("symlog", linthresh=tolerance_arcmin)
+            _error_axis(ax, tolerance_arcmin, err[:, i])
         ax.set_ylabel(f"{ch} [arcmin]")
         ax.grid(True, alpha=0.3)
         ax.margins(x=0)
@@ -224,8 +275,8 @@ def alignment(
     fig.suptitle(
         title
         if title is not None
-        else f"Alignment errors: {trajectory.algorithm}, noise case {trajectory.case}, "
-        f"run {trajectory.run} (±{tolerance_arcmin:g}′ band)"
+        else f"Alignment errors: {algorithm_title(trajectory.algorithm)}, "
+        f"{_case_title(trajectory.case)}, run {trajectory.run} (±{tolerance_arcmin:g}′ band)"
     )
     return fig
 
@@ -245,8 +296,8 @@ def paper_alignment(
     traj = _core.simulate(s, case, algorithm, 0, every)
     number = {"two_stage": "8", "optimization": "9"}.get(algorithm)
     title = (
-        f"{algorithm}, noise case {traj.case}: pitch, roll, heading errors"
-        + (f" (paper Fig. {number})" if number else "")
+        f"{algorithm_title(algorithm)}, {_case_title(traj.case)} run: pitch, roll, heading "
+        "errors" + (f" (paper Fig. {number})" if number else "")
     )
     return alignment(traj, tolerance_arcmin=s.tolerance_arcmin, fig=fig, title=title)
 
@@ -268,14 +319,53 @@ def _curve(c: _AllanLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     )
 
 
+#: How far a slope guide stays from the data: a factor of 2 below (or above) them.
+_GUIDE_GAP = 2.0
+
+
+def _envelope(
+    curves: Sequence[Tuple[np.ndarray, np.ndarray, np.ndarray]],
+    span: np.ndarray,
+    mu: float,
+    t0: float,
+) -> Tuple[float, float]:
+    """The least and the largest of d(τ)/(τ/t0)^μ over every curve's lower and upper bar
+    ends at its taus inside ``span`` and, interpolated log-log, at the span's ends: a line
+    c·(τ/t0)^μ with c below the first (above the second) stays below (above) every curve
+    and bar over the span, the curves being drawn as straight segments in log-log."""
+    lo, hi = np.inf, -np.inf
+    for t, low, high in curves:
+        for d in (low, high):
+            ok = d > 0
+            if ok.sum() < 2:
+                continue
+            tt, dd = t[ok], d[ok]
+            inside = (tt >= span[0]) & (tt <= span[1])
+            ends = [x for x in span if tt[0] <= x <= tt[-1]]
+            at_ends = np.exp(np.interp(np.log(ends), np.log(tt), np.log(dd))) if ends else []
+            taus = np.concatenate([tt[inside], ends])
+            vals = np.concatenate([dd[inside], at_ends])
+            if taus.size:
+                r = vals / (taus / t0) ** mu
+                lo, hi = min(lo, float(r.min())), max(hi, float(r.max()))
+    return lo, hi
+
+
 def _slope_guides(
-    ax: Axes, curves: Sequence[Tuple[np.ndarray, np.ndarray]], slopes: Sequence[float]
-) -> None:
-    """Dotted guides τ^μ, one decade either side of their anchor: the point of any curve
-    whose local log-log slope is nearest μ (within 0.25), else the middle of the first."""
-    local = [np.gradient(np.log10(d), np.log10(t)) for t, d in curves]
-    lo = min(t[0] for t, _ in curves)
-    hi = max(t[-1] for t, _ in curves)
+    ax: Axes,
+    curves: Sequence[Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+    slopes: Sequence[float],
+) -> list[float]:
+    """Dotted guides τ^μ, one decade either side of their anchor (the point of any curve
+    whose local log-log slope is nearest μ, within 0.25, else the middle of the first), each
+    drawn a factor :data:`_GUIDE_GAP` below every curve and error bar over its span, or
+    above them all where that is nearer its anchor: a guide never crosses the data.
+    curves: (taus, devs, lower bar end, upper bar end). Returns the guides' ends' values."""
+    local = [np.gradient(np.log10(d), np.log10(t)) for t, d, _, _ in curves]
+    lo = min(c[0][0] for c in curves)
+    hi = max(c[0][-1] for c in curves)
+    bars = [(t, low, high) for t, _, low, high in curves]
+    drawn: list[float] = []
     for mu in slopes:
         best = min(
             ((abs(sl[k] - mu), i, k) for i, sl in enumerate(local) for k in range(len(sl))),
@@ -285,21 +375,28 @@ def _slope_guides(
             _, i, k = best
             t0, d0 = curves[i][0][k], curves[i][1][k]
         else:
-            t, d = curves[0]
+            t, d = curves[0][0], curves[0][1]
             t0 = float(np.sqrt(t[0] * t[-1]))
             d0 = float(np.exp(np.interp(np.log(t0), np.log(t), np.log(d))))
         span = np.array([max(lo, t0 / 10), min(hi, t0 * 10)])
-        d0 = d0 / 2  # just below the curve, so that both stay visible
-        ax.plot(span, d0 * (span / t0) ** mu, color="0.45", lw=0.9, ls=":")
+        below, above = _envelope(bars, span, float(mu), t0)
+        if not np.isfinite(below):
+            continue
+        below, above = below / _GUIDE_GAP, above * _GUIDE_GAP
+        c = below if abs(np.log(d0 / below)) <= abs(np.log(above / d0)) else above
+        ends = c * (span / t0) ** mu
+        ax.plot(span, ends, color="0.45", lw=0.9, ls=":", gid="slope-guide")
+        drawn.extend(ends.tolist())
         ax.annotate(
             _SLOPE_LABELS.get(float(mu), f"{mu:+g}"),
-            (span[-1], d0 * (span[-1] / t0) ** mu),
+            (span[-1], ends[-1]),
             xytext=(3, 0),
             textcoords="offset points",
             fontsize=8,
             color="0.35",
             va="center",
         )
+    return drawn
 
 
 def allan(
@@ -315,8 +412,9 @@ def allan(
     curves: an :class:`pyalign.AllanDeviation` (error bars: its 68.27 % chi-squared
         interval ``dev_low..dev_high``), an AllanTools-style ``(taus, devs, errs, ns)``
         tuple (error bars ±errs), a sequence of them, or a mapping label → curve.
-    slopes: the slope guides τ^μ drawn (dotted grey), each through the point of a curve
-        where its local log-log slope is nearest μ.
+    slopes: the slope guides τ^μ drawn (dotted grey), each beside the point of a curve
+        where its local log-log slope is nearest μ, below or above all the data (they never
+        cross a curve or an error bar).
     unit: the deviations' unit, for the y label. τ in s.
     """
     if isinstance(curves, Mapping):
@@ -345,12 +443,13 @@ def allan(
         )
         ok = np.isfinite(devs) & (devs > 0) & np.isfinite(taus) & (taus > 0)
         if ok.sum() >= 2:
-            drawn.append((taus[ok], devs[ok]))
+            low, high = devs - lo, devs + hi
+            drawn.append((taus[ok], devs[ok], np.where(low > 0, low, devs)[ok], high[ok]))
     ax.set_xscale("log")
     ax.set_yscale("log")
     if drawn:
-        _slope_guides(ax, drawn, slopes)
-        every = np.concatenate([d for _, d in drawn])
+        guides = _slope_guides(ax, drawn, slopes)
+        every = np.concatenate([d for _, d, _, _ in drawn] + [np.asarray(guides)])
         ax.set_ylim(every.min() / 3, every.max() * 3)
     ax.set_xlabel("τ [s]")
     ax.set_ylabel(f"deviation [{unit}]" if unit else "deviation")
@@ -377,8 +476,8 @@ def montecarlo_histograms(
     and algorithm.
 
     result: what :func:`pyalign.montecarlo` returns (its ``"runs"`` columns are used).
-    Runs that never settled are left out of the settle-time panels (their count is in
-    the legend).
+    Runs that never settled are left out of the settle-time panels; each panel says how
+    many of each group's runs never settled within the band.
     """
     try:
         runs = result["runs"]
@@ -388,37 +487,63 @@ def montecarlo_histograms(
         raise ValueError(f"result: must be what pyalign.montecarlo returns ({e!r} missing)") from e
     if bins < 1:
         raise ValueError(f"bins = {bins}: must be >= 1")
-    fig = _figure(fig, (11.0, 6.0))
+    summary = result.get("summary") if isinstance(result, Mapping) else None
+    tol = summary.get("tolerance_arcmin") if isinstance(summary, Mapping) else None
+    band = f" within ±{tol:g}′" if tol is not None else ""
+    fig = _figure(fig, (11.0, 6.5))
     axes = fig.subplots(2, 3, squeeze=False)
     groups = list(dict.fromkeys(zip(case.tolist(), alg.tolist())))
+    names = [f"{_case_title(c)}, {algorithm_title(a)}" for c, a in groups]
     for j, ch in enumerate(CHANNELS):
         settle = np.asarray(runs[f"{ch}_settle_s"], dtype=float)
         final = np.asarray(runs[f"{ch}_final_arcmin"], dtype=float)
         settle_bins = _bins(settle, bins)
         final_bins = _bins(final, bins)
+        never = []
         for g, (c, a) in enumerate(groups):
             sel = (case == c) & (alg == a)
             s = settle[sel]
             ok = np.isfinite(s)
             color = f"C{g % 10}"
-            label = f"{c} / {a}" + (f" ({(~ok).sum()} never)" if (~ok).any() else "")
+            if (~ok).any():
+                never.append(f"{names[g]}: {(~ok).sum()} of {ok.size}")
             if ok.any():
-                axes[0, j].hist(
-                    s[ok], bins=settle_bins, histtype="step", color=color, label=label
-                )
+                axes[0, j].hist(s[ok], bins=settle_bins, histtype="step", color=color)
             fin = final[sel]
             fin = fin[np.isfinite(fin)]
             if fin.size:
                 axes[1, j].hist(fin, bins=final_bins, histtype="step", color=color)
+        # The runs the panel leaves out, said in it: most of a red-noise group may be there.
+        note = (
+            f"runs that never settled{band}:\n" + "\n".join(never)
+            if never
+            else f"every run settled{band}"
+        )
+        # Room above the bars for the note's lines.
+        axes[0, j].set_ylim(0, axes[0, j].get_ylim()[1] * (1.1 + 0.1 * (len(never) + 1)))
+        axes[0, j].text(
+            0.98,
+            0.97,
+            note,
+            transform=axes[0, j].transAxes,
+            ha="right",
+            va="top",
+            fontsize=7,
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9},
+            gid="never-settled",
+        )
         axes[0, j].set_title(ch)
         axes[0, j].set_xlabel("settle time [s]")
         axes[1, j].set_xlabel("final error [arcmin]")
         for ax in axes[:, j]:
             ax.grid(True, alpha=0.3)
-    axes[0, 0].set_ylabel("runs")
+    axes[0, 0].set_ylabel("runs (that settled)")
     axes[1, 0].set_ylabel("runs")
     if groups:
-        axes[0, 0].legend(fontsize=7)
+        handles = [Line2D([], [], color=f"C{g % 10}", label=n) for g, n in enumerate(names)]
+        fig.legend(
+            handles=handles, loc="outside lower center", ncols=min(len(groups), 4), fontsize=8
+        )
     fig.suptitle("Monte Carlo: settle time and final error per channel")
     return fig
 
@@ -491,7 +616,7 @@ def sweep(
         lo = np.asarray(points[lo_col], dtype=float)[sel][order]
         hi = np.asarray(points[hi_col], dtype=float)[sel][order]
         color = f"C{g % 10}"
-        ax.plot(x, y, "o-", color=color, ms=3, label=f"{c} / {a}")
+        ax.plot(x, y, "o-", color=color, ms=3, label=f"{_case_title(c)}, {algorithm_title(a)}")
         ax.fill_between(x, lo, hi, color=color, alpha=0.2, linewidth=0)
     if req and statistic == "requirement_value":
         sense = "at least" if req["at_least"] else "at most"
@@ -549,7 +674,7 @@ def budget(
     if len(rms):
         all_rms = float(np.asarray(rows["all_rms_arcmin"], dtype=float)[sel][0])
         rss = float(np.asarray(rows["rss_arcmin"], dtype=float)[sel][0])
-        ax.set_title(f"error budget, {algorithm}, {channel}: parts' RSS {rss:.3g}′, all sources {all_rms:.3g}′")
+        ax.set_title(f"error budget, {algorithm_title(algorithm)}, {channel}: parts' RSS {rss:.3g}′, all sources {all_rms:.3g}′")
         ax.set_xlim(0, 1.2 * max(rms.max(), 1e-300))
     ax.grid(True, axis="x", alpha=0.3)
     return fig
