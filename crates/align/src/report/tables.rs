@@ -24,6 +24,10 @@ pub const BOUND_LEGEND: &str = "  \
      noise alone allows over the whole run T, heading b = N_g/(Ω cos L √T), tilt b = N_a/(g √T)\n  \
      (N_g the gyro's ARW, N_a the accelerometer's VRW; Titterton & Weston §10.2.3).\n";
 
+/// A cell's parts from its group, its channel (summary and index) and the paper's tables
+/// beside its row.
+type CellFn = dyn Fn(&GroupSummary, &ChannelSummary, usize, Option<&PaperTables>) -> Vec<String>;
+
 /// One algorithm's rows: the groups of label `alg` with the paper's tables beside each
 /// (where the row is the paper's experiment).
 struct Rows<'a> {
@@ -47,10 +51,7 @@ impl<'a> Rows<'a> {
     }
 
     /// The table: a row per group, a cell per channel from `cell(group, channel, paper)`.
-    fn grid(
-        &self,
-        cell: &dyn Fn(&GroupSummary, &ChannelSummary, usize, Option<&PaperTables>) -> Vec<String>,
-    ) -> String {
+    fn grid(&self, cell: &CellFn) -> String {
         let mut g = Grid::new(std::iter::once("noise").chain(HEADS));
         for (gr, p) in &self.groups {
             let mut row = vec![vec![gr.case.clone()]];
