@@ -2,10 +2,11 @@
 //! wide as the others whatever its labels' lengths (in characters: ′ ° ± × ν count one),
 //! no number is a signed zero, the steady state is in arcmin (the paper's degrees
 //! converted), and the paper's values stand beside a row only where it is the paper's
-//! experiment (the `paper` preset's plant, run length, band, case and algorithm).
+//! experiment (the plant, run length, band, case and algorithm of the `paper` preset, or
+//! of `paper_matched`, the same at the levels that reproduce Table 3).
 
 use gyroalign_align::report::grid::width;
-use gyroalign_align::report::paper::beside;
+use gyroalign_align::report::paper::{beside, experiments};
 use gyroalign_align::{Campaign, Scenario, preset, summarize};
 
 /// The tables of `s` run in full.
@@ -145,7 +146,8 @@ fn the_papers_values_stand_beside_the_paper_preset_only() {
 #[test]
 fn the_rule_is_the_experiment_not_the_name() {
     let p = preset("paper").unwrap();
-    let on = |s: &Scenario, case: &str, alg: &str| beside(&p, s, case, alg).is_some();
+    let x = experiments();
+    let on = |s: &Scenario, case: &str, alg: &str| beside(&x, s, case, alg).is_some();
     // Name, runs and seed are not the experiment.
     let mut s = p.clone();
     s.name = "my_copy".into();
@@ -164,9 +166,18 @@ fn the_rule_is_the_experiment_not_the_name() {
         edit(&mut e);
         assert!(!on(&e, "white", "two_stage"));
     }
-    // paper_matched: its scaled colours are not the paper's cases; its `none` is.
+    // paper_matched is the experiment at the levels that reproduce Table 3; a case at any
+    // other level is not.
     let m = preset("paper_matched").unwrap();
-    assert!(on(&m, "none", "two_stage") && !on(&m, "red", "two_stage"));
+    assert!(on(&m, "none", "two_stage") && on(&m, "red", "optimization"));
+    let mut scaled = p.clone();
+    let red = scaled
+        .noise_cases
+        .iter_mut()
+        .find(|c| c.name == "red")
+        .unwrap();
+    red.gyro = red.gyro.scaled(2.0);
+    assert!(!on(&scaled, "red", "two_stage") && on(&scaled, "white", "two_stage"));
     // The preset's name on another scenario does not bring the paper's values back.
     let mut n = preset("navigation_grade").unwrap();
     n.name = "paper".into();

@@ -2,11 +2,12 @@
 //! ours. Channels in the paper's order: pitch ν, roll γ, heading ψ.
 //!
 //! They stand beside a row of ours only where that row repeats the paper's experiment
-//! ([`beside`]): the scenario's plant, run length and settling band are the `paper`
-//! preset's, its noise case of that name is the preset's, and the algorithm's parameters
+//! ([`beside`]): the scenario's plant, run length and settling band are those of one of
+//! the [`experiments`] (`paper`, or `paper_matched`: the same at the levels that reproduce
+//! Table 3), its noise case of that name is that preset's, and the algorithm's parameters
 //! are the preset's algorithm of that kind. Name, label, runs and seed do not matter (a
 //! copy of the preset under another name or with more runs is still the experiment); any
-//! other change does (`navigation_grade`, `paper_matched`'s scaled colours, a shorter run).
+//! other change does (`navigation_grade`, a case at other levels, a shorter run).
 
 use crate::Scenario;
 
@@ -73,25 +74,32 @@ pub fn tables(algorithm: &str) -> Option<&'static PaperTables> {
     }
 }
 
+/// The presets that are the paper's experiment: `paper`, and `paper_matched` (its noise
+/// cases at the levels that reproduce Table 3), for [`beside`].
+pub fn experiments() -> [Scenario; 2] {
+    ["paper", "paper_matched"].map(|n| crate::preset(n).expect("the presets exist"))
+}
+
 /// The paper's tables for the row of noise case `case` and the algorithm labelled `label`
-/// of scenario `s`, where that row is the paper's experiment (the module's rule);
-/// `paper` is the `paper` preset ([`crate::preset`]), passed in to be built once.
+/// of scenario `s`, where that row is the paper's experiment (the module's rule) in one of
+/// `experiments` (those of [`experiments`], built once by the caller).
 pub fn beside(
-    paper: &Scenario,
+    experiments: &[Scenario],
     s: &Scenario,
     case: &str,
     label: &str,
 ) -> Option<&'static PaperTables> {
     let spec = s.algorithms.iter().find(|a| a.label() == label)?;
     let theirs = tables(spec.config.name())?;
-    let ours = s.noise_cases.iter().find(|c| c.name == case);
-    let same = s.plant == paper.plant
-        && s.duration_s == paper.duration_s
-        && s.tolerance_arcmin == paper.tolerance_arcmin
-        && ours.is_some()
-        && ours == paper.noise_cases.iter().find(|c| c.name == case)
-        && paper.algorithms.iter().any(|a| a.config == spec.config);
-    same.then_some(theirs)
+    let ours = s.noise_cases.iter().find(|c| c.name == case)?;
+    let same = |p: &Scenario| {
+        s.plant == p.plant
+            && s.duration_s == p.duration_s
+            && s.tolerance_arcmin == p.tolerance_arcmin
+            && p.noise_cases.iter().any(|c| c == ours)
+            && p.algorithms.iter().any(|a| a.config == spec.config)
+    };
+    experiments.iter().any(same).then_some(theirs)
 }
 
 impl PaperTables {

@@ -10,7 +10,7 @@
 //! digits.
 
 use super::grid::{Grid, fixed, sig, signed};
-use super::paper::{PaperTables, beside};
+use super::paper::{PaperTables, beside, experiments};
 use super::summary::{ChannelSummary, GroupSummary, Summary};
 use crate::Scenario;
 
@@ -35,7 +35,7 @@ struct Rows<'a> {
 }
 
 impl<'a> Rows<'a> {
-    fn new(s: &'a Summary, scenario: &Scenario, paper: &Scenario, alg: &str) -> Self {
+    fn new(s: &'a Summary, scenario: &Scenario, paper: &[Scenario], alg: &str) -> Self {
         let groups = s
             .groups
             .iter()
@@ -210,7 +210,7 @@ fn final_table(s: &Summary, rows: &Rows, alg: &str) -> String {
 /// Every table of every algorithm of the campaign of `scenario` (by label), in the order
 /// of its algorithms; the paper's values beside the rows that are its experiment.
 pub fn paper_tables(s: &Summary, scenario: &Scenario) -> String {
-    let paper = crate::preset("paper").expect("the paper preset exists");
+    let paper = experiments();
     let mut algs: Vec<&str> = Vec::new();
     for g in &s.groups {
         if !algs.contains(&g.algorithm.as_str()) {
