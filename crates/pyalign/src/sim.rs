@@ -941,7 +941,11 @@ pub(crate) fn campaign_result<'py>(
 ) -> Result<Bound<'py, PyDict>> {
     let (json, csv, tables) = py.detach(|| {
         let summary = summarize(campaign, &records);
-        (summary.to_json(), summary.to_csv(), summary.paper_tables())
+        (
+            summary.to_json(),
+            summary.to_csv(),
+            summary.paper_tables(campaign.scenario()),
+        )
     });
     let s = campaign.scenario();
     let cases = s.case_names();
