@@ -147,7 +147,7 @@ enum Command {
     /// Print the manual page (roff), e.g. `montecarlo man > ~/.local/share/man/man1/montecarlo.1`;
     /// with --dir, write it and one page per subcommand into DIR instead.
     Man {
-        /// Folder for montecarlo.1 and montecarlo-<subcommand>.1 (created if missing).
+        /// Folder for montecarlo.1 and montecarlo-SUBCOMMAND.1 (created if missing).
         #[arg(long, value_name = "DIR")]
         dir: Option<PathBuf>,
     },
