@@ -132,3 +132,14 @@ def test_with_noise_case_refuses_what_is_not_a_model():
         s.with_noise_case(None)
     with pytest.raises(ValueError, match="name"):
         s.with_noise_case("")  # a case name must be non-empty, as in TOML
+
+
+def test_a_dict_that_contains_itself_is_refused_not_a_crash():
+    d = pyalign.Scenario.preset().to_dict()
+    d["plant"]["site"]["loop"] = d  # recursion without end: the stack would overflow
+    with pytest.raises(ValueError, match=r"nested deeper than 32 levels"):
+        pyalign.Scenario.from_dict(d)
+    cycle: list = []
+    cycle.append(cycle)
+    with pytest.raises(ValueError, match=r'd\["name"\](\[0\])+(\.\.\.)?: nested deeper'):
+        pyalign.Scenario.from_dict({"name": cycle})

@@ -75,6 +75,14 @@ pub fn table_to_py<'py>(py: Python<'py>, t: &Table) -> Result<Bound<'py, PyDict>
 /// A Python dict (named `at` in messages) as a TOML table: str keys; values str, bool,
 /// int, float, list/tuple or dict. Anything else is a `TypeError` naming the key.
 pub fn table_from_py(obj: &Bound<'_, PyAny>, at: &str) -> Result<Table> {
+    table_at_depth(obj, at, 0)
+}
+
+/// Deepest nesting a dict may have: a scenario's is 4; a deeper (or self-containing) dict
+/// is refused before the recursion could exhaust the stack.
+const MAX_DEPTH: usize = 32;
+
+fn table_at_depth(obj: &Bound<'_, PyAny>, at: &str, depth: usize) -> Result<Table> {
     let d = obj
         .cast::<PyDict>()
         .map_err(|_| args::wrong_type(obj, at, "a dict"))?;
@@ -83,14 +91,20 @@ pub fn table_from_py(obj: &Bound<'_, PyAny>, at: &str) -> Result<Table> {
         let key: String = k
             .extract()
             .map_err(|_| args::wrong_type(&k, &format!("a key of {at}"), "a str"))?;
-        let value = from_py(&v, &format!("{at}[{key:?}]"))?;
+        let value = from_py(&v, &format!("{at}[{key:?}]"), depth + 1)?;
         t.insert(key, value);
     }
     Ok(t)
 }
 
-fn from_py(obj: &Bound<'_, PyAny>, at: &str) -> Result<Value> {
+fn from_py(obj: &Bound<'_, PyAny>, at: &str, depth: usize) -> Result<Value> {
     let what = "a str, bool, int, float, list or dict";
+    if depth > MAX_DEPTH {
+        return Err(Error::from(PyValueError::new_err(format!(
+            "{}: nested deeper than {MAX_DEPTH} levels (does it contain itself?)",
+            args::clip(at)
+        ))));
+    }
     if obj.is_instance_of::<PyBool>() {
         return Ok(Value::Boolean(obj.extract()?));
     }
@@ -112,11 +126,11 @@ fn from_py(obj: &Bound<'_, PyAny>, at: &str) -> Result<Value> {
         return Ok(Value::String(args::text(obj, at)?));
     }
     if obj.is_instance_of::<PyDict>() {
-        return Ok(Value::Table(table_from_py(obj, at)?));
+        return Ok(Value::Table(table_at_depth(obj, at, depth)?));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items = args::items(obj, at, what, usize::MAX, |i, item| {
-            from_py(&item, &format!("{at}[{i}]"))
+            from_py(&item, &format!("{at}[{i}]"), depth + 1)
         })?;
         return Ok(Value::Array(items));
     }
