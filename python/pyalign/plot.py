@@ -81,6 +81,57 @@ def algorithm_title(name: str) -> str:
     return ALGORITHM_TITLES.get(name, name.replace("_", " "))
 
 
+#: Unit suffixes of scenario keys and study.csv columns, longest first, in print.
+_UNITS = (
+    ("_deg_per_h_per_sqrt_h", "°/h/√h"),
+    ("_m_per_s_per_sqrt_h", "m/s/√h"),
+    ("_deg_per_sqrt_h", "°/√h"),
+    ("_ug_per_sqrt_h", "µg/√h"),
+    ("_deg_per_h2", "°/h²"),
+    ("_deg_per_h", "°/h"),
+    ("_ug_per_h", "µg/h"),
+    ("_m_per_s2", "m/s²"),
+    ("_arcmin", "′"),
+    ("_arcsec", "″"),
+    ("_deg", "°"),
+    ("_ug", "µg"),
+    ("_hz", "Hz"),
+    ("_s", "s"),
+    ("_m", "m"),
+)
+
+#: The requirement statistics of a study in words (``{tol}``: its tolerance).
+_STATISTICS = {
+    "share_within": "share of runs within ±{tol}′",
+    "rms": "RMS [′]",
+    "p95_abs": "95 % of runs within ± [′]",
+    "settle_p95": "95th percentile of the settle time [s]",
+    "steady_std": "steady-state std [′]",
+}
+
+
+def _words(key: str) -> str:
+    """A scenario key or a study.csv column in words, its unit in brackets:
+    ``arw_deg_per_sqrt_h`` → ``arw [°/√h]``, ``final_rms_arcmin`` → ``final rms [′]``."""
+    for suffix, unit in _UNITS:
+        if key.endswith(suffix) and len(key) > len(suffix):
+            return f"{key[: -len(suffix)].replace('_', ' ')} [{unit}]"
+    return key.replace("_", " ")
+
+
+def _parameter_title(path: str) -> str:
+    """A study's dotted parameter path in words: its last key, after the sensor or the
+    noise case it belongs to (``noise_cases.*.gyro.arw_deg_per_sqrt_h`` → ``gyro arw
+    [°/√h]``, ``noise_cases.white.scale`` → ``white noise scale``)."""
+    parts = path.split(".")
+    name = _words(parts[-1])
+    if len(parts) >= 2 and parts[-2] in ("gyro", "accel"):
+        return f"{parts[-2]} {name}"
+    if parts[0] == "noise_cases" and len(parts) == 3 and parts[1] != "*":
+        return f"{_case_title(parts[1])} {name}"
+    return name
+
+
 def _case_title(case: str) -> str:
     """A noise case in words: ``none`` is the noiseless run, underscores are spaces."""
     return "noiseless" if case == "none" else f"{case.replace('_', ' ')} noise"
@@ -629,10 +680,18 @@ def sweep(
     finite = x_all[np.isfinite(x_all)]
     if finite.size and finite.min() > 0 and finite.max() / finite.min() > 20:
         ax.set_xscale("log")
-    ax.set_xlabel(parameter)
-    what = f"{req['channel']} {req['statistic']}" if statistic == "requirement_value" and req else statistic
-    ax.set_ylabel(f"{what} ({channel})" if statistic != "requirement_value" else what)
-    ax.set_title(f"{result.get('kind', 'study')}: {what} vs {parameter.split('.')[-1]} (95 % bands)", fontsize=10)
+    xlabel = _parameter_title(parameter)
+    ax.set_xlabel(xlabel)
+    if statistic == "requirement_value" and req:
+        what = _STATISTICS.get(req["statistic"], _words(req["statistic"]))
+        what = what.format(tol=f"{req.get('tolerance_arcmin', 3.0):g}")
+        if req.get("at_s") is not None:
+            what += f" at {req['at_s']:g} s"
+    else:
+        what = _words(statistic)
+    ax.set_ylabel(f"{channel}: {what}")
+    kind = result.get("kind", "study")
+    ax.set_title(f"{kind}: {channel} {what}, against {xlabel} (95 % bands)", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return fig

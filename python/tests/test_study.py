@@ -105,7 +105,15 @@ def png(fig):
 
 
 def test_a_sweep_plots_its_statistic_with_bands(swept):
-    png(plot.sweep(swept))
+    fig = plot.sweep(swept)
+    png(fig)
+    # Labels in words with units, not column names or dotted paths.
+    ax = fig.axes[0]
+    for text in (ax.get_xlabel(), ax.get_ylabel(), ax.get_title()):
+        assert "_" not in text and "noise_cases" not in text, text
+    assert ax.get_xlabel() == "white noise scale"
+    rms = plot.sweep(swept, "final_rms_arcmin").axes[0]
+    assert rms.get_ylabel() == "heading: final rms [′]"
     png(plot.sweep(swept, "within_tolerance", channel="pitch"))
     with pytest.raises(ValueError, match="statistic = 'bogus': study.csv has no column 'bogus'"):
         plot.sweep(swept, "bogus")
