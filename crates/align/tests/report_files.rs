@@ -1,6 +1,7 @@
-//! Contract: the result files are CSV any reader parses — every row as wide as its header,
-//! a name holding a comma or a quote quoted — and a cell without a finite value is empty
-//! (summary.json's `null`), never `NaN` or `inf`.
+//! Contract: the result files are CSV any reader parses — every row as wide as its header
+//! (names cannot hold a comma or a quote: case names and labels are checked, and a text
+//! cell that holds one, a failure's message, is quoted by the csv writer) — and a cell
+//! without a finite value is empty (summary.json's `null`), never `NaN` or `inf`.
 
 use gyroalign_align::{Campaign, outputs, preset};
 
@@ -18,7 +19,7 @@ fn every_file_parses_with_names_quoted_and_no_value_empty() {
     s.duration_s = 5.0;
     s.trace_runs = 1;
     s.noise_cases.truncate(2);
-    s.noise_cases[1].name = "white, \"x10\"".into();
+    s.noise_cases[1].name = "white.x10".into();
     let c = Campaign::new(s).unwrap();
     let files = outputs(&c, &c.run_all(), true);
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
@@ -41,7 +42,7 @@ fn every_file_parses_with_names_quoted_and_no_value_empty() {
     }
     let runs = rows(&files[0].1);
     assert_eq!(runs.len(), 2 * 2 * 5);
-    assert_eq!(&runs[10][1], "white, \"x10\"");
+    assert_eq!(&runs[10][1], "white.x10");
     // Runs of 5 s never settle the heading: no value, an empty cell.
     assert_eq!(&runs[10][16], "");
     let trace = files

@@ -190,29 +190,48 @@ impl AlgorithmSpec {
 
     /// Checks the label's form (`label = …: must be …`); uniqueness is the scenario's.
     pub fn check_label(&self) -> Result<()> {
-        let l = self.label();
-        let ok = (1..=MAX_LABEL_LEN).contains(&l.len())
-            && l.starts_with(|c: char| c.is_ascii_alphabetic())
-            && l.chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-'));
-        if ok {
-            return Ok(());
-        }
-        // A label far too long is shown in part.
-        let shown: String = l.chars().take(MAX_LABEL_LEN + 1).collect();
-        let value = if shown.len() < l.len() {
-            format!("{shown:?}… ({} characters)", l.chars().count())
-        } else {
-            format!("{l:?}")
-        };
-        Err(AlignError::invalid(
+        check_file_name(
             "label",
-            value,
-            format!(
-                "must be 1 to {MAX_LABEL_LEN} characters of A-Z, a-z, 0-9, _, . and -, starting with a letter (labels name files and CSV cells)"
-            ),
-        ))
+            self.label(),
+            &['_', '.', '-'],
+            "_, . and -",
+            "labels name files and CSV cells",
+        )
     }
+}
+
+/// `value`, which names files (an algorithm's label, a noise case's name), is 1 to
+/// [`MAX_LABEL_LEN`] characters of ASCII letters, digits and `punct` (`listed` in words),
+/// starting with a letter; else an error naming `field`, giving `why`.
+pub(crate) fn check_file_name(
+    field: &str,
+    value: &str,
+    punct: &[char],
+    listed: &str,
+    why: &str,
+) -> Result<()> {
+    let ok = (1..=MAX_LABEL_LEN).contains(&value.len())
+        && value.starts_with(|c: char| c.is_ascii_alphabetic())
+        && value
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || punct.contains(&c));
+    if ok {
+        return Ok(());
+    }
+    // A name far too long is shown in part.
+    let shown: String = value.chars().take(MAX_LABEL_LEN + 1).collect();
+    let value = if shown.len() < value.len() {
+        format!("{shown:?}… ({} characters)", value.chars().count())
+    } else {
+        format!("{value:?}")
+    };
+    Err(AlignError::invalid(
+        field,
+        value,
+        format!(
+            "must be 1 to {MAX_LABEL_LEN} characters of A-Z, a-z, 0-9, {listed}, starting with a letter ({why})"
+        ),
+    ))
 }
 
 impl From<AlgorithmConfig> for AlgorithmSpec {

@@ -24,6 +24,7 @@ pub mod kalman;
 pub mod optimization;
 pub mod two_stage;
 
+pub(crate) use config::check_file_name;
 pub use config::{AlgorithmConfig, AlgorithmSpec, MAX_LABEL_LEN};
 
 use crate::error::{AlignError, Result};

@@ -418,15 +418,29 @@ impl Scenario {
         (self.duration_s / self.plant.dt_s).round() as usize
     }
 
-    /// Noise case names: non-empty and unique.
+    /// Noise case names: well-formed, as they name trace files
+    /// (`traces/<case>-<label>-<run>.csv`: without `-` in the case, the first `-` ends it, so
+    /// no two groups share a file), and unique ignoring case (some file systems do).
     pub(crate) fn check_case_names(&self) -> Result<()> {
-        let mut names = std::collections::HashSet::new();
+        // Lower-cased name → the first case of it.
+        let mut seen = std::collections::HashMap::new();
         for (i, c) in self.noise_cases.iter().enumerate() {
-            if c.name.is_empty() || !names.insert(c.name.as_str()) {
+            let field = format!("noise_cases[{i}].name");
+            crate::algorithms::check_file_name(
+                &field,
+                &c.name,
+                &['_', '.'],
+                "_ and .",
+                "case names name trace files, in which - ends them",
+            )?;
+            if let Some(j) = seen.insert(c.name.to_ascii_lowercase(), i) {
                 return Err(AlignError::invalid(
-                    format!("noise_cases[{i}].name"),
+                    field,
                     format!("{:?}", c.name),
-                    "must be non-empty and unique",
+                    format!(
+                        "must be unique (ignoring case): noise_cases[{j}] is already {:?}",
+                        self.noise_cases[j].name
+                    ),
                 ));
             }
         }
