@@ -5,24 +5,17 @@ import allantools
 import numpy as np
 import pytest
 
+from test_allan import assert_matches_allantools
+
 import pyalign
 
 FUNCS = ["totdev", "mtotdev", "ttotdev", "htotdev", "theo1"]
-# The sums run in another order than AllanTools' numpy/Python loops (rounding ~1e-15);
-# 1e-9 is far above that and far below any difference of formula or convention.
-RTOL = 1e-9
+# assert_matches_allantools: 1e-9, relative. The sums run in another order than
+# AllanTools' numpy/Python loops (rounding ~1e-15); 1e-9 is far above that and far below
+# any difference of formula or convention.
 # AllanTools' MTOTDEV, HTOTDEV and Theo1 are pure-Python O(N·m) loops per tau: 256
 # points keep each comparison well under a second.
 N = 256
-
-
-def assert_matches_allantools(ours, theirs):
-    taus, devs, errs, ns = ours
-    t_taus, t_devs, t_errs, t_ns = theirs
-    np.testing.assert_array_equal(taus, t_taus)
-    np.testing.assert_array_equal(ns, t_ns)
-    np.testing.assert_allclose(devs, t_devs, rtol=RTOL, atol=0)
-    np.testing.assert_allclose(errs, t_errs, rtol=RTOL, atol=0)
 
 
 def _pink(n: int, seed: int) -> np.ndarray:

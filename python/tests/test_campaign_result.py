@@ -1,13 +1,12 @@
 """pyalign.montecarlo's CampaignResult: still the dict it was, to_pandas() equal to the
 CLI's summary.csv and runs.csv, and progress=True (a bar on stderr, the same result)."""
 
-import subprocess
 import sys
 
 import numpy as np
 import pandas
 import pytest
-from test_cli import _binary
+from test_cli import run_cli
 
 import pyalign
 
@@ -22,16 +21,7 @@ def test_the_result_is_the_dict_it_was(small):
 
 
 def test_to_pandas_equals_the_clis_csv_files(small, tmp_path):
-    exe = _binary()
-    cfg = tmp_path / "scenario.toml"
-    cfg.write_text(small.to_toml())
-    out = tmp_path / "out"
-    subprocess.run(
-        [str(exe), "--config", str(cfg), "--out", str(out), "--quiet"],
-        check=True,
-        capture_output=True,
-        timeout=300,
-    )
+    out = run_cli(small, tmp_path)
     r = pyalign.montecarlo(small)
     summary = r.to_pandas()
     pandas.testing.assert_frame_equal(summary, pandas.read_csv(out / "summary.csv"))

@@ -34,6 +34,21 @@ def _binary():
     return BIN
 
 
+def run_cli(scenario, tmp_path, out="out", *args):
+    """Runs the CLI on `scenario` (written to tmp_path/scenario.toml) into tmp_path/out,
+    with `args` added → the output folder."""
+    cfg = tmp_path / "scenario.toml"
+    cfg.write_text(scenario.to_toml())
+    folder = tmp_path / out
+    subprocess.run(
+        [str(_binary()), "--config", str(cfg), "--out", str(folder), *args, "--quiet"],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    return folder
+
+
 def _read_csv(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -44,17 +59,8 @@ def _num(s):
 
 
 def test_runs_and_traces_equal_the_cli(small, tmp_path):
-    exe = _binary()
     s = small.replace(trace_runs=1)
-    cfg = tmp_path / "scenario.toml"
-    cfg.write_text(s.to_toml())
-    out = tmp_path / "out"
-    subprocess.run(
-        [str(exe), "--config", str(cfg), "--out", str(out), "--quiet"],
-        check=True,
-        capture_output=True,
-        timeout=300,
-    )
+    out = run_cli(s, tmp_path)
     rows = _read_csv(out / "runs.csv")
     ours = pyalign.montecarlo(s)
     runs = ours["runs"]
@@ -86,16 +92,7 @@ def test_runs_and_traces_equal_the_cli(small, tmp_path):
 
 
 def test_a_shard_holds_the_cli_folders_records_of_the_same_jobs(small, tmp_path):
-    exe = _binary()
-    cfg = tmp_path / "scenario.toml"
-    cfg.write_text(small.to_toml())
-    out = tmp_path / "shard2"
-    subprocess.run(
-        [str(exe), "--config", str(cfg), "--shard", "2/3", "--out", str(out), "--quiet"],
-        check=True,
-        capture_output=True,
-        timeout=300,
-    )
+    out = run_cli(small, tmp_path, "shard2", "--shard", "2/3")
     lo, hi = pyalign.shard_range(small.jobs, 2, 3)
     ours = pyalign.run_shard(small, lo, hi).decode().splitlines()
     with contextlib.closing(sqlite3.connect(out / "runs.sqlite")) as db:

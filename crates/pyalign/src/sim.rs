@@ -159,7 +159,7 @@ impl Scenario {
     /// The scenario as a dict: its TOML document (tables → dicts, arrays → lists);
     /// from_dict reads it back to an equal scenario.
     fn to_dict<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        toml_py::table_to_py(py, &toml_py::table_of(&self.inner().to_toml()))
+        toml_py::table_to_py(py, &self.inner().to_table())
     }
 
     /// A scenario from a dict shaped as its TOML document (what to_dict gives), read as
@@ -168,7 +168,7 @@ impl Scenario {
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyAny>) -> Result<Self> {
         let table = toml_py::table_from_py(d, "d")?;
-        validated(toml_py::scenario_of(&toml_py::text_of(&table)?)?)
+        validated(toml_py::scenario_of(&table)?)
     }
 
     /// A validated copy with every number the dotted path addresses set to value: the
@@ -179,9 +179,9 @@ impl Scenario {
     fn set(&self, path: &Bound<'_, PyAny>, value: &Bound<'_, PyAny>) -> Result<Self> {
         let path = args::text(path, "path")?;
         let value = args::float(value, "value")?;
-        let mut table = toml_py::table_of(&self.inner().to_toml());
+        let mut table = self.inner().to_table();
         toml_py::set_path(&mut table, &path, value)?;
-        validated(toml_py::scenario_of(&toml_py::text_of(&table)?)?)
+        validated(toml_py::scenario_of(&table)?)
     }
 
     /// A validated copy with the noise case `name` made of SI noise models (gyro in rad/s,

@@ -13,25 +13,16 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use toml::{Table, Value};
 
-/// The TOML tree of a scenario's text (`Scenario::to_toml`, which always reads back).
-pub fn table_of(toml_text: &str) -> Table {
-    toml::from_str(toml_text).expect("a scenario's TOML reads back")
-}
-
-/// The TOML text of `table`, for `Scenario::from_toml`.
-pub fn text_of(table: &Table) -> Result<String> {
-    toml::to_string(table).map_err(|e| {
+/// The scenario that `table` (from a dict, or an edited tree) stands for, read as
+/// `Scenario::from_toml` reads its text; the messages without their "line …, column …: "
+/// position, which is in text the user never saw (the key's path stays).
+pub fn scenario_of(table: &Table) -> Result<Scenario> {
+    let text = toml::to_string(table).map_err(|e| {
         Error::from(PyValueError::new_err(format!(
             "the dict cannot be written as TOML: {e}"
         )))
-    })
-}
-
-/// The scenario that TOML `text` written from a dict (or an edited tree) stands for, as
-/// `Scenario::from_toml` reads it; its messages without their "line …, column …: "
-/// position, which is in text the user never saw (the key's path stays).
-pub fn scenario_of(text: &str) -> Result<Scenario> {
-    Scenario::from_toml(text).map_err(|e| match e {
+    })?;
+    Scenario::from_toml(&text).map_err(|e| match e {
         AlignError::Config(m) => {
             let at = m.strip_prefix("line ").and_then(|r| r.split_once(": "));
             let positioned = at.is_some_and(|(pos, _)| {

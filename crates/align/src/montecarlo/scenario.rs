@@ -376,8 +376,7 @@ impl Scenario {
                 "must be a table ([study] with kind = \"sweep\", \"solve\" or \"budget\")",
             ))?,
         };
-        let mut merged: toml::Table =
-            toml::from_str(&base.to_toml()).expect("a scenario's TOML reads back");
+        let mut merged = base.to_table();
         deep_merge(&mut merged, over);
         merged.remove("extends");
         let scenario = toml::Value::Table(merged)
@@ -392,6 +391,12 @@ impl Scenario {
     /// scenario).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// The scenario as its TOML tree (what [`to_toml`](Self::to_toml) writes, read back):
+    /// for edits by key path (`extends`, study points, Python's dicts).
+    pub fn to_table(&self) -> toml::Table {
+        toml::from_str(&self.to_toml()).expect("a scenario's TOML reads back")
     }
 
     /// The plant config of noise case `i` (its noise on the sensors).

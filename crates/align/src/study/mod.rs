@@ -135,8 +135,7 @@ impl Study {
 
     /// `base` with each `(path, value)` set.
     fn with_values(base: &Scenario, values: &[(&str, f64)], name: &str) -> Result<Scenario> {
-        let mut t: toml::Table =
-            toml::from_str(&base.to_toml()).expect("a scenario's TOML reads back");
+        let mut t = base.to_table();
         for (p, v) in values {
             path::set(&mut t, p, *v)
                 .map_err(|why| AlignError::invalid(format!("study point {name}: {p}"), v, why))?;

@@ -600,7 +600,7 @@ pub fn plan(t: &Table, base: &Scenario) -> Result<Plan> {
         "study.kind",
         "must be given: sweep, solve or budget",
     )?;
-    let base_toml: Table = toml::from_str(&base.to_toml()).expect("a scenario's TOML reads back");
+    let base_toml = base.to_table();
     match kind {
         "sweep" => sweep(t, base, &base_toml),
         "solve" => solve(t, base, &base_toml),
