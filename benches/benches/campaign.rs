@@ -61,5 +61,37 @@ fn throughput(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, throughput);
+/// The lockstep engine against the runs one at a time, in one process on one thread: the
+/// paper's two algorithms (two-stage, in columns; optimization, lane by lane) and the
+/// default job's five, on the campaign of `throughput` (ratio = the engine's gain).
+fn engine(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut s = scenario::paper();
+    s.runs = 8;
+    s.duration_s = 300.0;
+    s.noise_cases.retain(|c| c.name != "none");
+    let mut paper = s.clone();
+    paper.algorithms.truncate(2);
+    for (name, s) in [("paper_algorithms", paper), ("default_algorithms", s)] {
+        let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
+        let mut g = c.benchmark_group(format!("campaign_engine/{name}"));
+        g.throughput(Throughput::Elements(steps));
+        g.sample_size(10);
+        for lockstep in [false, true] {
+            let id = if lockstep { "lockstep" } else { "one_by_one" };
+            g.bench_function(id, |b| {
+                b.iter(|| {
+                    let campaign = Campaign::new(s.clone()).unwrap().with_lockstep(lockstep);
+                    pool.install(|| black_box(campaign.run_all()))
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, throughput, engine);
 criterion_main!(benches);

@@ -15,8 +15,9 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::gauss::gauss;
+use gyroalign_platform::lanes::columns3;
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
-use gyroalign_platform::{Command, Plant, PlantConfig};
+use gyroalign_platform::{Command, DrawLanes, Draws, LANES, Plant, PlantConfig, PlantLanes};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -105,5 +106,41 @@ fn plant_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, plant_step);
+/// Four runs' stabilized steps with white noise: four plants stepped one after the other
+/// (`scalar`) against the same four in lockstep (`lockstep`, the campaign's engine for the
+/// two-stage loops), four elements per iteration, so that the time per element is one run
+/// step, draws included, and compares with `plant_step/six_gaussians` (target ≤ 1.2×).
+fn plant_lanes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plant_lanes");
+    g.throughput(Throughput::Elements(LANES as u64));
+    let cfg = noisy_config();
+    let mut rngs: [Xoshiro256PlusPlus; LANES] =
+        std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64));
+    let plants: [Plant; LANES] = std::array::from_fn(|l| Plant::new(&cfg, &mut rngs[l]).unwrap());
+    let hold = [Command::Stabilized {
+        rate: cfg.site.earth_rate_n(),
+    }; LANES];
+    let mut scalar = plants.clone();
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for (p, r) in scalar.iter_mut().zip(rngs.iter_mut()) {
+                black_box(&p.step(black_box(&hold[0]), r));
+            }
+        })
+    });
+    let mut sources = plants.clone();
+    let mut lanes = PlantLanes::new(plants).expect("the kernel covers this config");
+    let rate = columns3(|_| cfg.site.earth_rate_n());
+    g.bench_function("lockstep", |b| {
+        b.iter(|| {
+            let [s0, s1, s2, s3] = sources.each_mut();
+            let [r0, r1, r2, r3] = rngs.each_mut();
+            let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
+            black_box(&lanes.step(black_box(&rate), &DrawLanes::of(&d)));
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, plant_step, plant_lanes);
 criterion_main!(benches);

@@ -23,7 +23,7 @@
 //!
 //! Frames, the paper's axes, Euler angles and the derivations: `docs/conventions.md`.
 
-use crate::lanes::Q2;
+use crate::lanes::{F4, Q2, Q4};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -68,7 +68,7 @@ impl PitchRollHeading {
 const EXP_SERIES_MAX_THETA2: f64 = 0.04;
 /// Below this θ² two terms fewer suffice (θ < 10⁻³ rad: `(θ/2)⁶/720 < 3·10⁻²²`), the usual
 /// case of one step of a platform's motion.
-const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
+pub(crate) const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
 /// Below this `u = |q_v|/q_w` the log uses the series of `atan(u)/u` (first neglected term
 /// `u¹⁰/11 < 10⁻¹⁸`).
 const LOG_SERIES_MAX_U2: f64 = 4e-4;
@@ -139,6 +139,29 @@ pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
         let s = s2.sqrt();
         v * (2.0 * s.atan2(w) / s)
     }
+}
+
+/// [`rotation_vector`] of four attitudes held by component ([`Q4`]), by axis; each lane
+/// bit for bit the scalar function's: the series in four lanes when all four take it
+/// (inlined into the caller, AVX2 where the caller is compiled for it), else the scalar
+/// function lane by lane. For the error metric of runs in lockstep.
+#[inline(always)]
+pub fn rotation_vector_lanes(q4: &Q4) -> [F4; 3] {
+    let neg = q4.w.lt(F4::splat(0.0));
+    let w = F4::select(neg, -q4.w, q4.w);
+    let v = [q4.x, q4.y, q4.z].map(|c| F4::select(neg, -c, c));
+    let s2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+    if s2.lt(F4::splat(LOG_SERIES_MAX_U2) * w * w) != [true; 4] {
+        let r: [Vector3<f64>; 4] = std::array::from_fn(|l| rotation_vector(&q4.lane(l)));
+        return std::array::from_fn(|i| F4([r[0][i], r[1][i], r[2][i], r[3][i]]));
+    }
+    let inv_w = F4::splat(1.0) / w;
+    let u2 = s2 * inv_w * inv_w;
+    let c = F4::splat;
+    let atan_u_over_u = c(1.0)
+        - u2 * (c(1.0 / 3.0) - u2 * (c(1.0 / 5.0) - u2 * (c(1.0 / 7.0) - u2 * c(1.0 / 9.0))));
+    let k = c(2.0) * atan_u_over_u * inv_w;
+    v.map(|v| v * k)
 }
 
 /// The misalignment vector φ = (φ_E, φ_N, φ_U) \[rad\] of a platform attitude `C_p^n`:

@@ -1,12 +1,13 @@
 //! Two-lane `f64` arithmetic and quaternions held as two lane pairs, for the plant's hot
-//! path ([`crate::plant::Plant::step`]).
+//! path ([`crate::plant::Plant::step`]); four-lane `f64` arithmetic ([`F4`]) for the lockstep
+//! kernels ([`crate::plant::PlantLanes`]), one run per lane.
 //!
 //! Every operation is the IEEE operation of each lane, so results are bit for bit those
 //! of the same scalar expressions; writing the quaternion products as pairs of lanes (with
 //! their different signs and permutations) keeps the paired arithmetic in one place. (An SSE2-intrinsics version of these lanes was measured
 //! and gave no gain beyond the noise of this machine, so the plain arrays stay.)
 
-use nalgebra::{Quaternion, UnitQuaternion};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::ops::{Add, Mul, Sub};
 
 mod imp {
@@ -274,4 +275,165 @@ impl Left {
         let zw = self.w * hi + self.x * lo_swapped + self.neg_y * lo + self.neg_z * hi_swapped;
         Q2 { xy, zw }
     }
+}
+
+/// Four `f64` lanes, one run each, for the lockstep kernels. Plain arrays: inside a
+/// function compiled for AVX2 (`multiversion`) each operation is one 256-bit instruction,
+/// elsewhere two SSE2 ones; either way the IEEE operation of each lane, so a lane's result
+/// is bit for bit the scalar expression's.
+#[derive(Debug, Clone, Copy)]
+pub struct F4(pub [f64; 4]);
+
+impl F4 {
+    /// `v` in every lane.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Self([v; 4])
+    }
+
+    /// Lane `l` is `f(l)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Self(std::array::from_fn(f))
+    }
+
+    /// `√v` lane by lane (IEEE: correctly rounded, as the scalar root).
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        let a = self.0;
+        Self([a[0].sqrt(), a[1].sqrt(), a[2].sqrt(), a[3].sqrt()])
+    }
+
+    /// `|v|` lane by lane.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        let a = self.0;
+        Self([a[0].abs(), a[1].abs(), a[2].abs(), a[3].abs()])
+    }
+
+    /// Lane by lane `a < b`.
+    #[inline(always)]
+    pub fn lt(self, b: F4) -> [bool; 4] {
+        let (a, b) = (self.0, b.0);
+        [a[0] < b[0], a[1] < b[1], a[2] < b[2], a[3] < b[3]]
+    }
+
+    /// Lane by lane `if m { a } else { b }`.
+    #[inline(always)]
+    pub fn select(m: [bool; 4], a: F4, b: F4) -> F4 {
+        let (a, b) = (a.0, b.0);
+        let pick = |l: usize| if m[l] { a[l] } else { b[l] };
+        Self([pick(0), pick(1), pick(2), pick(3)])
+    }
+}
+
+macro_rules! f4_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl std::ops::$tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, b: F4) -> F4 {
+                // Written out: a closure per lane is a function of its own, compiled
+                // without the caller's AVX2.
+                let (a, b) = (self.0, b.0);
+                F4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+            }
+        }
+    };
+}
+f4_op!(Add, add, +);
+f4_op!(Sub, sub, -);
+f4_op!(Mul, mul, *);
+f4_op!(Div, div, /);
+
+impl std::ops::Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        let a = self.0;
+        F4([-a[0], -a[1], -a[2], -a[3]])
+    }
+}
+
+/// Four quaternions, one per lane, by component.
+#[derive(Debug, Clone, Copy)]
+pub struct Q4 {
+    /// Scalar parts.
+    pub w: F4,
+    /// First vector components.
+    pub x: F4,
+    /// Second vector components.
+    pub y: F4,
+    /// Third vector components.
+    pub z: F4,
+}
+
+impl Q4 {
+    /// The four quaternions `q`, by component.
+    #[inline(always)]
+    pub fn gather(q: [&UnitQuaternion<f64>; 4]) -> Self {
+        Self {
+            w: F4::from_fn(|l| q[l].w),
+            x: F4::from_fn(|l| q[l].i),
+            y: F4::from_fn(|l| q[l].j),
+            z: F4::from_fn(|l| q[l].k),
+        }
+    }
+
+    /// Lane `l`'s quaternion.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> UnitQuaternion<f64> {
+        UnitQuaternion::new_unchecked(Quaternion::new(
+            self.w.0[l],
+            self.x.0[l],
+            self.y.0[l],
+            self.z.0[l],
+        ))
+    }
+
+    /// `k q`.
+    #[inline(always)]
+    pub fn scale(self, k: F4) -> Self {
+        Self {
+            w: self.w * k,
+            x: self.x * k,
+            y: self.y * k,
+            z: self.z * k,
+        }
+    }
+
+    /// `|q|²` as the scalar step sums it: `(x² + z²) + (y² + w²)`.
+    #[inline(always)]
+    pub fn norm_squared(self) -> F4 {
+        (self.x * self.x + self.z * self.z) + (self.y * self.y + self.w * self.w)
+    }
+}
+
+impl Mul for Q4 {
+    type Output = Q4;
+    /// `self ⊗ b` (Hamilton) with the terms and the order of the scalar step's (nalgebra's
+    /// formula, each `− p·q` as `+ (−p)·q`, summed left to right).
+    #[inline(always)]
+    fn mul(self, b: Q4) -> Q4 {
+        let a = self;
+        Q4 {
+            x: a.w * b.x + a.x * b.w + a.y * b.z + (-a.z) * b.y,
+            y: a.w * b.y + (-a.x) * b.z + a.y * b.w + a.z * b.x,
+            z: a.w * b.z + a.x * b.y + (-a.y) * b.x + a.z * b.w,
+            w: a.w * b.w + (-a.x) * b.x + (-a.y) * b.y + (-a.z) * b.z,
+        }
+    }
+}
+
+/// Lane `l` of a by-axis vector.
+#[inline(always)]
+pub fn lane3(v: &[F4; 3], l: usize) -> Vector3<f64> {
+    Vector3::new(v[0].0[l], v[1].0[l], v[2].0[l])
+}
+
+/// `[f(0), f(1), f(2), f(3)]` by axis.
+#[inline(always)]
+pub fn columns3(f: impl Fn(usize) -> Vector3<f64>) -> [F4; 3] {
+    let v: [Vector3<f64>; 4] = std::array::from_fn(f);
+    std::array::from_fn(|i| F4([v[0][i], v[1][i], v[2][i], v[3][i]]))
 }

@@ -18,7 +18,9 @@
 //!   attitude, gimbal lock, angle sensors;
 //! * [`servo`]: the per-axis gimbal servo of servo mode; [`sway`]: base sway;
 //! * [`plant`]: the plant, its config and its step;
-//! * [`units`]: human units → SI, each factor once.
+//! * [`units`]: human units → SI, each factor once;
+//! * [`lanes`]: lane arithmetic: two lanes for the scalar step, four ([`lanes::F4`]) for
+//!   runs in lockstep ([`PlantLanes`]).
 //!
 //! Configs are plain structs in human units with the unit in the key name, serde with
 //! `deny_unknown_fields` and defaults, validated with errors that name the field, its value
@@ -30,7 +32,7 @@ pub mod earth;
 mod error;
 pub mod frames;
 pub mod gimbal;
-mod lanes;
+pub mod lanes;
 pub mod plant;
 pub mod sensor;
 pub mod servo;
@@ -47,5 +49,6 @@ pub mod check {
     };
 }
 pub use plant::{
-    BaseConfig, Command, Draws, Measurement, Mode, Plant, PlantConfig, Truth, ValidPlantConfig,
+    BaseConfig, Command, DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, Plant, PlantConfig,
+    PlantLanes, Truth, ValidPlantConfig,
 };

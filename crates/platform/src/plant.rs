@@ -41,6 +41,9 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
+mod lockstep;
+pub use lockstep::{DrawLanes, LANES, LaneStep, PlantLanes};
+
 /// The vehicle on the pad: its attitude in n and its sway.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -792,7 +795,7 @@ fn check_command(cmd: &Command) -> Result<()> {
 /// non-finite element, if any.
 #[cold]
 #[inline(never)]
-fn command_error(cmd: &Command) -> Result<()> {
+pub(crate) fn command_error(cmd: &Command) -> Result<()> {
     let (name, v) = match cmd {
         Command::Stabilized { rate } => ("command.rate", rate),
         Command::Servo { gimbal } => ("command.gimbal", gimbal),

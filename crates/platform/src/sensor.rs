@@ -710,6 +710,20 @@ impl Triad {
         }
     }
 
+    /// `(K_ii, (K⁻¹)_ii, Δ + δ_on)` when `K` is diagonal and the output is not quantised:
+    /// then [`Self::output`] and [`Self::input`] are element-wise, as the lockstep kernel
+    /// computes them ([`crate::plant::PlantLanes`]).
+    pub(crate) fn elementwise(&self) -> Option<([f64; 3], [f64; 3], [f64; 3])> {
+        (self.diagonal && self.lsb == 0.0).then(|| {
+            let (k, k_inv) = (self.k.diagonal(), self.k_inv.diagonal());
+            (
+                [k.x, k.y, k.z],
+                [k_inv.x, k_inv.y, k_inv.z],
+                [self.bias.x, self.bias.y, self.bias.z],
+            )
+        })
+    }
+
     /// Draws the noise and returns the output for the true input `x`.
     #[inline]
     pub fn measure<R: Rng + ?Sized>(&mut self, x: &Vector3<f64>, rng: &mut R) -> Vector3<f64> {

@@ -154,4 +154,9 @@ pub trait Algorithm: CloneAlgorithm {
     fn reported_sigma(&self) -> Option<Vector3<f64>> {
         None
     }
+    /// The algorithm as the two-stage loops, which the lockstep engine steps four runs at
+    /// a time in columns ([`two_stage::TwoStageLanes`]); `None` for the others.
+    fn two_stage(&mut self) -> Option<&mut two_stage::TwoStage> {
+        None
+    }
 }

@@ -24,7 +24,9 @@
 
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, EARTH_RADIUS, Marker, Measurement, Site};
+use gyroalign_platform::LANES;
 use gyroalign_platform::check::positive;
+use gyroalign_platform::lanes::F4;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -134,6 +136,29 @@ impl TwoStageConfig {
     }
 }
 
+/// The stage rule ([module doc](self)): coarse leveling ends when the low-passed tilt
+/// `tilt` \[rad\] is below `coarse_exit_tilt_arcmin`, fine leveling when the low-passed
+/// heading estimate `psi_low` \[rad\] is below `gyrocompass_start_heading_deg` or
+/// `gyrocompass_latest_s` after it began (at time `t` \[s\], with the stages' start times).
+#[inline(always)]
+fn stage_ends(
+    cfg: &TwoStageConfig,
+    stage: u8,
+    tilt: f64,
+    psi_low: f64,
+    t: f64,
+    stage_start: &[Option<f64>; 3],
+) -> bool {
+    match stage {
+        0 => tilt < cfg.coarse_exit_tilt_arcmin.to_radians() / 60.0,
+        1 => {
+            psi_low.abs() < cfg.gyrocompass_start_heading_deg.to_radians()
+                || t - stage_start[1].unwrap_or(0.0) >= cfg.gyrocompass_latest_s
+        }
+        _ => false,
+    }
+}
+
 /// Stage names of [`TwoStage`].
 pub const STAGES: &[&str] = &["coarse leveling", "fine leveling", "gyrocompassing"];
 
@@ -205,6 +230,37 @@ impl TwoStage {
         -self.k_n.1 * self.v[1] / (EARTH_RADIUS * self.omega_n)
     }
 
+    /// Whether the stage ends at this step, with the low-passed tilt `tilt` \[rad\].
+    #[inline(always)]
+    fn may_switch(&self, tilt: f64) -> bool {
+        stage_ends(
+            &self.cfg,
+            self.stage,
+            tilt,
+            self.psi_low,
+            self.t,
+            &self.stage_start,
+        )
+    }
+
+    /// The next stage: fine leveling (the velocities rescaled to the new gains, so that
+    /// the commanded rates are continuous) or gyrocompassing.
+    #[cold]
+    fn switch(&mut self) {
+        if self.stage == 0 {
+            let (f, gc) = (&self.cfg.fine, &self.cfg.gyrocompass);
+            self.v[0] *= self.k_e.1 / f.k2;
+            self.v[1] *= self.k_n.1 / gc.k2;
+            self.k_e = (f.k1_per_s, f.k2);
+            self.k_n = (gc.k1_per_s, gc.k2);
+            self.psi_low = self.heading_estimate();
+            self.enter(1);
+        } else {
+            self.k_heading = self.cfg.gyrocompass.k_heading_per_s;
+            self.enter(2);
+        }
+    }
+
     fn command(&self) -> Command {
         let r = EARTH_RADIUS;
         let w_n = self.k_e.1 * self.v[0] / r;
@@ -241,25 +297,14 @@ impl Algorithm for TwoStage {
         if self.stage == 1 {
             self.psi_low += self.psi_alpha * (self.heading_estimate() - self.psi_low);
         }
-        match self.stage {
-            0 if tilt < self.cfg.coarse_exit_tilt_arcmin.to_radians() / 60.0 => {
-                let (f, gc) = (&self.cfg.fine, &self.cfg.gyrocompass);
-                self.v[0] *= self.k_e.1 / f.k2;
-                self.v[1] *= self.k_n.1 / gc.k2;
-                self.k_e = (f.k1_per_s, f.k2);
-                self.k_n = (gc.k1_per_s, gc.k2);
-                self.psi_low = self.heading_estimate();
-                self.enter(1);
-            }
-            1 if self.psi_low.abs() < self.cfg.gyrocompass_start_heading_deg.to_radians()
-                || self.t - self.stage_start[1].unwrap_or(0.0) >= self.cfg.gyrocompass_latest_s =>
-            {
-                self.k_heading = self.cfg.gyrocompass.k_heading_per_s;
-                self.enter(2);
-            }
-            _ => {}
+        if self.may_switch(tilt) {
+            self.switch();
         }
         self.command()
+    }
+
+    fn two_stage(&mut self) -> Option<&mut TwoStage> {
+        Some(self)
     }
 
     fn marker(&self) -> Marker {
@@ -267,5 +312,148 @@ impl Algorithm for TwoStage {
             stage: self.stage,
             iteration: 0,
         }
+    }
+}
+
+/// Four [`TwoStage`] runs of one config in columns, for runs in lockstep: [`Self::step`] is
+/// each lane's [`Algorithm::step`], bit for bit (the loops' arithmetic in four lanes, in
+/// the scalar order; a stage switch, rare, is the scalar code on that lane).
+#[derive(Debug, Clone)]
+pub struct TwoStageLanes {
+    /// Lane 0's algorithm: the config and constants all lanes share, and a lane's scalar
+    /// form while it switches stage.
+    one: TwoStage,
+    v: [F4; 2],
+    k_e: [F4; 2],
+    k_n: [F4; 2],
+    k_heading: F4,
+    f_low: Option<[F4; 2]>,
+    psi_low: F4,
+    stage: [u8; LANES],
+    stage_start: [[Option<f64>; 3]; LANES],
+    t: f64,
+}
+
+impl TwoStageLanes {
+    /// The four algorithms in columns; `None` unless they share config, site and time
+    /// (four runs of one job group, none stepped yet or all stepped alike).
+    pub fn new(lanes: [&TwoStage; LANES]) -> Option<Self> {
+        let a = lanes[0];
+        let same = lanes.iter().all(|b| {
+            b.cfg == a.cfg
+                && [b.dt, b.g, b.omega_n, b.tilt_alpha, b.psi_alpha, b.t].map(f64::to_bits)
+                    == [a.dt, a.g, a.omega_n, a.tilt_alpha, a.psi_alpha, a.t].map(f64::to_bits)
+                && b.earth_rate.map(f64::to_bits) == a.earth_rate.map(f64::to_bits)
+                && b.f_low.is_some() == a.f_low.is_some()
+        });
+        if !same {
+            return None;
+        }
+        let of = |f: &dyn Fn(&TwoStage) -> f64| F4::from_fn(|l| f(lanes[l]));
+        Some(Self {
+            one: a.clone(),
+            v: [of(&|s| s.v[0]), of(&|s| s.v[1])],
+            k_e: [of(&|s| s.k_e.0), of(&|s| s.k_e.1)],
+            k_n: [of(&|s| s.k_n.0), of(&|s| s.k_n.1)],
+            k_heading: of(&|s| s.k_heading),
+            f_low: a
+                .f_low
+                .map(|_| [0, 1].map(|i| of(&|s| s.f_low.map_or(0.0, |f| f[i])))),
+            psi_low: of(&|s| s.psi_low),
+            stage: lanes.map(|s| s.stage),
+            stage_start: lanes.map(|s| s.stage_start),
+            t: a.t,
+        })
+    }
+
+    /// Lane `l` as a [`TwoStage`].
+    pub fn lane(&self, l: usize) -> TwoStage {
+        TwoStage {
+            v: [self.v[0].0[l], self.v[1].0[l]],
+            k_e: (self.k_e[0].0[l], self.k_e[1].0[l]),
+            k_n: (self.k_n[0].0[l], self.k_n[1].0[l]),
+            k_heading: self.k_heading.0[l],
+            f_low: self.f_low.map(|f| [f[0].0[l], f[1].0[l]]),
+            psi_low: self.psi_low.0[l],
+            stage: self.stage[l],
+            stage_start: self.stage_start[l],
+            t: self.t,
+            ..self.one.clone()
+        }
+    }
+
+    /// Writes `s` into lane `l`.
+    fn set_lane(&mut self, l: usize, s: &TwoStage) {
+        self.v[0].0[l] = s.v[0];
+        self.v[1].0[l] = s.v[1];
+        (self.k_e[0].0[l], self.k_e[1].0[l]) = s.k_e;
+        (self.k_n[0].0[l], self.k_n[1].0[l]) = s.k_n;
+        self.k_heading.0[l] = s.k_heading;
+        self.psi_low.0[l] = s.psi_low;
+        self.stage[l] = s.stage;
+        self.stage_start[l] = s.stage_start;
+    }
+
+    /// `ψ̂` of every lane ([`TwoStage::heading_estimate`]).
+    #[inline(always)]
+    fn heading_estimate(&self) -> F4 {
+        (-self.k_n[1] * self.v[1]) / F4::splat(EARTH_RADIUS * self.one.omega_n)
+    }
+
+    /// The torquing rates of every lane [rad/s] by axis (`TwoStage::command`).
+    #[inline(always)]
+    pub fn command(&self) -> [F4; 3] {
+        let r = F4::splat(EARTH_RADIUS);
+        let w_n = self.k_e[1] * self.v[0] / r;
+        let w_e = -self.k_n[1] * self.v[1] / r;
+        let w_u = -self.k_heading * self.heading_estimate();
+        let e = &self.one.earth_rate;
+        [
+            F4::splat(e.x) + w_e,
+            F4::splat(e.y) + w_n,
+            F4::splat(e.z) + w_u,
+        ]
+    }
+
+    /// [`Algorithm::step`] of every lane, its measurement at time `t` with the
+    /// accelerometer outputs `accel` by axis; the next commands ([`Self::command`]).
+    #[inline(always)]
+    pub fn step(&mut self, t: f64, accel: &[F4; 3]) -> [F4; 3] {
+        self.t = t;
+        let (fx, fy) = (accel[0], accel[1]);
+        let a = F4::splat(self.one.tilt_alpha);
+        let f = self
+            .f_low
+            .map_or([fx, fy], |[x, y]| [x + a * (fx - x), y + a * (fy - y)]);
+        self.f_low = Some(f);
+        let tilt = (f[0] * f[0] + f[1] * f[1]).sqrt() / F4::splat(self.one.g);
+        let dt = F4::splat(self.one.dt);
+        self.v[0] = self.v[0] + (fx - self.k_e[0] * self.v[0]) * dt;
+        self.v[1] = self.v[1] + (fy - self.k_n[0] * self.v[1]) * dt;
+        if self.stage.contains(&1) {
+            let low = self.psi_low
+                + F4::splat(self.one.psi_alpha) * (self.heading_estimate() - self.psi_low);
+            for l in 0..LANES {
+                if self.stage[l] == 1 {
+                    self.psi_low.0[l] = low.0[l];
+                }
+            }
+        }
+        for l in 0..LANES {
+            let (stage, psi) = (self.stage[l], self.psi_low.0[l]);
+            if stage_ends(
+                &self.one.cfg,
+                stage,
+                tilt.0[l],
+                psi,
+                t,
+                &self.stage_start[l],
+            ) {
+                let mut one = self.lane(l);
+                one.switch();
+                self.set_lane(l, &one);
+            }
+        }
+        self.command()
     }
 }

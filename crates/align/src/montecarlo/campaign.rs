@@ -23,12 +23,12 @@
 
 use super::job::{Job, JobOrder};
 use super::record::RunRecord;
-use super::run::{Member, RunOutcome, run_together, run_until};
+use super::run::{LaneMember, Member, RunOutcome, run_lockstep, run_together, run_until};
 use super::scenario::Scenario;
 use super::trace::Trace;
 use crate::{Algorithm, AlignError, BoxedAlgorithm, Datasheet};
 use crate::{Result, Site};
-use gyroalign_platform::{Plant, ValidPlantConfig};
+use gyroalign_platform::{LANES, Plant, ValidPlantConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -116,6 +116,8 @@ pub struct Campaign {
     /// Per case: `Some` when its runs are all the same run (no random source), holding
     /// the records of its run 0, all algorithms, once computed.
     same_runs: Vec<Option<OnceLock<Vec<RunRecord>>>>,
+    /// Whether runs are stepped four at a time ([`Self::with_lockstep`]).
+    lockstep: bool,
 }
 
 impl std::fmt::Debug for Campaign {
@@ -184,6 +186,7 @@ impl Campaign {
             plants,
             algorithms,
             same_runs: Vec::new(),
+            lockstep: true,
         };
         // A plant that cannot be built (gimbal lock at the start, a noise band the sample
         // rate cannot carry) fails each of its runs, as a run that locks later does.
@@ -225,6 +228,14 @@ impl Campaign {
     /// Steps per run.
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// The campaign with its runs stepped four at a time in lockstep (`true`, the default)
+    /// or one at a time (`false`): the same records bit for bit either way
+    /// (`docs/lockstep.md`); the switch is there to measure and test the engine.
+    pub fn with_lockstep(mut self, on: bool) -> Self {
+        self.lockstep = on;
+        self
     }
 
     /// The RNG of run `run` of case `case`: ChaCha8 keyed by the campaign seed on stream
@@ -369,6 +380,102 @@ impl Campaign {
         recs
     }
 
+    /// [`Self::run_realisation`] of the runs `runs` of case `case` at once, in lockstep
+    /// ([`run_lockstep`]); the records in job order (run, then algorithm), bit for bit
+    /// those of the runs one by one. Should a lane's plant fail to build, the runs are
+    /// run one by one (each then records its own failure).
+    fn run_lanes(&self, case: usize, runs: [usize; LANES], algorithms: &[usize]) -> Vec<RunRecord> {
+        let one_by_one = || {
+            runs.iter()
+                .flat_map(|&r| self.run_realisation(case, r, algorithms))
+                .collect()
+        };
+        let mut rngs = runs.map(|r| self.rng(case, r));
+        let built: Option<Vec<Plant>> = rngs
+            .iter_mut()
+            .map(|rng| Plant::from_valid(&self.plants[case], rng).ok())
+            .collect();
+        let Some(Ok(mut sources)) = built.map(<[Plant; LANES]>::try_from) else {
+            return one_by_one();
+        };
+        let mut recs: Vec<[RunRecord; LANES]> = algorithms
+            .iter()
+            .map(|&a| runs.map(|r| self.blank(case, a, r)))
+            .collect();
+        let mut algs: Vec<[BoxedAlgorithm; LANES]> = algorithms
+            .iter()
+            .map(|&a| std::array::from_fn(|_| self.algorithms[case][a].clone()))
+            .collect();
+        let members: Vec<LaneMember<'_>> = algs
+            .iter_mut()
+            .zip(recs.iter_mut())
+            .map(|(alg, rec)| {
+                let mut lanes = alg.iter_mut().zip(rec.iter_mut()).zip(&sources);
+                std::array::from_fn(|_| {
+                    let ((alg, rec), source) = lanes.next().expect("LANES of each");
+                    (
+                        source.clone(),
+                        alg.as_mut() as &mut dyn Algorithm,
+                        rec.trace.as_mut(),
+                    )
+                })
+            })
+            .collect();
+        let outcomes = run_lockstep(
+            &mut sources,
+            members,
+            self.steps,
+            self.scenario.tolerance_arcmin,
+            &mut rngs,
+        );
+        for (rec, outcome) in recs.iter_mut().zip(outcomes) {
+            for (rec, outcome) in rec.iter_mut().zip(outcome) {
+                rec.finish(outcome);
+            }
+        }
+        let mut by_run: Vec<std::array::IntoIter<RunRecord, LANES>> =
+            recs.into_iter().map(|r| r.into_iter()).collect();
+        (0..LANES)
+            .flat_map(|_| {
+                by_run
+                    .iter_mut()
+                    .filter_map(Iterator::next)
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// The runs `realisations` (in job order) as the tasks that compute them: [`LANES`]
+    /// consecutive runs of a case with the same algorithms to do stepped in lockstep, each
+    /// other run alone (a case computed once, the runs left over).
+    fn tasks(&self, realisations: &[(usize, usize, Vec<usize>)]) -> Vec<Task> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < realisations.len() {
+            let (case, run, algs) = &realisations[i];
+            let group = realisations.get(i..i + LANES).filter(|g| {
+                self.lockstep
+                    && self.same_runs[*case].is_none()
+                    && g.iter().all(|(c, _, a)| c == case && a == algs)
+            });
+            match group {
+                Some(g) => {
+                    out.push(Task::Lanes(
+                        *case,
+                        std::array::from_fn(|l| g[l].1),
+                        algs.clone(),
+                    ));
+                    i += LANES;
+                }
+                None => {
+                    out.push(Task::One(*case, *run, algs.clone()));
+                    i += 1;
+                }
+            }
+        }
+        out
+    }
+
     /// The jobs `jobs` (in job order) as the runs they belong to: `(case, run, algorithms)`
     /// for each run of consecutive jobs sharing a case and a run.
     fn realisations(&self, jobs: &[u64]) -> Vec<(usize, usize, Vec<usize>)> {
@@ -403,10 +510,14 @@ impl Campaign {
         let realisations = self.realisations(&todo);
         let per_chunk = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
         for part in realisations.chunks(per_chunk) {
-            let recs: Vec<RunRecord> = part
+            let recs: Vec<RunRecord> = self
+                .tasks(part)
                 .par_iter()
-                .map(|(case, run, algs)| {
-                    let r = self.run_together(*case, *run, algs);
+                .map(|task| {
+                    let r = match task {
+                        Task::One(case, run, algs) => self.run_together(*case, *run, algs),
+                        Task::Lanes(case, runs, algs) => self.run_lanes(*case, *runs, algs),
+                    };
                     progress(r.len() as u64);
                     r
                 })
@@ -435,6 +546,13 @@ impl Campaign {
     pub fn run_all(&self) -> Vec<RunRecord> {
         self.run_jobs(0..self.jobs())
     }
+}
+
+/// The unit of parallel work of [`Campaign::run_range`]: `(case, run, algorithms)` of one
+/// run, or of [`LANES`] runs in lockstep.
+enum Task {
+    One(usize, usize, Vec<usize>),
+    Lanes(usize, [usize; LANES], Vec<usize>),
 }
 
 #[cfg(test)]

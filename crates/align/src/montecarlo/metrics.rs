@@ -14,6 +14,8 @@
 //!
 //! The truth (φ) enters here only: algorithms never see it.
 
+use gyroalign_platform::LANES;
+use gyroalign_platform::lanes::F4;
 use serde::{Deserialize, Serialize};
 
 /// Index of the three channels.
@@ -152,6 +154,90 @@ impl MetricsTracker {
                 self.ch[1].finish(),
                 self.ch[2].finish(),
             ],
+        }
+    }
+}
+
+/// Four [`MetricsTracker`]s of one tolerance and window in columns, for runs in lockstep:
+/// [`Self::push`] is each lane's [`MetricsTracker::push`], bit for bit (the same
+/// operations lane by lane; the sample count is held as an exact `f64`).
+#[derive(Debug, Clone)]
+pub(crate) struct MetricsLanes {
+    tol: F4,
+    steady_from: f64,
+    ch: [ChannelLanes; 3],
+}
+
+/// One channel of [`MetricsLanes`].
+#[derive(Debug, Clone, Copy)]
+struct ChannelLanes {
+    settled: [bool; LANES],
+    settled_at: F4,
+    n: F4,
+    mean: F4,
+    m2: F4,
+    last: F4,
+}
+
+impl MetricsLanes {
+    /// The four trackers (of one tolerance and window) in columns.
+    pub(crate) fn new(t: [&MetricsTracker; LANES]) -> Self {
+        let ch = std::array::from_fn(|c| {
+            let of = |f: &dyn Fn(&ChannelTracker) -> f64| F4::from_fn(|l| f(&t[l].ch[c]));
+            ChannelLanes {
+                settled: std::array::from_fn(|l| t[l].ch[c].settled_at.is_some()),
+                settled_at: of(&|k| k.settled_at.unwrap_or(0.0)),
+                n: of(&|k| k.n as f64),
+                mean: of(&|k| k.mean),
+                m2: of(&|k| k.m2),
+                last: of(&|k| k.last),
+            }
+        });
+        Self {
+            tol: F4::splat(t[0].tol_arcmin),
+            steady_from: t[0].steady_from,
+            ch,
+        }
+    }
+
+    /// Lane `l`'s tracker.
+    pub(crate) fn lane(&self, l: usize) -> MetricsTracker {
+        MetricsTracker {
+            tol_arcmin: self.tol.0[l],
+            steady_from: self.steady_from,
+            ch: self.ch.map(|c| ChannelTracker {
+                settled_at: c.settled[l].then_some(c.settled_at.0[l]),
+                n: c.n.0[l] as u64,
+                mean: c.mean.0[l],
+                m2: c.m2.0[l],
+                last: c.last.0[l],
+            }),
+        }
+    }
+
+    /// [`MetricsTracker::push`] of `lane3(err_arcmin, l)` at `t` in every lane `l` with
+    /// `live[l]` (the others are left as they are).
+    #[inline(always)]
+    pub(crate) fn push(&mut self, t: f64, err_arcmin: &[F4; 3], live: [bool; LANES]) {
+        let steady = t >= self.steady_from;
+        let zero = F4::splat(0.0);
+        for (c, &e) in self.ch.iter_mut().zip(err_arcmin) {
+            let out = self.tol.lt(e.abs());
+            // The Welford step of every lane, kept where it applies (selects, no branches).
+            let n = c.n + F4::splat(1.0);
+            let d = e - c.mean;
+            let mean = c.mean + d / n;
+            let m2 = c.m2 + d * (e - mean);
+            let reset: [bool; LANES] = std::array::from_fn(|l| live[l] && out[l]);
+            let inside: [bool; LANES] = std::array::from_fn(|l| live[l] && !out[l]);
+            let settles: [bool; LANES] = std::array::from_fn(|l| inside[l] && !c.settled[l]);
+            let update: [bool; LANES] = std::array::from_fn(|l| inside[l] && steady);
+            c.last = F4::select(live, e, c.last);
+            c.settled_at = F4::select(settles, F4::splat(t), c.settled_at);
+            c.settled = std::array::from_fn(|l| inside[l] || (c.settled[l] && !reset[l]));
+            c.n = F4::select(reset, zero, F4::select(update, n, c.n));
+            c.mean = F4::select(reset, zero, F4::select(update, mean, c.mean));
+            c.m2 = F4::select(reset, zero, F4::select(update, m2, c.m2));
         }
     }
 }

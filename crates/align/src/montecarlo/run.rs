@@ -2,9 +2,13 @@
 
 use super::metrics::{MetricsTracker, RunMetrics};
 use super::trace::Trace;
+use crate::algorithms::two_stage::{TwoStage, TwoStageLanes};
+use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
-use gyroalign_platform::frames::{rotation_vector, same_bits};
-use gyroalign_platform::{Draws, Plant};
+use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
+use gyroalign_platform::lanes::{F4, columns3, lane3};
+use gyroalign_platform::{DrawLanes, Draws, LANES, Plant, PlantLanes};
+use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 
@@ -101,9 +105,9 @@ fn fresh(cmd: Command) -> Command {
     }
 }
 
-/// One run in progress: its plant, algorithm, metrics and the command for the next step.
+/// One run in progress, its plant aside: algorithm, metrics, error cache, the command for
+/// the next step, trace.
 struct Stepper<'a> {
-    plant: &'a mut Plant,
     alg: &'a mut dyn Algorithm,
     metrics: MetricsTracker,
     errors: ErrorCache,
@@ -113,9 +117,9 @@ struct Stepper<'a> {
 }
 
 impl<'a> Stepper<'a> {
-    /// The run at t = 0: the algorithm's first command, the first error sample.
+    /// The run at t = 0 on `plant`: the algorithm's first command, the first error sample.
     fn new(
-        plant: &'a mut Plant,
+        plant: &Plant,
         alg: &'a mut dyn Algorithm,
         steps: usize,
         tol_arcmin: f64,
@@ -132,7 +136,6 @@ impl<'a> Stepper<'a> {
             tr.push(0.0, e0, None, &cmd, alg);
         }
         Self {
-            plant,
             alg,
             metrics,
             errors,
@@ -146,9 +149,9 @@ impl<'a> Stepper<'a> {
     /// returns its measurement, the metrics take the true error, the algorithm answers
     /// with the next command.
     #[inline(always)]
-    fn step(&mut self, d: &Draws) -> Result<()> {
-        let m = self.plant.step_with(&self.cmd, d)?;
-        let e = self.errors.error(self.plant, self.alg.reference_azimuth());
+    fn step(&mut self, plant: &mut Plant, d: &Draws) -> Result<()> {
+        let m = plant.step_with(&self.cmd, d)?;
+        let e = self.errors.error(plant, self.alg.reference_azimuth());
         if !e.iter().all(|v| v.is_finite()) {
             return Err(AlignError::Diverged { t_s: m.t });
         }
@@ -241,8 +244,8 @@ pub fn run_until<R: Rng + ?Sized>(
         }
         let n = (steps - done).min(KEEP_GOING_EVERY);
         for _ in 0..n {
-            let d = s.plant.draw(rng);
-            s.step(&d)?;
+            let d = plant.draw(rng);
+            s.step(plant, &d)?;
         }
         done += n;
     }
@@ -265,22 +268,198 @@ pub fn run_together<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Vec<Result<RunOutcome>> {
     // Each member with its failure, if it failed (then it is no longer stepped).
-    let mut runs: Vec<(Stepper<'_>, Option<AlignError>)> = members
+    let mut runs: Vec<(&mut Plant, Stepper<'_>, Option<AlignError>)> = members
         .into_iter()
-        .map(|(plant, alg, trace)| (Stepper::new(plant, alg, steps, tol_arcmin, trace), None))
+        .map(|(plant, alg, trace)| {
+            let s = Stepper::new(plant, alg, steps, tol_arcmin, trace);
+            (plant, s, None)
+        })
         .collect();
     for _ in 0..steps {
         let d = source.draw(rng);
-        for (s, failure) in runs.iter_mut() {
+        for (plant, s, failure) in runs.iter_mut() {
             if failure.is_none()
-                && let Err(e) = s.step(&d)
+                && let Err(e) = s.step(plant, &d)
             {
                 *failure = Some(e);
             }
         }
     }
     runs.into_iter()
-        .map(|(s, failure)| failure.map_or_else(|| Ok(s.finish()), Err))
+        .map(|(_, s, failure)| failure.map_or_else(|| Ok(s.finish()), Err))
+        .collect()
+}
+
+/// One member of [`run_lockstep`]: one algorithm on [`LANES`] runs, for each lane its plant
+/// (built as that lane's source was), the algorithm that drives it and its trace.
+pub type LaneMember<'a> = [(Plant, &'a mut dyn Algorithm, Option<&'a mut Trace>); LANES];
+
+/// A member of [`run_lockstep`] in progress.
+enum Group<'a> {
+    /// The two-stage loops on four untraced runs of a config the plant's kernel covers.
+    Columns(Box<Columns<'a>>),
+    /// Any other: each lane its own plant and [`Stepper`], as in [`run_together`].
+    Scalar(Box<([Plant; LANES], [Stepper<'a>; LANES])>),
+}
+
+/// Plant, algorithm and metrics of four runs in columns; `runs` keep what the outcomes
+/// are made of (the algorithms, and the trackers the metrics go back to).
+struct Columns<'a> {
+    plants: PlantLanes,
+    alg: TwoStageLanes,
+    metrics: MetricsLanes,
+    rate: [F4; 3],
+    runs: [Stepper<'a>; LANES],
+}
+
+impl<'a> Group<'a> {
+    fn new(member: LaneMember<'a>, steps: usize, tol_arcmin: f64) -> Self {
+        let [a, b, c, d] = member;
+        let plants = [a.0, b.0, c.0, d.0];
+        let mut runs = [(a.1, a.2), (b.1, b.2), (c.1, c.2), (d.1, d.2)]
+            .into_iter()
+            .zip(&plants)
+            .map(|((alg, trace), plant)| Stepper::new(plant, alg, steps, tol_arcmin, trace));
+        let mut runs: [Stepper<'a>; LANES] = std::array::from_fn(|_| runs.next().expect("four"));
+        if let Some((plants, alg, rate)) = Self::columns(&plants, &mut runs) {
+            let metrics = MetricsLanes::new(runs.each_ref().map(|s| &s.metrics));
+            return Self::Columns(Box::new(Columns {
+                plants,
+                alg,
+                metrics,
+                rate,
+                runs,
+            }));
+        }
+        Self::Scalar(Box::new((plants, runs)))
+    }
+
+    /// The columns of a member the column engine covers.
+    fn columns(
+        plants: &[Plant; LANES],
+        runs: &mut [Stepper<'a>; LANES],
+    ) -> Option<(PlantLanes, TwoStageLanes, [F4; 3])> {
+        if runs.iter().any(|s| s.trace.is_some()) {
+            return None;
+        }
+        let mut rates = [Vector3::zeros(); LANES];
+        for (r, s) in rates.iter_mut().zip(runs.iter()) {
+            let Command::Stabilized { rate } = s.cmd else {
+                return None;
+            };
+            *r = rate;
+        }
+        let algs = runs.each_mut().map(|s| s.alg.two_stage());
+        let algs: [&TwoStage; LANES] = [
+            algs[0].as_deref()?,
+            algs[1].as_deref()?,
+            algs[2].as_deref()?,
+            algs[3].as_deref()?,
+        ];
+        let alg = TwoStageLanes::new(algs)?;
+        let plants = PlantLanes::new(plants.clone())?;
+        Some((plants, alg, columns3(|l| rates[l])))
+    }
+}
+
+/// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
+/// run whose plant is `sources[l]` and whose RNG is `rngs[l]`): each lane's outcome is bit
+/// for bit what [`run`] gives that run alone. A member of two-stage runs is stepped in
+/// columns (plant, algorithm, error and metrics four lanes at a time: [`PlantLanes`],
+/// [`TwoStageLanes`], [`rotation_vector_lanes`]); the others lane by lane. A lane that
+/// fails stops; the others go on. Outcomes by member, then lane.
+#[multiversion(targets("x86_64+avx2"))]
+pub fn run_lockstep<R: Rng>(
+    sources: &mut [Plant; LANES],
+    members: Vec<LaneMember<'_>>,
+    steps: usize,
+    tol_arcmin: f64,
+    rngs: &mut [R; LANES],
+) -> Vec<[Result<RunOutcome>; LANES]> {
+    let mut groups: Vec<(Group<'_>, [Option<AlignError>; LANES])> = members
+        .into_iter()
+        .map(|m| (Group::new(m, steps, tol_arcmin), Default::default()))
+        .collect();
+    let arcmin = F4::splat(ARCMIN_PER_RAD);
+    for _ in 0..steps {
+        let [s0, s1, s2, s3] = sources.each_mut();
+        let [r0, r1, r2, r3] = rngs.each_mut();
+        let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
+        let dl = DrawLanes::of(&d);
+        for (group, failures) in groups.iter_mut() {
+            let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+            match group {
+                Group::Scalar(b) => {
+                    let (plants, runs) = b.as_mut();
+                    for l in 0..LANES {
+                        if live[l]
+                            && let Err(e) = runs[l].step(&mut plants[l], &d[l])
+                        {
+                            failures[l] = Some(e);
+                        }
+                    }
+                }
+                Group::Columns(c) => {
+                    let Columns {
+                        plants,
+                        alg,
+                        metrics,
+                        rate,
+                        ..
+                    } = c.as_mut();
+                    if !live.contains(&true) {
+                        continue;
+                    }
+                    let step = plants.step(rate, &dl);
+                    let phi = rotation_vector_lanes(plants.attitude());
+                    let e = phi.map(|c| c * arcmin);
+                    for l in 0..LANES {
+                        if !live[l] {
+                            continue;
+                        }
+                        if !step.ok[l] {
+                            failures[l] = plants.failure(l).map(AlignError::from);
+                            live[l] = false;
+                        } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
+                            failures[l] = Some(AlignError::Diverged { t_s: step.t });
+                            live[l] = false;
+                        }
+                    }
+                    metrics.push(step.t, &e, live);
+                    *rate = alg.step(step.t, &step.accel);
+                }
+            }
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(group, failures)| {
+            let runs = match group {
+                Group::Scalar(b) => b.1,
+                Group::Columns(c) => {
+                    let Columns {
+                        alg,
+                        metrics,
+                        mut runs,
+                        ..
+                    } = *c;
+                    for (l, s) in runs.iter_mut().enumerate() {
+                        s.metrics = metrics.lane(l);
+                        if let Some(one) = s.alg.two_stage() {
+                            *one = alg.lane(l);
+                        }
+                    }
+                    runs
+                }
+            };
+            let mut failures = failures.into_iter();
+            runs.map(|s| {
+                failures
+                    .next()
+                    .flatten()
+                    .map_or_else(|| Ok(s.finish()), Err)
+            })
+        })
         .collect()
 }
 
@@ -290,6 +469,46 @@ mod tests {
     use crate::{Algorithm, Marker, Measurement};
     use gyroalign_platform::PlantConfig;
     use rand::SeedableRng;
+
+    #[test]
+    fn two_stage_runs_go_in_columns_and_others_lane_by_lane() {
+        // The members `run_lockstep` makes: the two-stage loops in columns on the paper's
+        // plant, the optimization lane by lane, the two-stage loops lane by lane when a
+        // lane is traced or the plant has a stabilization lag.
+        let member = |pc: &PlantConfig, kind: usize, traced: bool| {
+            let sheet = crate::Datasheet::of(pc, 60.0);
+            let site = crate::Site::from_plant(pc);
+            let mut algs: Vec<crate::BoxedAlgorithm> = (0..LANES)
+                .map(|_| {
+                    crate::AlgorithmConfig::defaults()[kind]
+                        .build(&site, &sheet)
+                        .unwrap()
+                })
+                .collect();
+            let mut traces: Vec<Trace> = (0..LANES).map(|_| Trace::every(100)).collect();
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+            let mut lanes = algs.iter_mut().zip(traces.iter_mut());
+            let m: LaneMember<'_> = std::array::from_fn(|_| {
+                let (alg, trace) = lanes.next().unwrap();
+                let plant = Plant::new(pc, &mut rng).unwrap();
+                (
+                    plant,
+                    alg.as_mut() as &mut dyn Algorithm,
+                    traced.then_some(trace),
+                )
+            });
+            matches!(Group::new(m, 100, 3.0), Group::Columns(_))
+        };
+        let paper = crate::montecarlo::scenario::paper().plant;
+        assert!(member(&paper, 0, false));
+        assert!(!member(&paper, 1, false));
+        assert!(!member(&paper, 0, true));
+        let lagged = PlantConfig {
+            stabilization_lag_s: 0.05,
+            ..paper
+        };
+        assert!(!member(&lagged, 0, false));
+    }
 
     /// Torques the platform at an absurd rate: its attitude stops being finite.
     #[derive(Clone)]
