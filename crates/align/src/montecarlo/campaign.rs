@@ -495,9 +495,10 @@ impl Campaign {
     }
 
     /// Runs the jobs of `range` not in `done` (sorted), in parallel on the current rayon
-    /// pool, in chunks of about `chunk` jobs (whole runs); after each chunk, `sink`
-    /// receives its records in job order (to store them) and `progress` is told how many
-    /// jobs finished.
+    /// pool, in chunks of about `chunk` jobs (whole runs, rounded up to whole groups of
+    /// [`LANES`] runs for each thread, so that no thread idles at a chunk's end while
+    /// another finishes a group); after each chunk, `sink` receives its records in job
+    /// order (to store them) and `progress` is told how many jobs finished.
     pub fn run_range(
         &self,
         range: Range<u64>,
@@ -508,7 +509,10 @@ impl Campaign {
     ) -> Result<()> {
         let todo: Vec<u64> = range.filter(|g| done.binary_search(g).is_err()).collect();
         let realisations = self.realisations(&todo);
-        let per_chunk = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
+        let runs = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
+        let per_chunk = runs
+            .checked_next_multiple_of(LANES * rayon::current_num_threads())
+            .unwrap_or(runs);
         for part in realisations.chunks(per_chunk) {
             let recs: Vec<RunRecord> = self
                 .tasks(part)
