@@ -365,6 +365,9 @@ pub struct Plant {
     /// True gimbal angles at t \[rad\] in servo mode (the servo's), and at the start; in
     /// stabilized mode they are formed from the attitude when needed ([`Self::gimbal`]).
     gimbal: Vector3<f64>,
+    /// The servo angles `gimbal` was wrapped from, while it is their wrap: a servo at rest
+    /// keeps its angles bit for bit, and their wrap is not formed again.
+    wrapped_from: Option<Vector3<f64>>,
     lock_margin: f64,
     /// `sin(π/2 − lock_margin)`: a stabilized step is tested for lock when |sin α₁|
     /// exceeds it.
@@ -444,6 +447,7 @@ impl Plant {
             sway,
             base_row0: row0(&base.inverse()),
             gimbal,
+            wrapped_from: None,
             lock_margin,
             lock_sin: (FRAC_PI_2 - lock_margin).sin(),
             force: attitude.inverse_transform_vector(&Vector3::new(0.0, 0.0, gravity)),
@@ -601,6 +605,7 @@ impl Plant {
     #[cold]
     #[inline(never)]
     fn cage(&mut self, base_inv: UnitQuaternion<f64>) {
+        self.wrapped_from = None;
         self.gimbal = TrueAngles::Of {
             attitude: self.attitude,
             base_inv,
@@ -672,7 +677,7 @@ impl Plant {
         {
             self.attitude = r.attitude;
             self.rate = r.mean;
-            self.gimbal = after.map(gimbal::wrap);
+            self.set_gimbal(after);
             return r.mean;
         }
         let change = after - before;
@@ -701,13 +706,24 @@ impl Plant {
             .mul(Q2::from_unit(&self.servo_attitude))
             .to_unit();
         self.rate = mean;
-        self.gimbal = after.map(gimbal::wrap);
+        self.set_gimbal(after);
         self.rest = at_rest.then_some(RestStep {
             start,
             mean,
             attitude: self.attitude,
         });
         mean
+    }
+
+    /// The gimbal angles of the servo angles `after` \[rad\], wrapped into (−π, π].
+    #[inline(always)]
+    fn set_gimbal(&mut self, after: Vector3<f64>) {
+        let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
+        if self.wrapped_from.is_some_and(|a| bits(&a) == bits(&after)) {
+            return;
+        }
+        self.gimbal = after.map(gimbal::wrap);
+        self.wrapped_from = Some(after);
     }
 
     /// The true state, for metrics only (the gimbal angles are formed from the attitude in
@@ -850,7 +866,11 @@ mod tests {
             let gimbal = if k < 700 { hold } else { turned };
             let cmd = Command::Servo { gimbal };
             let ma = a.step(&cmd, &mut rng_a).unwrap();
+            // `b` forgets every shortcut of a servo at rest: the rest step, the servo's
+            // fixed point and the wrapped gimbal angles.
             b.rest = None;
+            b.servo.forget_rest();
+            b.wrapped_from = None;
             let mb = b.step(&cmd, &mut rng_b).unwrap();
             let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
             assert_eq!(bits(&ma.gyro), bits(&mb.gyro), "step {k}");
@@ -858,8 +878,8 @@ mod tests {
             assert_eq!(bits(&ma.gimbal()), bits(&mb.gimbal()), "step {k}");
             assert!(same_bits(&a.attitude, &b.attitude), "step {k}");
         }
-        // The rest step was in use at the end (the servo settled on the turned angles).
-        assert!(a.rest.is_some());
+        // The shortcuts were in use at the end (the servo settled on the turned angles).
+        assert!(a.rest.is_some() && a.wrapped_from.is_some() && a.servo.at_rest());
     }
 
     #[test]

@@ -98,6 +98,15 @@ pub(crate) struct Servo {
     h: f64,
     angle: Vector3<f64>,
     rate: Vector3<f64>,
+    /// The command of the last step, when that step left the angles and rates as they
+    /// were, bit for bit: the same command maps them to themselves again.
+    fixed_under: Option<Vector3<f64>>,
+}
+
+/// `a` and `b` are the same bit for bit.
+#[inline(always)]
+fn same(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (0..3).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
 impl Servo {
@@ -115,6 +124,7 @@ impl Servo {
             h: dt / substeps as f64,
             angle,
             rate: Vector3::zeros(),
+            fixed_under: None,
         }
     }
 
@@ -122,6 +132,19 @@ impl Servo {
     pub(crate) fn cage(&mut self, angle: Vector3<f64>) {
         self.angle = angle;
         self.rate = Vector3::zeros();
+        self.fixed_under = None;
+    }
+
+    /// Forgets the fixed point of the last step (tests: the shortcut against the steps).
+    #[cfg(test)]
+    pub(crate) fn forget_rest(&mut self) {
+        self.fixed_under = None;
+    }
+
+    /// Whether the last step left the angles and rates as they were.
+    #[cfg(test)]
+    pub(crate) fn at_rest(&self) -> bool {
+        self.fixed_under.is_some()
     }
 
     /// Gimbal angles \[rad\].
@@ -137,6 +160,11 @@ impl Servo {
     /// One step towards the commanded angles `cmd` \[rad\].
     #[inline]
     pub(crate) fn step(&mut self, cmd: &Vector3<f64>) {
+        // At rest: the step is a function of (command, angles, rates), and the last one
+        // mapped these angles and rates to themselves under this command.
+        if self.fixed_under.as_ref().is_some_and(|c| same(c, cmd)) {
+            return;
+        }
         // In locals, stored whole (element-wise stores into the state followed by vector
         // loads of it would stall store-to-load forwarding).
         let (mut angle, mut rate) = (self.angle, self.rate);
@@ -145,6 +173,8 @@ impl Servo {
             angle[i] = cmd[i] + a;
             rate[i] = v;
         }
+        let fixed = same(&angle, &self.angle) && same(&rate, &self.rate);
+        self.fixed_under = fixed.then_some(*cmd);
         self.angle = angle;
         self.rate = rate;
     }

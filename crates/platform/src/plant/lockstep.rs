@@ -136,11 +136,6 @@ impl PlantLanes {
         self.steps as i64 as f64 * self.c.dt.0[0]
     }
 
-    /// The time step \[s\].
-    pub fn dt(&self) -> f64 {
-        self.c.dt.0[0]
-    }
-
     /// The plants, brought up to date.
     pub fn into_plants(mut self) -> [Plant; LANES] {
         for (l, p) in self.plants.iter_mut().enumerate() {
