@@ -16,11 +16,9 @@
 //! * [`sensor`]: the gyro and accelerometer triads of paper eqs. 1–4;
 //! * [`gimbal`]: gimbal geometry (outer x, middle y, inner z = platform vertical), angles ↔
 //!   attitude, gimbal lock, angle sensors;
-//! * [`servo`]: the per-axis gimbal servo of servo mode; [`sway`]: base sway;
-//! * [`plant`]: the plant, its config and its step;
+//! * [`servo`], [`sway`], [`plant`]: the gimbal servo, base sway, the plant and its step;
 //! * [`units`]: human units → SI, each factor once;
-//! * [`lanes`]: lane arithmetic: two lanes for the scalar step, four ([`lanes::F4`]) for
-//!   runs in lockstep ([`PlantLanes`]).
+//! * [`lanes`]: two-lane and four-lane arithmetic (runs in lockstep: [`PlantLanes`]).
 //!
 //! Configs are plain structs in human units with the unit in the key name, serde with
 //! `deny_unknown_fields` and defaults, validated with errors that name the field, its value

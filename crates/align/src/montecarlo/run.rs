@@ -385,7 +385,6 @@ pub fn run_lockstep<R: Rng>(
         let [s0, s1, s2, s3] = sources.each_mut();
         let [r0, r1, r2, r3] = rngs.each_mut();
         let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
-        let dl = DrawLanes::of(&d);
         for (group, failures) in groups.iter_mut() {
             let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
             match group {
@@ -410,7 +409,7 @@ pub fn run_lockstep<R: Rng>(
                     if !live.contains(&true) {
                         continue;
                     }
-                    let step = plants.step(rate, &dl);
+                    let step = plants.step(rate, &DrawLanes::of(&d));
                     let phi = rotation_vector_lanes(plants.attitude());
                     let e = phi.map(|c| c * arcmin);
                     for l in 0..LANES {

@@ -16,7 +16,7 @@ use crate::error::PlatformError;
 use crate::frames::{EXP_SHORT_SERIES_MAX_THETA2, exp_rotation_vector};
 use crate::lanes::{F4, Q4, columns3, lane3};
 use multiversion::multiversion;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 
 /// Runs stepped together by [`PlantLanes`] (four `f64` in an AVX2 register).
 pub const LANES: usize = 4;
@@ -195,15 +195,13 @@ impl PlantLanes {
     }
 }
 
-/// One step's draws of four runs, by axis.
+/// One step's sensor noise of four runs, by axis: what the kernel reads of their draws.
 #[derive(Debug, Clone, Copy)]
 pub struct DrawLanes {
     /// Gyro noise [rad/s].
     pub gyro: [F4; 3],
     /// Accelerometer noise [m/s²].
     pub accel: [F4; 3],
-    /// Angle-sensor noise \[rad\].
-    pub angle: [F4; 3],
 }
 
 impl DrawLanes {
@@ -213,18 +211,6 @@ impl DrawLanes {
         Self {
             gyro: columns3(|l| d[l].gyro),
             accel: columns3(|l| d[l].accel),
-            angle: columns3(|l| d[l].angle),
-        }
-    }
-
-    /// Lane `l`'s draws, as its plant's [`Plant::draw`] makes them.
-    #[inline(always)]
-    pub fn lane(&self, l: usize) -> Draws {
-        Draws {
-            gyro: lane3(&self.gyro, l),
-            accel: lane3(&self.accel, l),
-            sway: Vector3::zeros(),
-            angle: lane3(&self.angle, l),
         }
     }
 }
