@@ -165,6 +165,13 @@ static F: [f64; 257] = [
     1.000000000000000000,
 ];
 
+/// One [`gauss`] from each of four RNGs, lane `l` from `rngs[l]` (the lockstep engine's).
+#[inline(always)]
+pub fn gauss4<G: Rng>(rngs: &mut [G; 4]) -> crate::lanes::F4 {
+    let [a, b, c, d] = rngs.each_mut();
+    crate::lanes::F4([gauss(a), gauss(b), gauss(c), gauss(d)])
+}
+
 /// A standard normal draw, rand_distr's `StandardNormal` bit for bit.
 #[inline(always)]
 pub fn gauss<G: Rng + ?Sized>(rng: &mut G) -> f64 {

@@ -20,6 +20,7 @@
 //! * [`batch`]: N samples at once, exact power law over the band (FFT).
 //! * [`stream`]: O(1)-per-sample generators for the simulation loop.
 //! * [`gauss`]: the standard normal draw they all use (rand_distr's, inlined).
+//! * [`lanes`]: four `f64` lanes, one run each, for the lockstep engine.
 //! * [`allan`]: ADEV, OADEV, MDEV, TDEV, HDEV, OHDEV with EDF confidence intervals.
 //! * [`psd`]: Welch's periodogram and log-binned smoothing.
 //! * [`identify`]: from an Allan curve back to a [`NoiseModel`].
@@ -31,6 +32,7 @@ pub mod batch;
 mod error;
 pub mod gauss;
 pub mod identify;
+pub mod lanes;
 mod model;
 mod powerlaw;
 pub mod psd;

@@ -28,6 +28,9 @@ use crate::powerlaw::{Color, PowerLaw};
 use rand::{Rng, RngExt};
 use std::f64::consts::PI;
 
+mod lanes;
+pub use lanes::StreamLanes;
+
 /// Top eight zero corners `a_i` of the pink sections, in `θ = 2πf/fs`
 /// (`tools/design_flicker.py`).
 const PINK_A: [f64; 8] = [

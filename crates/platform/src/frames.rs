@@ -114,6 +114,12 @@ pub fn same_bits(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> bool {
     (0..4).all(|i| a[i].to_bits() == b[i].to_bits())
 }
 
+/// [`same_bits`] of two vectors.
+#[inline(always)]
+pub fn same_vector_bits(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (0..3).all(|i| a[i].to_bits() == b[i].to_bits())
+}
+
 /// The rotation vector of `q` (log map) \[rad\], angle in `[0, π]`.
 ///
 /// `2 atan(|v|/w) · v/|v|` with the sign of `q` chosen so that `w ≥ 0`; a series of

@@ -192,6 +192,11 @@ impl AngleSensor {
         self.sigma > 0.0
     }
 
+    /// The σ of the readings' white noise \[rad\] ([`Self::draw_noise`]).
+    pub(crate) fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
     /// This step's noise \[rad\] (outer, middle, inner): three normal draws when σ > 0,
     /// none otherwise.
     #[inline(always)]

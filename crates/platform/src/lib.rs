@@ -47,6 +47,6 @@ pub mod check {
     };
 }
 pub use plant::{
-    BaseConfig, Command, DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, Plant, PlantConfig,
-    PlantLanes, Truth, ValidPlantConfig,
+    BaseConfig, Command, DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, NoiseLanes, Plant,
+    PlantConfig, PlantLanes, Truth, ValidPlantConfig,
 };

@@ -28,7 +28,7 @@ use crate::earth::SiteConfig;
 use crate::error::{PlatformError, Result, finite, non_negative, positive};
 use crate::frames::{
     self, HalfAngles, PitchRollHeading, exp_rotation_vector, increment_xyz, rate_axes_xyz,
-    rotation_and_axes_xyz, rotation_vector, rotation_xyz, same_bits,
+    rotation_and_axes_xyz, rotation_vector, rotation_xyz, same_bits, same_vector_bits,
 };
 use crate::gimbal::{self, AngleSensor, GimbalConfig, Readout, TrueAngles, check_lock};
 use crate::lanes::{Left, Q2, Right};
@@ -42,7 +42,9 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
 mod lockstep;
+mod noise_lanes;
 pub use lockstep::{DrawLanes, LANES, LaneStep, PlantLanes};
+pub use noise_lanes::NoiseLanes;
 
 /// The vehicle on the pad: its attitude in n and its sway.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -374,6 +376,10 @@ pub struct Plant {
     lock_sin: f64,
     /// f^p(t) [m/s²].
     force: Vector3<f64>,
+    /// The last step left the state as it found it, bit for bit, and its servo command is
+    /// one the servo is at rest under: that command does nothing again but count the step
+    /// ([`Plant::step_idle`]).
+    quiet: bool,
     gyro: Triad,
     accel: Triad,
     angle_sensor: AngleSensor,
@@ -451,6 +457,7 @@ impl Plant {
             lock_margin,
             lock_sin: (FRAC_PI_2 - lock_margin).sin(),
             force: attitude.inverse_transform_vector(&Vector3::new(0.0, 0.0, gravity)),
+            quiet: false,
             gyro,
             accel,
             angle_sensor: AngleSensor::new(&config.gimbal.angle_sensor),
@@ -495,6 +502,7 @@ impl Plant {
     /// Errors: as [`Self::step`].
     #[inline(always)]
     pub fn step_with(&mut self, cmd: &Command, draws: &Draws) -> Result<Measurement> {
+        self.quiet = false;
         check_command(cmd)?;
         // The state at t that a moving base needs after the sway has advanced (none for a
         // static base, which is the usual case: nothing to copy).
@@ -534,6 +542,16 @@ impl Plant {
             }
         };
         let force = self.specific_force();
+        // Quiet: at rest on a static base (the servo fixed, the rest step's start the
+        // attitude it ends at) and the force as it was. The sensors and the angle readout
+        // keep no state, so the next step under this command changes only the time.
+        self.quiet = self.mode == Mode::Servo
+            && before.is_none()
+            && self.servo.is_fixed()
+            && self
+                .rest
+                .is_some_and(|r| same_bits(&r.start, &self.attitude))
+            && same_vector_bits(&force, &self.force);
         let mean_force = (self.force + force) * 0.5;
         self.force = force;
         Ok(Measurement {
@@ -545,6 +563,23 @@ impl Plant {
                 error: self.angle_sensor.error(&draws.angle),
             },
         })
+    }
+
+    /// Takes the step under `cmd` when the plant is quiet under it — the last step left
+    /// every state as it found it and `cmd` is its servo command, so that
+    /// [`Self::step_with`] would change nothing but the time — and returns the time; does
+    /// nothing and returns `None` otherwise. The measurement is not formed: its sensors'
+    /// noise was drawn by [`Self::draw`] as for any step. For a runner whose algorithm
+    /// holds its command whatever it measures (`docs/lockstep.md`, "Quiet runs").
+    #[inline(always)]
+    pub fn step_idle(&mut self, cmd: &Command) -> Option<f64> {
+        match cmd {
+            Command::Servo { gimbal } if self.quiet && self.servo.is_fixed_under(gimbal) => {
+                self.steps += 1;
+                Some(self.time())
+            }
+            _ => None,
+        }
     }
 
     /// `sin α₁ = (C_p^b)₀₂ = (row 0 of C_n^b) · (column 2 of C_p^n)`, from the quaternion.
@@ -718,8 +753,10 @@ impl Plant {
     /// The gimbal angles of the servo angles `after` \[rad\], wrapped into (−π, π].
     #[inline(always)]
     fn set_gimbal(&mut self, after: Vector3<f64>) {
-        let bits = |v: &Vector3<f64>| v.map(f64::to_bits);
-        if self.wrapped_from.is_some_and(|a| bits(&a) == bits(&after)) {
+        if self
+            .wrapped_from
+            .is_some_and(|a| same_vector_bits(&a, &after))
+        {
             return;
         }
         self.gimbal = after.map(gimbal::wrap);

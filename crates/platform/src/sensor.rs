@@ -581,6 +581,16 @@ pub struct Triad {
     inv_lsb: f64,
 }
 
+/// What a triad's noise is drawn from ([`Triad::draw_noise`]).
+pub(crate) enum NoiseSource<'a> {
+    /// Nothing: the noise is zero.
+    Silent,
+    /// Three standard normals times this scale.
+    White(f64),
+    /// The three streams.
+    Streams(&'a [NoiseStream; 3]),
+}
+
 /// The scale `c` of the streams [`NoiseStream::new`] builds for `model` at `fs` when they
 /// are one white term `c w_k` (stateless: drawing `c` times a standard normal is the
 /// stream), else `None`. The term is built by the noise crate itself, so `c` is its.
@@ -675,6 +685,15 @@ impl Triad {
         }
         let [x, y, z] = &mut self.noise;
         Vector3::new(x.next(rng), y.next(rng), z.next(rng))
+    }
+
+    /// What [`Self::draw_noise`] draws from (for the lockstep engine's draws).
+    pub(crate) fn noise_source(&self) -> NoiseSource<'_> {
+        match (self.white, self.noisy) {
+            (Some(c), _) => NoiseSource::White(c),
+            (None, false) => NoiseSource::Silent,
+            (None, true) => NoiseSource::Streams(&self.noise),
+        }
     }
 
     /// The output `m = K x + Δ + δ_on + noise`, quantised to the LSB when one is set.

@@ -18,6 +18,7 @@
 //! O((ω_n dt)²) only.)
 
 use crate::error::{Result, limit, positive};
+use crate::frames::same_vector_bits;
 use crate::units::DEG;
 use nalgebra::{Matrix2, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -103,12 +104,6 @@ pub(crate) struct Servo {
     fixed_under: Option<Vector3<f64>>,
 }
 
-/// `a` and `b` are the same bit for bit.
-#[inline(always)]
-fn same(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
-    (0..3).all(|i| a[i].to_bits() == b[i].to_bits())
-}
-
 impl Servo {
     /// A servo at rest at `angle` \[rad\], stepping by `dt` \[s\] (config validated).
     pub(crate) fn new(c: &ServoConfig, dt: f64, angle: Vector3<f64>) -> Self {
@@ -157,12 +152,26 @@ impl Servo {
         self.rate
     }
 
+    /// The last step left the angles and rates as they were.
+    #[inline(always)]
+    pub(crate) fn is_fixed(&self) -> bool {
+        self.fixed_under.is_some()
+    }
+
+    /// The last step was under `cmd` and left the angles and rates as they were.
+    #[inline(always)]
+    pub(crate) fn is_fixed_under(&self, cmd: &Vector3<f64>) -> bool {
+        self.fixed_under
+            .as_ref()
+            .is_some_and(|c| same_vector_bits(c, cmd))
+    }
+
     /// One step towards the commanded angles `cmd` \[rad\].
     #[inline]
     pub(crate) fn step(&mut self, cmd: &Vector3<f64>) {
         // At rest: the step is a function of (command, angles, rates), and the last one
         // mapped these angles and rates to themselves under this command.
-        if self.fixed_under.as_ref().is_some_and(|c| same(c, cmd)) {
+        if self.is_fixed_under(cmd) {
             return;
         }
         // In locals, stored whole (element-wise stores into the state followed by vector
@@ -173,7 +182,7 @@ impl Servo {
             angle[i] = cmd[i] + a;
             rate[i] = v;
         }
-        let fixed = same(&angle, &self.angle) && same(&rate, &self.rate);
+        let fixed = same_vector_bits(&angle, &self.angle) && same_vector_bits(&rate, &self.rate);
         self.fixed_under = fixed.then_some(*cmd);
         self.angle = angle;
         self.rate = rate;

@@ -332,6 +332,11 @@ impl Algorithm for Analytic {
     fn aligned_at(&self) -> Option<f64> {
         self.aligned_at
     }
+
+    /// Aligned (not tracking): the setpoint is held.
+    fn holds(&self) -> bool {
+        matches!(self.phase, Phase::Aligned)
+    }
 }
 
 #[cfg(test)]

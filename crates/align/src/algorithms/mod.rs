@@ -154,6 +154,14 @@ pub trait Algorithm: CloneAlgorithm {
     fn reported_sigma(&self) -> Option<Vector3<f64>> {
         None
     }
+    /// Whether the algorithm holds: from now on every [`Self::step`] returns the command it
+    /// returned last and changes nothing, whatever it measures, and the other methods
+    /// answer as now (a caged algorithm done with its search). The runners then skip its
+    /// steps while the plant is quiet ([`gyroalign_platform::Plant::step_idle`]). Default
+    /// `false`, always right.
+    fn holds(&self) -> bool {
+        false
+    }
     /// The algorithm as the two-stage loops, which the lockstep engine steps four runs at
     /// a time in columns ([`two_stage::TwoStageLanes`]); `None` for the others.
     fn two_stage(&mut self) -> Option<&mut two_stage::TwoStage> {

@@ -357,4 +357,9 @@ impl Algorithm for Optimization {
     fn aligned_at(&self) -> Option<f64> {
         self.aligned_at
     }
+
+    /// Stopped by eq. 19: the setpoint is held.
+    fn holds(&self) -> bool {
+        matches!(self.phase, Phase::Aligned)
+    }
 }

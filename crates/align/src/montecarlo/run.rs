@@ -7,7 +7,7 @@ use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, columns3, lane3};
-use gyroalign_platform::{DrawLanes, Draws, LANES, Plant, PlantLanes};
+use gyroalign_platform::{DrawLanes, Draws, LANES, NoiseLanes, Plant, PlantLanes};
 use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
@@ -114,6 +114,9 @@ struct Stepper<'a> {
     cmd: Command,
     trace: Option<&'a mut Trace>,
     k: usize,
+    /// The algorithm holds its command and nothing is traced: while the plant is quiet,
+    /// a step only counts and takes the same error ([`Algorithm::holds`]).
+    held: bool,
 }
 
 impl<'a> Stepper<'a> {
@@ -142,6 +145,7 @@ impl<'a> Stepper<'a> {
             cmd,
             trace,
             k: 0,
+            held: false,
         }
     }
 
@@ -150,6 +154,15 @@ impl<'a> Stepper<'a> {
     /// with the next command.
     #[inline(always)]
     fn step(&mut self, plant: &mut Plant, d: &Draws) -> Result<()> {
+        if self.held
+            && let Some(t) = plant.step_idle(&self.cmd)
+        {
+            // What the full step would do: the attitude, the azimuth, hence the error,
+            // and the command are those of the last step.
+            self.metrics.push(t, self.errors.error);
+            self.k += 1;
+            return Ok(());
+        }
         let m = plant.step_with(&self.cmd, d)?;
         let e = self.errors.error(plant, self.alg.reference_azimuth());
         if !e.iter().all(|v| v.is_finite()) {
@@ -157,6 +170,7 @@ impl<'a> Stepper<'a> {
         }
         self.metrics.push(m.t, e);
         self.cmd = fresh(self.alg.step(&m));
+        self.held = self.trace.is_none() && self.alg.holds();
         self.k += 1;
         if let Some(tr) = self.trace.as_deref_mut()
             && self.k.is_multiple_of(tr.every)
@@ -381,10 +395,20 @@ pub fn run_lockstep<R: Rng>(
         .map(|m| (Group::new(m, steps, tol_arcmin), Default::default()))
         .collect();
     let arcmin = F4::splat(ARCMIN_PER_RAD);
+    let mut noise = NoiseLanes::new(sources);
     for _ in 0..steps {
-        let [s0, s1, s2, s3] = sources.each_mut();
-        let [r0, r1, r2, r3] = rngs.each_mut();
-        let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
+        let (columns, d) = match noise.as_mut() {
+            Some(n) => {
+                let (columns, d) = n.draw(rngs);
+                (Some(columns), d)
+            }
+            None => {
+                let [s0, s1, s2, s3] = sources.each_mut();
+                let [r0, r1, r2, r3] = rngs.each_mut();
+                let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
+                (None, d)
+            }
+        };
         for (group, failures) in groups.iter_mut() {
             let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
             match group {
@@ -409,7 +433,7 @@ pub fn run_lockstep<R: Rng>(
                     if !live.contains(&true) {
                         continue;
                     }
-                    let step = plants.step(rate, &DrawLanes::of(&d));
+                    let step = plants.step(rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
                     let phi = rotation_vector_lanes(plants.attitude());
                     let e = phi.map(|c| c * arcmin);
                     for l in 0..LANES {

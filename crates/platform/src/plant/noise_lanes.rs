@@ -1,0 +1,118 @@
+//! The draws of four plants of one config made together ([`NoiseLanes`]), their noise
+//! streams in columns ([`StreamLanes`]): the lockstep engine's source of noise.
+
+use super::{DrawLanes, Draws, LANES, Plant};
+use crate::lanes::{F4, lane3};
+use crate::sensor::{NoiseSource, Triad};
+use gyroalign_noise::gauss::gauss4;
+use gyroalign_noise::stream::StreamLanes;
+use nalgebra::Vector3;
+use rand::Rng;
+
+/// One triad's noise of four plants, as [`Triad::draw_noise`] draws it.
+#[derive(Debug, Clone)]
+enum TriadLanes {
+    Silent,
+    White(F4),
+    Streams(Box<[StreamLanes; 3]>),
+}
+
+impl TriadLanes {
+    fn of(t: [&Triad; LANES]) -> Option<Self> {
+        Some(match t.map(Triad::noise_source) {
+            [
+                NoiseSource::Silent,
+                NoiseSource::Silent,
+                NoiseSource::Silent,
+                NoiseSource::Silent,
+            ] => Self::Silent,
+            [
+                NoiseSource::White(a),
+                NoiseSource::White(b),
+                NoiseSource::White(c),
+                NoiseSource::White(d),
+            ] => Self::White(F4([a, b, c, d])),
+            [
+                NoiseSource::Streams(a),
+                NoiseSource::Streams(b),
+                NoiseSource::Streams(c),
+                NoiseSource::Streams(d),
+            ] => {
+                let axis = |i: usize| StreamLanes::new([&a[i], &b[i], &c[i], &d[i]]);
+                Self::Streams(Box::new([axis(0)?, axis(1)?, axis(2)?]))
+            }
+            _ => return None,
+        })
+    }
+
+    /// `Triad::draw_noise` of each lane, by axis: per lane x, y, z in turn, as it draws.
+    #[inline(always)]
+    fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> [F4; 3] {
+        match self {
+            Self::Silent => [F4::splat(0.0); 3],
+            Self::White(c) => {
+                let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
+                [w[0] * *c, w[1] * *c, w[2] * *c]
+            }
+            Self::Streams(s) => {
+                let [x, y, z] = s.as_mut();
+                [x.next(rngs), y.next(rngs), z.next(rngs)]
+            }
+        }
+    }
+}
+
+/// The noise of four plants of one config on a static base, drawn together: lane `l`'s
+/// draws are bit for bit what [`Plant::draw`] of plant `l` draws from RNG `l`, in the same
+/// order (gyro, accelerometer, angle sensors), with the colored streams advanced in
+/// columns (`docs/lockstep.md`).
+#[derive(Debug, Clone)]
+pub struct NoiseLanes {
+    gyro: TriadLanes,
+    accel: TriadLanes,
+    /// The angle sensors' σ by lane, when they are noisy.
+    angle: Option<F4>,
+}
+
+impl NoiseLanes {
+    /// The noise of `plants` as it is now (their streams copied); `None` when a base sways
+    /// or the plants' noise differs in its terms (plants of one config never do).
+    pub fn new(plants: &[Plant; LANES]) -> Option<Self> {
+        if plants.iter().any(|p| !p.sway.is_static()) {
+            return None;
+        }
+        let sigma = plants.each_ref().map(|p| p.angle_sensor.sigma());
+        let angle = match sigma.map(|s| s > 0.0) {
+            [true, true, true, true] => Some(F4(sigma)),
+            [false, false, false, false] => None,
+            _ => return None,
+        };
+        Some(Self {
+            gyro: TriadLanes::of(plants.each_ref().map(|p| &p.gyro))?,
+            accel: TriadLanes::of(plants.each_ref().map(|p| &p.accel))?,
+            angle,
+        })
+    }
+
+    /// The next step's draws of the four plants, lane `l` from `rngs[l]`: by axis (what
+    /// the kernel reads) and by lane.
+    #[inline(always)]
+    pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> (DrawLanes, [Draws; LANES]) {
+        let gyro = self.gyro.draw(rngs);
+        let accel = self.accel.draw(rngs);
+        let angle = self.angle.map(|s| {
+            let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
+            [s * w[0], s * w[1], s * w[2]]
+        });
+        let lane = |l: usize| Draws {
+            gyro: lane3(&gyro, l),
+            accel: lane3(&accel, l),
+            sway: Vector3::zeros(),
+            angle: angle.as_ref().map_or_else(Vector3::zeros, |a| lane3(a, l)),
+        };
+        (
+            DrawLanes { gyro, accel },
+            [lane(0), lane(1), lane(2), lane(3)],
+        )
+    }
+}
