@@ -221,8 +221,21 @@ impl MetricsLanes {
     pub(crate) fn push(&mut self, t: f64, err_arcmin: &[F4; 3], live: [bool; LANES]) {
         let steady = t >= self.steady_from;
         let zero = F4::splat(0.0);
+        let all_live = live == [true; LANES];
         for (c, &e) in self.ch.iter_mut().zip(err_arcmin) {
             let out = self.tol.lt(e.abs());
+            // The usual case, every lane live, settled and inside: what the selects below
+            // keep of it (the last error, and the Welford step once steady) without them.
+            if all_live && out == [false; LANES] && c.settled == [true; LANES] {
+                c.last = e;
+                if steady {
+                    c.n = c.n + F4::splat(1.0);
+                    let d = e - c.mean;
+                    c.mean = c.mean + d / c.n;
+                    c.m2 = c.m2 + d * (e - c.mean);
+                }
+                continue;
+            }
             // The Welford step of every lane, kept where it applies (selects, no branches).
             let n = c.n + F4::splat(1.0);
             let d = e - c.mean;

@@ -436,7 +436,12 @@ pub fn run_lockstep<R: Rng>(
                     let step = plants.step(rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
                     let phi = rotation_vector_lanes(plants.attitude());
                     let e = phi.map(|c| c * arcmin);
-                    for l in 0..LANES {
+                    // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
+                    let zero =
+                        e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
+                    let finite = zero.abs().lt(F4::splat(1.0));
+                    let fine = step.ok == [true; LANES] && finite == [true; LANES];
+                    for l in (0..LANES).filter(|_| !fine) {
                         if !live[l] {
                             continue;
                         }
