@@ -4,13 +4,18 @@
 //! is the cost of one streaming sample in raw draws (target ≤ 3 for pink and blue);
 //! `batch/<colour>` over `batch/gaussian` the same for the FFT generators; `oadev/octave`
 //! over `oadev/gaussian_1e6` the Allan deviation of 10⁶ samples in units of drawing them
-//! (with and without the noise identification and edf of the error bars).
+//! (with and without the noise identification and edf of the error bars);
+//! `stream_lanes/<colour>/columns` over `stream_lanes/<colour>/one_by_one` four runs'
+//! streams advanced together in columns (the lockstep engine's) against the same four
+//! streams one after the other (throughput: the four samples).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::allan::{DataType, Statistic, Taus, deviations, oadev};
 use gyroalign_noise::batch::{self, Method};
-use gyroalign_noise::stream::Term;
-use gyroalign_noise::{Color, GaussMarkov, PowerLaw};
+use gyroalign_noise::lanes::F4;
+use gyroalign_noise::stream::{NoiseStream, StreamLanes, Term};
+use gyroalign_noise::{Color, GaussMarkov, NoiseModel, PowerLaw};
+use multiversion::multiversion;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -39,6 +44,68 @@ fn stream(c: &mut Criterion) {
     let mut t = Term::gauss_markov(&gm, FS, &mut rng).unwrap();
     g.bench_function("gauss_markov", |b| b.iter(|| black_box(t.next(&mut rng))));
     g.finish();
+}
+
+/// Four streams one after the other, compiled as the engine is (AVX2 where the CPU has it).
+#[multiversion(targets("x86_64+avx2"))]
+fn one_by_one(alone: &mut [NoiseStream], rngs: &mut [Xoshiro256PlusPlus; 4]) -> [f64; 4] {
+    let [a, b, c, d] = rngs.each_mut();
+    [
+        alone[0].next(a),
+        alone[1].next(b),
+        alone[2].next(c),
+        alone[3].next(d),
+    ]
+}
+
+/// Four streams in columns, compiled as the engine is.
+#[multiversion(targets("x86_64+avx2"))]
+fn columns(lanes: &mut StreamLanes, rngs: &mut [Xoshiro256PlusPlus; 4]) -> F4 {
+    lanes.next(rngs)
+}
+
+fn stream_lanes(c: &mut Criterion) {
+    let models = [
+        (
+            "white",
+            NoiseModel {
+                random_walk: 1e-4,
+                ..NoiseModel::none()
+            },
+        ),
+        (
+            "pink",
+            NoiseModel {
+                bias_instability: 1e-5,
+                ..NoiseModel::none()
+            },
+        ),
+        (
+            "red",
+            NoiseModel {
+                rate_random_walk: 1e-6,
+                ..NoiseModel::none()
+            },
+        ),
+    ];
+    for (name, model) in models {
+        let mut g = c.benchmark_group(format!("stream_lanes/{name}"));
+        g.throughput(Throughput::Elements(4));
+        let mut rngs: [Xoshiro256PlusPlus; 4] =
+            std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64));
+        let mut alone: Vec<NoiseStream> = rngs
+            .iter_mut()
+            .map(|r| NoiseStream::new(&model, FS, r).unwrap())
+            .collect();
+        let mut lanes = StreamLanes::new([&alone[0], &alone[1], &alone[2], &alone[3]]).unwrap();
+        g.bench_function("one_by_one", |b| {
+            b.iter(|| black_box(one_by_one(&mut alone, &mut rngs)))
+        });
+        g.bench_function("columns", |b| {
+            b.iter(|| black_box(columns(&mut lanes, &mut rngs)))
+        });
+        g.finish();
+    }
 }
 
 fn batch_generators(c: &mut Criterion) {
@@ -90,5 +157,5 @@ fn allan(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stream, batch_generators, allan);
+criterion_group!(benches, stream, stream_lanes, batch_generators, allan);
 criterion_main!(benches);
