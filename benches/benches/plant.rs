@@ -17,7 +17,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::gauss::gauss;
 use gyroalign_platform::lanes::columns3;
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
-use gyroalign_platform::{Command, DrawLanes, Draws, LANES, Plant, PlantConfig, PlantLanes};
+use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -108,7 +108,7 @@ fn plant_step(c: &mut Criterion) {
 
 /// Four runs' stabilized steps with white noise: four plants stepped one after the other
 /// (`scalar`) against the same four in lockstep (`lockstep`, the campaign's engine for the
-/// two-stage loops), four elements per iteration, so that the time per element is one run
+/// two-stage loops, the noise drawn in columns), four elements per iteration, so that the time per element is one run
 /// step, draws included, and compares with `plant_step/six_gaussians` (target ≤ 1.2×).
 fn plant_lanes(c: &mut Criterion) {
     let mut g = c.benchmark_group("plant_lanes");
@@ -128,15 +128,14 @@ fn plant_lanes(c: &mut Criterion) {
             }
         })
     });
-    let mut sources = plants.clone();
+    // The draws as the engine makes them: the four runs' noise in columns.
+    let mut noise = NoiseLanes::new(&plants).expect("a static base");
     let mut lanes = PlantLanes::new(plants).expect("the kernel covers this config");
     let rate = columns3(|_| cfg.site.earth_rate_n());
     g.bench_function("lockstep", |b| {
         b.iter(|| {
-            let [s0, s1, s2, s3] = sources.each_mut();
-            let [r0, r1, r2, r3] = rngs.each_mut();
-            let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
-            black_box(&lanes.step(black_box(&rate), &DrawLanes::of(&d)));
+            let (d, _) = noise.draw(&mut rngs);
+            black_box(&lanes.step(black_box(&rate), &d));
         })
     });
     g.finish();
