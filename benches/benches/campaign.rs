@@ -10,13 +10,14 @@ use gyroalign_align::{Campaign, CampaignFolder};
 use std::hint::black_box;
 
 fn throughput(c: &mut Criterion) {
-    // The paper's campaign cut to 6 runs of 300 s per case and algorithm, without its
+    // The paper's campaign cut to 8 runs of 300 s per case and algorithm, without its
     // `none` case (computed once for all its runs, it would not be stepped run by run):
-    // 5 × 6 × 4 = 120 jobs in 30 runs of 4 algorithms stepped together, enough work
-    // items to keep two threads busy to the end. A new campaign each iteration (one
-    // keeps what it has computed).
+    // 5 × 8 × 5 = 200 jobs in 10 lockstep groups of 4 runs of 5 algorithms, tasks of one
+    // size that two threads share evenly (with 6 runs a case, a group and two single runs,
+    // the unequal tasks left a thread idle at the end: 1.59× on two threads). A new
+    // campaign each iteration (one keeps what it has computed).
     let mut s = scenario::paper();
-    s.runs = 6;
+    s.runs = 8;
     s.duration_s = 300.0;
     s.noise_cases.retain(|c| c.name != "none");
     let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
