@@ -157,7 +157,7 @@ impl PlantLanes {
     /// bit.
     /// A failed lane (a non-finite command, gimbal lock) is still stepped afterwards; its
     /// values then mean nothing.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, rate: &[F4; 3], draws: &DrawLanes) -> LaneStep {
         let mut ok = [true; LANES];
         // `check_command`: one test on the sum of each lane's elements.
