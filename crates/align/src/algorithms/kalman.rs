@@ -382,6 +382,9 @@ pub struct Kalman {
     /// Commanded azimuth ψ_c \[rad\] and its value at the start of the interval.
     psi: f64,
     psi_start: f64,
+    /// `R_U(ψ_c)⁻¹` and the ψ_c it is of (the bits): [`Self::estimate`] reads it every
+    /// step, and ψ_c changes only while the platform turns.
+    reference_inv: (u64, UnitQuaternion<f64>),
     /// The rate commanded for the next step \[rad/s, platform axes\].
     cmd: Vector3<f64>,
     /// The azimuth that command turns \[rad\].
@@ -392,6 +395,12 @@ pub struct Kalman {
     still: [Discrete; 2],
     /// The carousel's interval model from ψ_c = 0 (turned to each interval's start).
     carousel: Option<Discrete>,
+}
+
+/// `R_U(ψ)⁻¹` as a quaternion, with the bits of `ψ` it is of.
+fn reference_inv(psi: f64) -> (u64, UnitQuaternion<f64>) {
+    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), psi);
+    (psi.to_bits(), r.inverse())
 }
 
 fn r_u(psi: f64) -> Matrix3<f64> {
@@ -432,6 +441,7 @@ impl Kalman {
             earth_step: exp_rotation_vector(&(-site.earth_rate_n() * site.dt)),
             psi: 0.0,
             psi_start: 0.0,
+            reference_inv: reference_inv(0.0),
             cmd: site.earth_rate_n(),
             in_flight: 0.0,
             k: 0,
@@ -538,8 +548,7 @@ impl Kalman {
     /// The estimated misalignment from the reference orientation, `Φ̂ = log(Ĉ R_Uᵀ)`
     /// \[rad\] (the filter's `δφ̂` is folded into `Ĉ` at every update).
     pub fn estimate(&self) -> Vector3<f64> {
-        let reference = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.psi);
-        rotation_vector(&(self.nominal * reference.inverse()))
+        rotation_vector(&(self.nominal * self.reference_inv.1))
     }
 
     /// The filter's 1-σ of its estimate's error `δφ` (`√P_ii`), pitch, roll, heading
@@ -626,6 +635,9 @@ impl Algorithm for Kalman {
         let dt = self.site.dt;
         // The step just taken: the nominal follows the command, ψ_c the turn.
         self.psi += self.in_flight;
+        if self.psi.to_bits() != self.reference_inv.0 {
+            self.reference_inv = reference_inv(self.psi);
+        }
         let before = self.nominal;
         self.nominal = self.earth_step * self.nominal * exp_rotation_vector(&(self.cmd * dt));
         // Specific force resolved by the nominal at the step's middle (the mean of the
