@@ -379,6 +379,8 @@ pub struct Kalman {
     nominal: UnitQuaternion<f64>,
     /// exp(−[Ω^n×]dt).
     earth_step: UnitQuaternion<f64>,
+    /// Ω^n (`Site::earth_rate_n`, formed once: two trigonometric calls).
+    earth_rate_n: Vector3<f64>,
     /// Commanded azimuth ψ_c \[rad\] and its value at the start of the interval.
     psi: f64,
     psi_start: f64,
@@ -439,6 +441,7 @@ impl Kalman {
             v: Vector2::zeros(),
             nominal: UnitQuaternion::identity(),
             earth_step: exp_rotation_vector(&(-site.earth_rate_n() * site.dt)),
+            earth_rate_n: site.earth_rate_n(),
             psi: 0.0,
             psi_start: 0.0,
             reference_inv: reference_inv(0.0),
@@ -613,7 +616,7 @@ impl Kalman {
     /// The torquing rate \[rad/s, platform axes\] for the next step, which turns by
     /// `in_flight`.
     fn control(&self) -> Vector3<f64> {
-        let w_n = self.site.earth_rate_n() - self.estimate() / self.cfg.correction_time_s;
+        let w_n = self.earth_rate_n - self.estimate() / self.cfg.correction_time_s;
         let mut rate = self.nominal.inverse_transform_vector(&w_n) + self.gyro_bias_estimate();
         rate.z += self.in_flight / self.site.dt;
         rate
