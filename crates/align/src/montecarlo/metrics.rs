@@ -179,6 +179,17 @@ struct ChannelLanes {
     last: F4,
 }
 
+impl ChannelLanes {
+    /// `ChannelTracker::push`'s Welford step with `e` in every lane: `(n, mean, m2)`.
+    #[inline(always)]
+    fn welford(&self, e: F4) -> (F4, F4, F4) {
+        let n = self.n + F4::splat(1.0);
+        let d = e - self.mean;
+        let mean = self.mean + d / n;
+        (n, mean, self.m2 + d * (e - mean))
+    }
+}
+
 impl MetricsLanes {
     /// The four trackers (of one tolerance and window) in columns.
     pub(crate) fn new(t: [&MetricsTracker; LANES]) -> Self {
@@ -229,18 +240,12 @@ impl MetricsLanes {
             if all_live && out == [false; LANES] && c.settled == [true; LANES] {
                 c.last = e;
                 if steady {
-                    c.n = c.n + F4::splat(1.0);
-                    let d = e - c.mean;
-                    c.mean = c.mean + d / c.n;
-                    c.m2 = c.m2 + d * (e - c.mean);
+                    (c.n, c.mean, c.m2) = c.welford(e);
                 }
                 continue;
             }
             // The Welford step of every lane, kept where it applies (selects, no branches).
-            let n = c.n + F4::splat(1.0);
-            let d = e - c.mean;
-            let mean = c.mean + d / n;
-            let m2 = c.m2 + d * (e - mean);
+            let (n, mean, m2) = c.welford(e);
             let reset: [bool; LANES] = std::array::from_fn(|l| live[l] && out[l]);
             let inside: [bool; LANES] = std::array::from_fn(|l| live[l] && !out[l]);
             let settles: [bool; LANES] = std::array::from_fn(|l| inside[l] && !c.settled[l]);

@@ -9,6 +9,14 @@ use gyroalign_noise::stream::StreamLanes;
 use nalgebra::Vector3;
 use rand::Rng;
 
+/// Three standard normals per lane, x, y, z in turn, times `s` (IEEE `×` commutes, so
+/// `σ w` and `w σ` alike).
+#[inline(always)]
+fn scaled_normals<R: Rng>(s: F4, rngs: &mut [R; LANES]) -> [F4; 3] {
+    let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
+    [w[0] * s, w[1] * s, w[2] * s]
+}
+
 /// One triad's noise of four plants, as [`Triad::draw_noise`] draws it.
 #[derive(Debug, Clone)]
 enum TriadLanes {
@@ -50,10 +58,7 @@ impl TriadLanes {
     fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> [F4; 3] {
         match self {
             Self::Silent => [F4::splat(0.0); 3],
-            Self::White(c) => {
-                let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
-                [w[0] * *c, w[1] * *c, w[2] * *c]
-            }
+            Self::White(c) => scaled_normals(*c, rngs),
             Self::Streams(s) => {
                 let [x, y, z] = s.as_mut();
                 [x.next(rngs), y.next(rngs), z.next(rngs)]
@@ -100,10 +105,7 @@ impl NoiseLanes {
     pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> (DrawLanes, [Draws; LANES]) {
         let gyro = self.gyro.draw(rngs);
         let accel = self.accel.draw(rngs);
-        let angle = self.angle.map(|s| {
-            let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
-            [s * w[0], s * w[1], s * w[2]]
-        });
+        let angle = self.angle.map(|s| scaled_normals(s, rngs));
         let lane = |l: usize| Draws {
             gyro: lane3(&gyro, l),
             accel: lane3(&accel, l),
