@@ -376,10 +376,11 @@ pub struct Plant {
     lock_sin: f64,
     /// f^p(t) [m/s²].
     force: Vector3<f64>,
-    /// The last step left the state as it found it, bit for bit, and its servo command is
-    /// one the servo is at rest under: that command does nothing again but count the step
+    /// The last step, a servo step on a static base, left the attitude and the force as it
+    /// found them, bit for bit, and from its end the rest step ends where it starts: a
+    /// servo step that keeps the angles changes nothing else but the time
     /// ([`Plant::step_idle`]).
-    quiet: bool,
+    still: bool,
     gyro: Triad,
     accel: Triad,
     angle_sensor: AngleSensor,
@@ -457,7 +458,7 @@ impl Plant {
             lock_margin,
             lock_sin: (FRAC_PI_2 - lock_margin).sin(),
             force: attitude.inverse_transform_vector(&Vector3::new(0.0, 0.0, gravity)),
-            quiet: false,
+            still: false,
             gyro,
             accel,
             angle_sensor: AngleSensor::new(&config.gimbal.angle_sensor),
@@ -502,7 +503,7 @@ impl Plant {
     /// Errors: as [`Self::step`].
     #[inline(always)]
     pub fn step_with(&mut self, cmd: &Command, draws: &Draws) -> Result<Measurement> {
-        self.quiet = false;
+        self.still = false;
         check_command(cmd)?;
         // The state at t that a moving base needs after the sway has advanced (none for a
         // static base, which is the usual case: nothing to copy).
@@ -542,12 +543,11 @@ impl Plant {
             }
         };
         let force = self.specific_force();
-        // Quiet: at rest on a static base (the servo fixed, the rest step's start the
-        // attitude it ends at) and the force as it was. The sensors and the angle readout
-        // keep no state, so the next step under this command changes only the time.
-        self.quiet = self.mode == Mode::Servo
+        // Still: on a static base, the rest step's start the attitude it ends at, and the
+        // force as it was. The sensors and the angle readout keep no state, so a next step
+        // whose servo keeps its angles changes only the servo's rates and the time.
+        self.still = self.mode == Mode::Servo
             && before.is_none()
-            && self.servo.is_fixed()
             && self
                 .rest
                 .is_some_and(|r| same_bits(&r.start, &self.attitude))
@@ -565,16 +565,17 @@ impl Plant {
         })
     }
 
-    /// Takes the step under `cmd` when the plant is quiet under it — the last step left
-    /// every state as it found it and `cmd` is its servo command, so that
-    /// [`Self::step_with`] would change nothing but the time — and returns the time; does
-    /// nothing and returns `None` otherwise. The measurement is not formed: its sensors'
-    /// noise was drawn by [`Self::draw`] as for any step. For a runner whose algorithm
-    /// holds its command whatever it measures (`docs/lockstep.md`, "Quiet runs").
+    /// Takes the step under `cmd` when it would change nothing but the servo's rates and
+    /// the time — the last step left the attitude and the force as it found them, and the
+    /// servo keeps its angles under the servo command `cmd`, bit for bit — and returns the
+    /// time, leaving the plant as [`Self::step_with`] would; does nothing and returns
+    /// `None` otherwise. The measurement is not formed: its sensors' noise was drawn by
+    /// [`Self::draw`] as for any step. For a runner whose algorithm holds its command
+    /// whatever it measures (`docs/lockstep.md`, "Quiet runs").
     #[inline(always)]
     pub fn step_idle(&mut self, cmd: &Command) -> Option<f64> {
         match cmd {
-            Command::Servo { gimbal } if self.quiet && self.servo.is_fixed_under(gimbal) => {
+            Command::Servo { gimbal } if self.still && self.servo.step_if_still(gimbal) => {
                 self.steps += 1;
                 Some(self.time())
             }

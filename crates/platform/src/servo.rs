@@ -152,12 +152,6 @@ impl Servo {
         self.rate
     }
 
-    /// The last step left the angles and rates as they were.
-    #[inline(always)]
-    pub(crate) fn is_fixed(&self) -> bool {
-        self.fixed_under.is_some()
-    }
-
     /// The last step was under `cmd` and left the angles and rates as they were.
     #[inline(always)]
     pub(crate) fn is_fixed_under(&self, cmd: &Vector3<f64>) -> bool {
@@ -174,6 +168,28 @@ impl Servo {
         if self.is_fixed_under(cmd) {
             return;
         }
+        let (angle, rate) = self.next(cmd);
+        self.commit(cmd, angle, rate);
+    }
+
+    /// [`Self::step`] when it leaves the angles as they are, bit for bit (the rates may
+    /// change: a cycle in their last bits), and `true`; otherwise nothing and `false`.
+    #[inline]
+    pub(crate) fn step_if_still(&mut self, cmd: &Vector3<f64>) -> bool {
+        if self.is_fixed_under(cmd) {
+            return true;
+        }
+        let (angle, rate) = self.next(cmd);
+        if !same_vector_bits(&angle, &self.angle) {
+            return false;
+        }
+        self.commit(cmd, angle, rate);
+        true
+    }
+
+    /// The angles and rates one step towards `cmd`.
+    #[inline(always)]
+    fn next(&self, cmd: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         // In locals, stored whole (element-wise stores into the state followed by vector
         // loads of it would stall store-to-load forwarding).
         let (mut angle, mut rate) = (self.angle, self.rate);
@@ -182,6 +198,12 @@ impl Servo {
             angle[i] = cmd[i] + a;
             rate[i] = v;
         }
+        (angle, rate)
+    }
+
+    /// The state after a step under `cmd` that reached `angle`, `rate`.
+    #[inline(always)]
+    fn commit(&mut self, cmd: &Vector3<f64>, angle: Vector3<f64>, rate: Vector3<f64>) {
         let fixed = same_vector_bits(&angle, &self.angle) && same_vector_bits(&rate, &self.rate);
         self.fixed_under = fixed.then_some(*cmd);
         self.angle = angle;

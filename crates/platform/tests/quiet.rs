@@ -1,8 +1,9 @@
 //! Contract: `Plant::step_idle` takes a step only where `Plant::step_with` would change
-//! nothing but the time — a servo at rest under the same command on a static base — and
-//! then leaves the plant bit for bit as `step_with` does: a plant that idles whenever it
-//! can and one always stepped fully agree at every step through caging, rest, a turn, rest
-//! again and freeing; a swaying base never idles.
+//! nothing but the time and the servo's rates — a servo that keeps its angles on a static
+//! base, at rest or cycling in its rates' last bits — and then leaves the plant bit for
+//! bit as `step_with` does: a plant that idles whenever it can and one always stepped
+//! fully agree at every step through caging, rest, a turn, rest again and freeing; a
+//! swaying base never idles.
 
 mod common;
 
@@ -82,10 +83,11 @@ fn an_idling_plant_is_the_plant_stepped_fully() {
     let idle = compare(&noisy());
     // Stabilized: never; freed: never. After the turn the servo settles to a fixed point
     // within seconds and idles from then on (the ~6000 steps, bar its settling). Caged
-    // at the noisy reading, 1″ off, it settles into a cycle of its rates' last bits and
-    // never idles (a limit of the shortcut, `docs/lockstep.md`): that phase may go
-    // either way.
+    // at the noisy reading, 1″ off, it settles into a cycle of its rates' last bits with
+    // its angles still, and idles too (the 3000 steps bar ~300 settling: 2697), each idle
+    // step stepping the servo's rates as the full step does.
     assert_eq!(idle[0], 0);
+    assert!(idle[1] > 2500, "{idle:?}");
     assert!(idle[2] > 4000, "{idle:?}");
     assert_eq!(idle[3], 0);
 }
