@@ -29,6 +29,8 @@ class CampaignResult(dict):  # type: ignore[type-arg]
         engine's CSV text, so it is the CLI's file read by ``pandas.read_csv``; ``"runs"``
         has the runs columns (``failure`` is ``""`` where the run did not fail, where
         ``read_csv`` of the file gives NaN)."""
+        if not isinstance(table, str):
+            raise TypeError(f"table must be a str, not {type(table).__name__}")
         if table not in ("summary", "runs"):
             raise ValueError(f"table = {table!r}: must be 'summary' or 'runs'")
         try:

@@ -29,6 +29,8 @@ class StudyResult(dict):  # type: ignore[type-arg]
 
     def to_pandas(self, table: str = "points") -> Any:
         """``"points"`` or ``"budget"`` as a pandas DataFrame (needs pandas)."""
+        if not isinstance(table, str):
+            raise TypeError(f"table must be a str, not {type(table).__name__}")
         if table not in ("points", "budget"):
             raise ValueError(f"table = {table!r}: must be 'points' or 'budget'")
         try:

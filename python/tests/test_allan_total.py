@@ -91,7 +91,7 @@ def test_shapes_and_dtypes(func):
     [
         ({"data": [1.0, 2.0]}, ValueError, "data"),
         ({"data": [1.0, float("nan"), 2.0, 3.0, 4.0]}, ValueError, "data"),
-        ({"data": None}, ValueError, "data"),  # float_vec: ValueError, as for oadev
+        ({"data": None}, TypeError, "data"),  # None is no array: TypeError, as for oadev
         ({"rate": 0.0}, ValueError, "rate"),
         ({"rate": "fast"}, TypeError, "rate"),
         ({"data_type": "time"}, ValueError, "data_type"),

@@ -120,6 +120,11 @@ def test_identify_rejects_bad_curves_by_name():
         pyalign.identify((TAUS,) * 5)
     with pytest.raises(TypeError, match="curve must be an AllanDeviation, a .* not float"):
         pyalign.identify(1.5)
+    # The arrays are named as given: `curve` holds the taus beside `devs`, else its items.
+    with pytest.raises(TypeError, match="curve must be a 1-D array of numbers, not NoneType"):
+        pyalign.identify(None, TAUS)
+    with pytest.raises(ValueError, match=r"curve\[1\] = 'x': must be a 1-D array of numbers"):
+        pyalign.identify((TAUS, "x"))
     mdev = pyalign.allan_deviation(RATE, rate=100.0, statistic="mdev")
     with pytest.raises(ValueError, match="adev.statistic = mdev"):
         pyalign.identify(mdev)

@@ -294,7 +294,7 @@ C = pyalign.allan_deviation(X)
 
 # (call taking the bad value, the parameter its message must open with, the bad value).
 # Array-likes (data, taus, freqs, psd) take whatever numpy converts; anything else is a
-# ValueError naming them (above).
+# ValueError naming them (above), but None, a TypeError.
 TYPE_ERRORS = [
     (lambda v: pyalign.oadev(X, rate=v), "rate", "fast"),
     (lambda v: pyalign.adev(X, data_type=v), "data_type", 3),
@@ -354,6 +354,10 @@ TYPE_ERRORS = [
     (lambda v: pyalign.shard_range(v, 1, 1), "jobs", 1.0),
     (lambda v: pyalign.shard_range(10, v, 2), "k", "1"),
     (lambda v: pyalign.shard_range(10, 1, v), "n", None),
+    # None is no array (numpy would make it a 0-d array of NaN).
+    (lambda v: pyalign.oadev(v), "data", None),
+    (lambda v: pyalign.welch(v, fs=1.0), "data", None),
+    (lambda v: M.allan_variance(v, 1.0), "taus", None),
 ]
 
 

@@ -208,6 +208,9 @@ TOML_FILE.write_text(TINY.to_toml())
 TINY_STUDY = TINY.to_toml() + (
     '\n[study]\nkind = "sweep"\nparameters = { "plant.site.latitude_deg" = [30, 50] }\n'
 )
+CAMPAIGN = pyalign.montecarlo(TINY, threads=1)
+STUDY = pyalign.study(TINY_STUDY, runs=1, seed=1, threads=1)
+STABLE32_CURVE = pyalign.read_stable32(STABLE32)
 
 
 @dataclass
@@ -328,6 +331,9 @@ TARGETS: Dict[str, Target] = {
         examples=100,
     ),
     "AllanDeviation.as_tuple": Target(CURVE.as_tuple, {}),
+    "CampaignResult.to_pandas": Target(CAMPAIGN.to_pandas, {"table": "runs"}),
+    "StudyResult.to_pandas": Target(STUDY.to_pandas, {"table": "points"}),
+    "Stable32Curve.as_tuple": Target(STABLE32_CURVE.as_tuple, {}),
     "Trajectory.to_dict": Target(TRAJECTORY.to_dict, {}),
     "simulate": Target(
         pyalign.simulate,
@@ -354,10 +360,19 @@ TARGETS: Dict[str, Target] = {
 # come from other calls (their constructor refuses every call; their methods are targets).
 NOT_CALLABLES = {"ARCMIN_PER_RAD", "PRESETS", "RUNS_COLUMNS", "TRACE_EVERY", "__version__"}
 NO_CONSTRUCTOR = {"AllanDeviation", "NoiseFit", "Scenario", "Trajectory"}
+# Results written in Python, made by other calls (a dict's, a frozen dataclass's own
+# constructor: nothing of pyalign's to fuzz there); their methods are targets.
+RESULTS = {"CampaignResult", "StudyResult", "Stable32Curve"}
 # A Python exception class (pyo3's create_exception): nothing native to call.
 EXCEPTIONS = {"AlignmentError"}
-# Written in Python (pyalign/curves.py), so not in the native module's stub.
-PYTHON_ONLY = {"read_stable32"}
+# Written in Python (pyalign/curves.py, campaign.py, studies.py), so not in the native
+# module's stub.
+PYTHON_ONLY = {
+    "read_stable32",
+    "CampaignResult.to_pandas",
+    "StudyResult.to_pandas",
+    "Stable32Curve.as_tuple",
+}
 # A second target of one callable, with other valid arguments: "name(what)".
 VARIANTS = {"identify(arrays)"}
 
@@ -373,7 +388,7 @@ def _runtime_callables() -> set:
         if name in NOT_CALLABLES | EXCEPTIONS:
             continue
         if isinstance(obj, type):
-            if name not in NO_CONSTRUCTOR:
+            if name not in NO_CONSTRUCTOR | RESULTS:
                 names.add(name)
             for attr, member in vars(obj).items():
                 if attr.startswith("_") or isinstance(member, property):
@@ -419,7 +434,12 @@ def test_every_public_callable_is_fuzzed():
     # Every public name of the module is either a target, a class of targets, or listed.
     classes = {t.split(".")[0] for t in targets}
     assert set(pyalign.__all__) == (
-        {t for t in targets if "." not in t} | classes | NOT_CALLABLES | NO_CONSTRUCTOR | EXCEPTIONS
+        {t for t in targets if "." not in t}
+        | classes
+        | NOT_CALLABLES
+        | NO_CONSTRUCTOR
+        | RESULTS
+        | EXCEPTIONS
     )
 
 

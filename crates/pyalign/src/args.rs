@@ -29,9 +29,13 @@ pub fn repr(obj: &Bound<'_, PyAny>) -> String {
 
 /// A copy of a 1-D array-like of numbers as `f64` (`numpy.asarray(obj, dtype=float64)`).
 ///
-/// Fails with `ValueError` naming `name` when the object is not numeric or not 1-D. Values
-/// are not checked here (the Rust functions reject NaN, too short or empty data by name).
+/// Fails with `TypeError` naming `name` for `None` (numpy would make it a 0-d array of
+/// NaN), with `ValueError` naming it when the object is not numeric or not 1-D. Values are
+/// not checked here (the Rust functions reject NaN, too short or empty data by name).
 pub fn float_vec(obj: &Bound<'_, PyAny>, name: &str) -> Result<Vec<f64>> {
+    if obj.is_none() {
+        return Err(wrong_type(obj, name, "a 1-D array of numbers"));
+    }
     let py = obj.py();
     let converted;
     let arr = match obj.cast::<PyArray1<f64>>() {

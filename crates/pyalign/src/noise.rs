@@ -665,8 +665,9 @@ impl CurvePoints {
         }
         let mut errs = errs.cloned();
         let mut edf = edf.cloned();
-        let (taus, devs) = if let Some(devs) = devs {
-            (curve.clone(), devs.clone())
+        // The arrays, and their names in messages: `curve` is the taus when `devs` is given.
+        let (taus, devs, names) = if let Some(devs) = devs {
+            (curve.clone(), devs.clone(), ["curve", "devs"])
         } else if let (Some(t), Some(d)) = (curve.getattr_opt("taus")?, curve.getattr_opt("devs")?)
         {
             if let Some(stat) = curve.getattr_opt("statistic")?.filter(|s| !s.is_none()) {
@@ -679,7 +680,7 @@ impl CurvePoints {
                     errs = curve.getattr_opt("errs")?.filter(|a| !a.is_none());
                 }
             }
-            (t, d)
+            (t, d, ["curve.taus", "curve.devs"])
         } else {
             let items = args::items(
                 curve,
@@ -698,7 +699,7 @@ impl CurvePoints {
             if items.len() >= 3 && errs.is_none() && edf.is_none() {
                 errs = Some(items[2].clone()).filter(|a| !a.is_none());
             }
-            (items[0].clone(), items[1].clone())
+            (items[0].clone(), items[1].clone(), ["curve[0]", "curve[1]"])
         };
         let weights = match (edf, errs) {
             (Some(e), _) => Some((true, args::float_vec(&e, "edf")?)),
@@ -706,8 +707,8 @@ impl CurvePoints {
             (None, None) => None,
         };
         Ok(CurvePoints {
-            taus: args::float_vec(&taus, "taus")?,
-            devs: args::float_vec(&devs, "devs")?,
+            taus: args::float_vec(&taus, names[0])?,
+            devs: args::float_vec(&devs, names[1])?,
             weights,
         })
     }
