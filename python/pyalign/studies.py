@@ -20,7 +20,9 @@ class StudyResult(dict):  # type: ignore[type-arg]
     * ``"points"``: study.csv as columns of numpy arrays — one row per point, noise case,
       algorithm and channel: ``point``, ``point_name``, one column per parameter, then
       summary.csv's columns (statistics with their 95 % intervals ``*_lo``/``*_hi``) and the
-      requirement's value, interval and whether it is met on its channel's rows;
+      requirement's value, interval and whether it is met on its channel's rows
+      (``requirement_met``: ``True``/``False`` there, ``None`` elsewhere; ``point`` is an
+      int64 index);
     * ``"budget"``: budget.csv as columns (a budget: one row per algorithm, channel and
       source, largest first), else empty;
     * ``"result"``: study.json as a dict (per point its name, values and requirement; its
@@ -37,7 +39,11 @@ class StudyResult(dict):  # type: ignore[type-arg]
             import pandas
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("StudyResult.to_pandas needs pandas: pip install pandas") from e
-        return pandas.DataFrame(self[table])
+        df = pandas.DataFrame(self[table])
+        if "requirement_met" in df:
+            # True, False, or missing off the requirement's channel: pandas' nullable bool.
+            df["requirement_met"] = df["requirement_met"].astype("boolean")
+        return df
 
 
 def study(

@@ -75,8 +75,16 @@ def test_the_points_are_tidy_columns(swept):
     assert (p["requirement_lo"][on] <= p["requirement_value"][on]).all()
     assert (p["requirement_value"][on] <= p["requirement_hi"][on]).all()
     np.testing.assert_array_equal(p["requirement_value"][on], p["final_rms_arcmin"][on])
+    # Met or not, as bools, on those rows only; the point index is an integer.
+    met = p["requirement_met"]
+    assert met.dtype == object and all(m is None for m in met[~on])
+    assert [bool(m) for m in met[on]] == list(p["requirement_value"][on] <= 3.0)
+    assert p["point"].dtype == np.int64
+    np.testing.assert_array_equal(np.unique(p["point"]), [0, 1, 2])
     df = swept.to_pandas()
     assert list(df.columns) == list(p) and len(df) == 18
+    assert str(df["requirement_met"].dtype) == "boolean"
+    assert df["requirement_met"].isna().sum() == 12
     with pytest.raises(ValueError, match="table = 'runs': must be 'points' or 'budget'"):
         swept.to_pandas("runs")
 

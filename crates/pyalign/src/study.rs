@@ -10,8 +10,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-/// A CSV table (the CLI's study.csv, budget.csv) as columns: float64 arrays where every
-/// cell is a number or empty (NaN), str arrays otherwise.
+/// A CSV table (the CLI's study.csv, budget.csv) as columns: the `point` index as int64;
+/// float64 arrays where every cell is a number or empty (NaN); object arrays of `True`,
+/// `False` and `None` (empty) where every cell is `true`, `false` or empty (the
+/// requirement's `requirement_met`, empty off its channel); str arrays otherwise.
 fn columns<'py>(py: Python<'py>, csv_text: &str) -> Result<Bound<'py, PyDict>> {
     let mut r = csv::ReaderBuilder::new().from_reader(csv_text.as_bytes());
     let header: Vec<String> = r
@@ -28,7 +30,31 @@ fn columns<'py>(py: Python<'py>, csv_text: &str) -> Result<Bound<'py, PyDict>> {
         }
     }
     let out = PyDict::new(py);
+    let np = py.import("numpy")?;
     for (name, col) in header.iter().zip(cells) {
+        if name == "point"
+            && let Some(v) = col
+                .iter()
+                .map(|c| c.parse::<i64>().ok())
+                .collect::<Option<_>>()
+        {
+            out.set_item(name, PyArray1::<i64>::from_vec(py, v))?;
+            continue;
+        }
+        let flags: Option<Vec<Option<bool>>> = col
+            .iter()
+            .map(|c| match c.as_str() {
+                "true" => Some(Some(true)),
+                "false" => Some(Some(false)),
+                "" => Some(None),
+                _ => None,
+            })
+            .collect();
+        if let Some(flags) = flags.filter(|f| f.iter().any(Option::is_some)) {
+            let list = PyList::new(py, flags)?;
+            out.set_item(name, np.call_method1("array", (list, "object"))?)?;
+            continue;
+        }
         let numbers: Option<Vec<f64>> = col
             .iter()
             .map(|c| {
@@ -43,10 +69,7 @@ fn columns<'py>(py: Python<'py>, csv_text: &str) -> Result<Bound<'py, PyDict>> {
             Some(v) if !name.ends_with("_name") => out.set_item(name, PyArray1::from_vec(py, v))?,
             _ => {
                 let list = PyList::new(py, col)?;
-                out.set_item(
-                    name,
-                    py.import("numpy")?.call_method1("array", (list, "str"))?,
-                )?;
+                out.set_item(name, np.call_method1("array", (list, "str"))?)?;
             }
         }
     }
