@@ -16,7 +16,7 @@ The native core (``pyalign._pyalign``, Rust through pyo3) is re-exported here:
   :func:`noise`, :func:`powerlaw_psd_gaussian` (PyPI colorednoise's call), :func:`welch`,
   :func:`log_bin`; identification :func:`identify` (of an :class:`AllanDeviation`, an
   AllanTools tuple, ``taus, devs`` arrays of a datasheet or a :func:`read_stable32`
-  table), :func:`identify_from_rate`, :func:`slope_readoff`.
+  table), :func:`identify_from_rate`, :func:`slope_readoff` (of the same curves).
 * Alignment: :class:`Scenario` (presets, TOML, ``to_dict``/``from_dict``, dotted-path
   edits ``set``), :func:`simulate` (one run → :class:`Trajectory`), :func:`montecarlo` (a
   campaign → :class:`CampaignResult`: summary, tables, per-run columns, ``to_pandas()``;

@@ -302,8 +302,9 @@ def identify(
 def identify_from_rate(data: _ArrayLike, fs: float = 1.0) -> NoiseFit:
     """Identifies Q, N, B, K, R from rate samples [unit] at fs [Hz]."""
 
-def slope_readoff(curve: AllanDeviation) -> Dict[str, Optional[float]]:
-    """IEEE Std 952 graphical read-off: "n", "k", "b" (None where not on the curve)."""
+def slope_readoff(curve: Any, devs: Optional[_ArrayLike] = None) -> Dict[str, Optional[float]]:
+    """IEEE Std 952 graphical read-off: "n", "k", "b" (None where not on the curve), of a
+    curve given as identify() takes it."""
 
 # --- Alignment -----------------------------------------------------------------------
 

@@ -158,6 +158,10 @@ def test_identify_fits_a_stable32_table():
         assert np.isfinite(getattr(f, name)[0])
     # A GPS 1 PPS record: white phase noise, σ ∝ 1/τ, i.e. the Q term dominates.
     assert f.q[0] > 0 and f.q[0] == pytest.approx(c.devs[0] / np.sqrt(3), rel=0.1)
+    # The graphical read-off of the table, as of its arrays: σ(1 s) is its first point.
+    r = pyalign.slope_readoff(c)
+    assert r == pyalign.slope_readoff(c.taus, c.devs)
+    assert c.taus[0] == 1.0 and r["n"] == c.devs[0]
 
 
 def write(tmp_path, text, name="t.txt"):

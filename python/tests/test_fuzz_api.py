@@ -278,7 +278,10 @@ TARGETS: Dict[str, Target] = {
         pyalign.read_stable32, {"path": str(STABLE32)}, extra=(OSError,)
     ),
     "identify_from_rate": Target(pyalign.identify_from_rate, {"data": DATA, "fs": 1.0}),
-    "slope_readoff": Target(pyalign.slope_readoff, {"curve": CURVE}),
+    "slope_readoff": Target(pyalign.slope_readoff, {"curve": CURVE, "devs": None}),
+    "slope_readoff(arrays)": Target(
+        pyalign.slope_readoff, {"curve": CURVE.taus, "devs": CURVE.devs}
+    ),
     "NoiseModel": Target(
         pyalign.NoiseModel,
         {
@@ -374,7 +377,7 @@ PYTHON_ONLY = {
     "Stable32Curve.as_tuple",
 }
 # A second target of one callable, with other valid arguments: "name(what)".
-VARIANTS = {"identify(arrays)"}
+VARIANTS = {"identify(arrays)", "slope_readoff(arrays)"}
 
 # Dunder methods with arguments (the others take none: covered by test_every_getter).
 DUNDERS = {"__eq__", "__ne__", "__reduce__", "__len__", "__repr__"}

@@ -116,4 +116,11 @@ def test_identify_recovers_the_terms():
     assert fit.chi2 >= 0 and fit.iterations >= 1
     r = pyalign.slope_readoff(curve)
     assert set(r) == {"n", "k", "b"}
+    # The same curve as arrays, as an AllanTools tuple: the same read-off, bit for bit.
+    assert pyalign.slope_readoff(curve.taus, curve.devs) == r
+    assert pyalign.slope_readoff(curve.as_tuple()) == r
+    with pytest.raises(ValueError, match="curve = an AllanDeviation: carries its own devs"):
+        pyalign.slope_readoff(curve, curve.devs)
+    with pytest.raises(ValueError, match="devs = 3 values for"):
+        pyalign.slope_readoff(curve.taus, curve.devs[:3])
     assert r["n"] == pytest.approx(1e-4, rel=0.2)  # sigma(1 s), N dominates there

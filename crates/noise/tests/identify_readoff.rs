@@ -1,13 +1,13 @@
 //! Contract: the IEEE Std 952 slope read-off gives N = σ(1 s), K = σ(3 s) and
 //! B = min σ/0.6643 as defined, log-log interpolated, and None where the curve does not
-//! reach them.
+//! reach them; of a curve given as arrays, the same read-off as of the curve.
 
 mod common;
 
 use common::{FS, curve, exact_curve, octaves, rel};
 use gyroalign_noise::NoiseModel;
 use gyroalign_noise::batch::Method;
-use gyroalign_noise::identify::slope_readoff;
+use gyroalign_noise::identify::{slope_readoff, slope_readoff_curve};
 use std::f64::consts::{LN_2, PI};
 
 #[test]
@@ -76,4 +76,32 @@ fn readoff_on_exact_curves() {
     assert!(rel(rb, min / 0.664_282_470_267_960_1) < 1e-12);
     let floor = (b * b + 2.0 * n * k / 3f64.sqrt() / (2.0 * LN_2 / PI)).sqrt();
     assert!(rb >= floor && rb < 1.01 * floor, "{rb} vs {floor}");
+}
+
+#[test]
+fn readoff_of_arrays_is_that_of_the_curve() {
+    // The same taus and devs, as an AllanDeviation and as arrays: the same three values,
+    // bit for bit (the same arithmetic on the same numbers).
+    let m = NoiseModel {
+        random_walk: 1e-3,
+        bias_instability: 2e-4,
+        rate_random_walk: 1e-5,
+        ..NoiseModel::none()
+    };
+    let c = exact_curve(&m, &octaves(0.01, 22), FS, |_| 10.0);
+    let a = slope_readoff(&c).unwrap();
+    let b = slope_readoff_curve(&c.taus, &c.devs).unwrap();
+    assert_eq!((a.n, a.k, a.b), (b.n, b.k, b.b));
+    assert!(a.n.is_some() && a.k.is_some() && a.b.is_some());
+    // Bad arrays are refused by name, as fit_curve refuses them.
+    let e = slope_readoff_curve(&[1.0, 1.0], &[1.0, 1.0]).unwrap_err();
+    assert!(
+        e.to_string().starts_with("taus = 1 after 1 at index 1"),
+        "{e}"
+    );
+    let e = slope_readoff_curve(&[1.0, 2.0], &[1.0]).unwrap_err();
+    assert!(
+        e.to_string().starts_with("devs = 1 values for 2 taus"),
+        "{e}"
+    );
 }

@@ -734,13 +734,30 @@ pub fn identify_from_rate(
 /// The classic IEEE Std 952 graphical read-off of an ADEV/OADEV curve → dict with
 /// "n" = σ(1 s) [unit·√s], "k" = σ(3 s) [unit/√s], "b" = min σ / 0.6643 [unit]; each None
 /// when outside the curve (b: when the curve has no interior minimum).
+///
+/// curve: as `identify`'s — an AllanDeviation, an AllanTools (taus, devs, errs, ns)
+/// tuple, an object with taus and devs (read_stable32's), or taus [s] with devs= [unit].
 #[pyfunction]
+#[pyo3(signature = (curve, devs=None))]
 pub fn slope_readoff<'py>(
     py: Python<'py>,
     curve: &Bound<'py, PyAny>,
+    devs: Option<&Bound<'py, PyAny>>,
 ) -> Result<Bound<'py, PyDict>> {
-    let curve = args::instance::<AllanDeviation>(curve, "curve", "AllanDeviation")?;
-    let r = ident::slope_readoff(&curve.get().inner)?;
+    let devs = devs.filter(|d| !d.is_none());
+    let r = if let Ok(c) = curve.cast::<AllanDeviation>() {
+        if devs.is_some() {
+            return Err(invalid(
+                "curve",
+                "an AllanDeviation",
+                "carries its own devs: give devs only with taus",
+            ));
+        }
+        ident::slope_readoff(&c.get().inner)?
+    } else {
+        let p = CurvePoints::read(curve, devs, None, None)?;
+        ident::slope_readoff_curve(&p.taus, &p.devs)?
+    };
     let d = PyDict::new(py);
     d.set_item("n", r.n)?;
     d.set_item("k", r.k)?;

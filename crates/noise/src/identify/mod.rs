@@ -391,20 +391,19 @@ fn fit_points(taus: &[f64], devs: &[f64], edf: &[f64]) -> Fit {
 
 /// The deviation at `tau` by log-log interpolation between the two taus around it
 /// (exact at a tau of the curve); `None` outside the curve.
-fn deviation_at(adev: &AllanDeviation, tau: f64) -> Option<f64> {
-    let taus = &adev.taus;
+fn deviation_at(taus: &[f64], devs: &[f64], tau: f64) -> Option<f64> {
     let i = taus.partition_point(|&t| t < tau);
     if i == taus.len() {
         return None;
     }
     if taus[i] == tau {
-        return Some(adev.devs[i]);
+        return Some(devs[i]);
     }
     if i == 0 {
         return None;
     }
     let (t0, t1) = (taus[i - 1].ln(), taus[i].ln());
-    let (d0, d1) = (adev.devs[i - 1].ln(), adev.devs[i].ln());
+    let (d0, d1) = (devs[i - 1].ln(), devs[i].ln());
     Some((d0 + (d1 - d0) * (tau.ln() - t0) / (t1 - t0)).exp())
 }
 
@@ -425,14 +424,26 @@ fn deviation_at(adev: &AllanDeviation, tau: f64) -> Option<f64> {
 /// Errors: as [`fit`].
 pub fn slope_readoff(adev: &AllanDeviation) -> Result<Readoff> {
     validate(adev)?;
-    let devs = &adev.devs;
+    Ok(readoff(&adev.taus, &adev.devs))
+}
+
+/// [`slope_readoff`] of a curve given as arrays (a datasheet's, another tool's): `taus`
+/// \[s\] finite, > 0 and strictly increasing, `devs` finite and > 0, one per tau — an ADEV
+/// or OADEV curve, which the arrays cannot say. Errors name `taus` and `devs`.
+pub fn slope_readoff_curve(taus: &[f64], devs: &[f64]) -> Result<Readoff> {
+    validate_curve(["taus", "devs", "edf"], taus, devs, None)?;
+    Ok(readoff(taus, devs))
+}
+
+/// The read-off of a valid curve.
+fn readoff(taus: &[f64], devs: &[f64]) -> Readoff {
     let imin = (1..devs.len()).fold(0, |best, i| if devs[i] < devs[best] { i } else { best });
     let interior = imin > 0 && imin + 1 < devs.len();
-    Ok(Readoff {
-        n: deviation_at(adev, 1.0),
-        k: deviation_at(adev, 3.0),
+    Readoff {
+        n: deviation_at(taus, devs, 1.0),
+        k: deviation_at(taus, devs, 3.0),
         b: interior.then(|| devs[imin] / (2.0 * LN_2 / PI).sqrt()),
-    })
+    }
 }
 
 /// Identifies the IEEE terms of a rate record: the overlapping Allan deviation at octave
