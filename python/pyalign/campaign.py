@@ -9,6 +9,7 @@ from typing import Any, Iterable, Optional, Union
 
 from . import _pyalign
 from ._progress import Progress
+from ._tables import pandas_for
 
 __all__ = ["CampaignResult", "merge_shards", "montecarlo"]
 
@@ -29,14 +30,7 @@ class CampaignResult(dict):  # type: ignore[type-arg]
         engine's CSV text, so it is the CLI's file read by ``pandas.read_csv``; ``"runs"``
         has the runs columns (``failure`` is ``""`` where the run did not fail, where
         ``read_csv`` of the file gives NaN)."""
-        if not isinstance(table, str):
-            raise TypeError(f"table must be a str, not {type(table).__name__}")
-        if table not in ("summary", "runs"):
-            raise ValueError(f"table = {table!r}: must be 'summary' or 'runs'")
-        try:
-            import pandas
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("CampaignResult.to_pandas needs pandas: pip install pandas") from e
+        pandas = pandas_for(table, ("summary", "runs"), "CampaignResult.to_pandas")
         if table == "summary":
             return pandas.read_csv(io.StringIO(self["summary_csv"]))
         runs = self["runs"]

@@ -8,6 +8,7 @@ import os
 from typing import Any, Optional, Union
 
 from . import _pyalign
+from ._tables import pandas_for
 
 __all__ = ["StudyResult", "study"]
 
@@ -31,14 +32,7 @@ class StudyResult(dict):  # type: ignore[type-arg]
 
     def to_pandas(self, table: str = "points") -> Any:
         """``"points"`` or ``"budget"`` as a pandas DataFrame (needs pandas)."""
-        if not isinstance(table, str):
-            raise TypeError(f"table must be a str, not {type(table).__name__}")
-        if table not in ("points", "budget"):
-            raise ValueError(f"table = {table!r}: must be 'points' or 'budget'")
-        try:
-            import pandas
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("StudyResult.to_pandas needs pandas: pip install pandas") from e
+        pandas = pandas_for(table, ("points", "budget"), "StudyResult.to_pandas")
         df = pandas.DataFrame(self[table])
         if "requirement_met" in df:
             # True, False, or missing off the requirement's channel: pandas' nullable bool.

@@ -429,6 +429,7 @@ impl Kalman {
         }
         let w_c = cfg.carousel_rate_deg_per_s.to_radians();
         let steps_per_update = (cfg.update_s / site.dt).round() as usize;
+        let earth_rate_n = site.earth_rate_n();
         let mut me = Self {
             cfg: *cfg,
             site: *site,
@@ -440,12 +441,12 @@ impl Kalman {
             restart_due: cfg.restart_at_s > 0.0,
             v: Vector2::zeros(),
             nominal: UnitQuaternion::identity(),
-            earth_step: exp_rotation_vector(&(-site.earth_rate_n() * site.dt)),
-            earth_rate_n: site.earth_rate_n(),
+            earth_step: exp_rotation_vector(&(-earth_rate_n * site.dt)),
+            earth_rate_n,
             psi: 0.0,
             psi_start: 0.0,
             reference_inv: reference_inv(0.0),
-            cmd: site.earth_rate_n(),
+            cmd: earth_rate_n,
             in_flight: 0.0,
             k: 0,
             updates: 0,
@@ -471,7 +472,7 @@ impl Kalman {
         let mut f = Mat::zeros();
         // δφ̇ = −[Ω×]δφ − R ε
         f.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(-self.site.earth_rate_n().cross_matrix()));
+            .copy_from(&(-self.earth_rate_n.cross_matrix()));
         f.fixed_view_mut::<3, 3>(0, 5).copy_from(&(-r));
         // δV̇ = (−g δφ_N, g δφ_E) + (R∇)_EN
         f[(3, 1)] = -g;
