@@ -17,7 +17,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::gauss::gauss;
 use gyroalign_platform::lanes::columns3;
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
-use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes};
+use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes, ServoLanes};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -137,6 +137,37 @@ fn plant_lanes(c: &mut Criterion) {
         b.iter(|| {
             let (d, _) = noise.draw(&mut rngs);
             black_box(&lanes.step(black_box(&rate), &d));
+        })
+    });
+    // The same in servo mode, the gimbals moving as in `plant_step/servo_white`: four
+    // caged plants one after the other (`servo_scalar`) and in lockstep (`servo_lockstep`,
+    // `ServoLanes`; target ≤ 2× `plant_step/six_gaussians`).
+    let mut caged = scalar.clone();
+    for (p, r) in caged.iter_mut().zip(rngs.iter_mut()) {
+        let gimbal = p.truth().gimbal;
+        p.step(&Command::Servo { gimbal }, r).unwrap();
+    }
+    let turn = |k: u64| Vector3::new(0.01, -0.02, k as f64 * 1e-6);
+    let mut scalar = caged.clone();
+    let mut k = 0u64;
+    g.bench_function("servo_scalar", |b| {
+        b.iter(|| {
+            k += 1;
+            let cmd = Command::Servo { gimbal: turn(k) };
+            for (p, r) in scalar.iter_mut().zip(rngs.iter_mut()) {
+                black_box(&p.step(black_box(&cmd), r));
+            }
+        })
+    });
+    let mut noise = NoiseLanes::new(&caged).expect("a static base");
+    let mut lanes = ServoLanes::new(caged).expect("the kernel covers this config");
+    let mut k = 0u64;
+    g.bench_function("servo_lockstep", |b| {
+        b.iter(|| {
+            k += 1;
+            let cmd = columns3(|_| turn(k));
+            let (d, _) = noise.draw(&mut rngs);
+            black_box(&lanes.step(black_box(&cmd), &d));
         })
     });
     g.finish();

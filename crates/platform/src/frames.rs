@@ -23,7 +23,7 @@
 //!
 //! Frames, the paper's axes, Euler angles and the derivations: `docs/conventions.md`.
 
-use crate::lanes::{F4, Q2, Q4};
+use crate::lanes::{F4, M4, Q2, Q4, lane3};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -65,7 +65,7 @@ impl PitchRollHeading {
 
 /// Below this θ² the exponential uses its Taylor series (θ < 0.2 rad: the first neglected
 /// term of `cos(θ/2)` is `(θ/2)¹⁰/10! < 3·10⁻¹⁷`).
-const EXP_SERIES_MAX_THETA2: f64 = 0.04;
+pub(crate) const EXP_SERIES_MAX_THETA2: f64 = 0.04;
 /// Below this θ² two terms fewer suffice (θ < 10⁻³ rad: `(θ/2)⁶/720 < 3·10⁻²²`), the usual
 /// case of one step of a platform's motion.
 pub(crate) const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
@@ -153,11 +153,15 @@ pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 /// function lane by lane. For the error metric of runs in lockstep.
 #[inline(always)]
 pub fn rotation_vector_lanes(q4: &Q4) -> [F4; 3] {
-    let neg = q4.w.lt(F4::splat(0.0));
-    let w = F4::select(neg, -q4.w, q4.w);
-    let v = [q4.x, q4.y, q4.z].map(|c| F4::select(neg, -c, c));
+    let neg = q4.w.lt_mask(F4::splat(0.0));
+    let w = neg.pick(-q4.w, q4.w);
+    let v = [
+        neg.pick(-q4.x, q4.x),
+        neg.pick(-q4.y, q4.y),
+        neg.pick(-q4.z, q4.z),
+    ];
     let s2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
-    if s2.lt(F4::splat(LOG_SERIES_MAX_U2) * w * w) != [true; 4] {
+    if !s2.lt_mask(F4::splat(LOG_SERIES_MAX_U2) * w * w).all() {
         let r: [Vector3<f64>; 4] = std::array::from_fn(|l| rotation_vector(&q4.lane(l)));
         return std::array::from_fn(|i| F4([r[0][i], r[1][i], r[2][i], r[3][i]]));
     }
@@ -167,7 +171,45 @@ pub fn rotation_vector_lanes(q4: &Q4) -> [F4; 3] {
     let atan_u_over_u = c(1.0)
         - u2 * (c(1.0 / 3.0) - u2 * (c(1.0 / 5.0) - u2 * (c(1.0 / 7.0) - u2 * c(1.0 / 9.0))));
     let k = c(2.0) * atan_u_over_u * inv_w;
-    v.map(|v| v * k)
+    [v[0] * k, v[1] * k, v[2] * k]
+}
+
+/// [`exp_rotation_vector`] of four rotation vectors held by axis, each lane bit for bit
+/// the scalar function's: its two series in four lanes, each lane the one the scalar
+/// function takes, when every lane not in `skip` takes one; else the scalar function lane
+/// by lane. For the lockstep kernels (`skip`: failed lanes, whose values nobody reads).
+#[inline(always)]
+pub fn exp_rotation_vector_lanes(r: &[F4; 3], skip: M4) -> Q4 {
+    let c = F4::splat;
+    let t2 = (r[0] * r[0] + r[1] * r[1]) + r[2] * r[2];
+    if !(t2.lt_mask(c(EXP_SERIES_MAX_THETA2)) | skip).all() {
+        let e: [UnitQuaternion<f64>; 4] =
+            std::array::from_fn(|l| exp_rotation_vector(&lane3(r, l)));
+        return Q4::gather(e.each_ref());
+    }
+    let x2 = c(0.25) * t2;
+    let one = c(1.0);
+    let short = t2.lt_mask(c(EXP_SHORT_SERIES_MAX_THETA2));
+    let short_cos = one - x2 * (c(1.0 / 2.0) - x2 * c(1.0 / 24.0));
+    let short_sin = c(0.5) * (one - x2 * (c(1.0 / 6.0) - x2 * c(1.0 / 120.0)));
+    let (cos, sin) = if short.all() {
+        (short_cos, short_sin)
+    } else {
+        let cos = one
+            - x2 * (c(1.0 / 2.0)
+                - x2 * (c(1.0 / 24.0) - x2 * (c(1.0 / 720.0) - x2 * c(1.0 / 40_320.0))));
+        let sin = c(0.5)
+            * (one
+                - x2 * (c(1.0 / 6.0)
+                    - x2 * (c(1.0 / 120.0) - x2 * (c(1.0 / 5040.0) - x2 * c(1.0 / 362_880.0)))));
+        (short.pick(short_cos, cos), short.pick(short_sin, sin))
+    };
+    Q4 {
+        w: cos,
+        x: sin * r[0],
+        y: sin * r[1],
+        z: sin * r[2],
+    }
 }
 
 /// The misalignment vector φ = (φ_E, φ_N, φ_U) \[rad\] of a platform attitude `C_p^n`:
@@ -266,11 +308,11 @@ fn rotation_and_axes_of_halves(h: &[(f64, f64); 3]) -> (UnitQuaternion<f64>, Mat
 }
 
 /// Steps between exact re-evaluations of [`HalfAngles`].
-const HALF_ANGLES_ANCHOR_EVERY: u32 = 256;
+pub(crate) const HALF_ANGLES_ANCHOR_EVERY: u32 = 256;
 /// Largest angle change per step that [`HalfAngles::advance`] rotates by series (half of
 /// it, δ ≤ 0.01: first neglected terms δ⁷/5040 < 2·10⁻¹⁸ and δ⁸/40320 < 3·10⁻²¹, so
 /// 1.1° per step, over 100 °/s at 100 Hz); larger changes are evaluated exactly.
-const HALF_ANGLES_MAX_STEP: f64 = 0.02;
+pub(crate) const HALF_ANGLES_MAX_STEP: f64 = 0.02;
 
 /// The `(sin, cos)` of the half angles of a slowly changing x–y–z sequence, for
 /// [`rotation_and_axes_xyz`] without three `sin_cos` per step: each step rotates each pair
@@ -279,8 +321,8 @@ const HALF_ANGLES_MAX_STEP: f64 = 0.02;
 /// change, bounds the accumulated round-off to a few 10⁻¹⁵.
 #[derive(Debug, Clone)]
 pub(crate) struct HalfAngles {
-    sin_cos: [(f64, f64); 3],
-    since_anchor: u32,
+    pub(crate) sin_cos: [(f64, f64); 3],
+    pub(crate) since_anchor: u32,
 }
 
 impl HalfAngles {

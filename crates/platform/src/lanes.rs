@@ -277,7 +277,7 @@ impl Left {
     }
 }
 
-pub use gyroalign_noise::lanes::F4;
+pub use gyroalign_noise::lanes::{F4, M4};
 
 /// Four quaternions, one per lane, by component.
 #[derive(Debug, Clone, Copy)]

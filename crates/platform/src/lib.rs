@@ -48,5 +48,5 @@ pub mod check {
 }
 pub use plant::{
     BaseConfig, Command, DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, NoiseLanes, Plant,
-    PlantConfig, PlantLanes, Truth, ValidPlantConfig,
+    PlantConfig, PlantLanes, ServoLanes, ServoStep, Truth, ValidPlantConfig,
 };

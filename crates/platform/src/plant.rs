@@ -43,8 +43,10 @@ use std::f64::consts::FRAC_PI_2;
 
 mod lockstep;
 mod noise_lanes;
+mod servo_lanes;
 pub use lockstep::{DrawLanes, LANES, LaneStep, PlantLanes};
 pub use noise_lanes::NoiseLanes;
+pub use servo_lanes::{ServoLanes, ServoStep};
 
 /// The vehicle on the pad: its attitude in n and its sway.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -142,6 +142,24 @@ impl Servo {
         self.fixed_under.is_some()
     }
 
+    /// The constants of [`Self::axis_step`]'s linear step, for the lockstep kernel
+    /// (`plant::servo_lanes`): `Φ` by row, ω², 2ζω, the acceleration and rate limits.
+    pub(crate) fn linear(&self) -> ([f64; 4], [f64; 4]) {
+        let p = &self.phi;
+        (
+            [p[(0, 0)], p[(0, 1)], p[(1, 0)], p[(1, 1)]],
+            [self.w2, self.two_zeta_w, self.accel_limit, self.rate_limit],
+        )
+    }
+
+    /// Angles and rates set as a step of the lockstep kernel left them (no fixed point
+    /// remembered: the next step is computed).
+    pub(crate) fn set(&mut self, angle: Vector3<f64>, rate: Vector3<f64>) {
+        self.angle = angle;
+        self.rate = rate;
+        self.fixed_under = None;
+    }
+
     /// Gimbal angles \[rad\].
     pub(crate) fn angle(&self) -> Vector3<f64> {
         self.angle
@@ -226,7 +244,7 @@ impl Servo {
 
     /// [`Self::axis_step`] when a limit is active: sub-steps with clamping.
     #[inline(never)]
-    fn clamped_step(&self, e: f64, v: f64) -> (f64, f64) {
+    pub(crate) fn clamped_step(&self, e: f64, v: f64) -> (f64, f64) {
         let accel = |e: f64, v: f64| -self.w2 * e - self.two_zeta_w * v;
         let (mut e, mut v) = (e, v);
         for _ in 0..self.substeps {

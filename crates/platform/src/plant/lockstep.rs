@@ -13,10 +13,9 @@
 
 use super::{Command, Draws, Mode, Plant, command_error};
 use crate::error::PlatformError;
-use crate::frames::{EXP_SHORT_SERIES_MAX_THETA2, exp_rotation_vector};
-use crate::lanes::{F4, Q4, columns3, lane3};
+use crate::frames::{exp_rotation_vector, exp_rotation_vector_lanes};
+use crate::lanes::{F4, M4, Q4, columns3, lane3};
 use multiversion::multiversion;
-use nalgebra::UnitQuaternion;
 
 /// Runs stepped together by [`PlantLanes`] (four `f64` in an AVX2 register).
 pub const LANES: usize = 4;
@@ -234,25 +233,8 @@ fn stabilized(
     let renorm = F4::splat(0.5) * (F4::splat(3.0) - q.norm_squared());
     let earth_turned = (c.earth * q).scale(renorm);
     let r = [target[0] * c.dt, target[1] * c.dt, target[2] * c.dt];
-    let t2 = (r[0] * r[0] + r[1] * r[1]) + r[2] * r[2];
-    let turn = if t2.lt(F4::splat(EXP_SHORT_SERIES_MAX_THETA2)) == [true; LANES] {
-        // `exp_rotation_vector`'s short series.
-        let x2 = F4::splat(0.25) * t2;
-        let one = F4::splat(1.0);
-        let cos = one - x2 * (F4::splat(1.0 / 2.0) - x2 * F4::splat(1.0 / 24.0));
-        let sin =
-            F4::splat(0.5) * (one - x2 * (F4::splat(1.0 / 6.0) - x2 * F4::splat(1.0 / 120.0)));
-        Q4 {
-            w: cos,
-            x: sin * r[0],
-            y: sin * r[1],
-            z: sin * r[2],
-        }
-    } else {
-        let e: [UnitQuaternion<f64>; LANES] =
-            std::array::from_fn(|l| exp_rotation_vector(&lane3(&r, l)));
-        Q4::gather(e.each_ref())
-    };
+    // `exp_rotation_vector` (a failed lane's non-finite rotation goes to the scalar one).
+    let turn = exp_rotation_vector_lanes(&r, M4::NONE);
     let a = earth_turned * turn;
     // `middle_sine`: row 0 of C_n^b times column 2 of C_p^n.
     let two = F4::splat(2.0);
