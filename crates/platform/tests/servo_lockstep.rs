@@ -82,7 +82,9 @@ struct Seen {
 }
 
 /// `steps` steps of four caged runs of `cfg`, in lanes and alone: every result must agree.
-fn compare(cfg: &PlantConfig, steps: usize, reach: f64, drift: f64) -> Seen {
+/// With `idle`, a step is taken idle whenever it can be (as by runs whose algorithms
+/// hold); otherwise never (the rests are then full steps at rest).
+fn compare(cfg: &PlantConfig, steps: usize, (reach, drift): (f64, f64), idle: bool) -> Seen {
     let mut rngs: [_; LANES] = std::array::from_fn(|l| rng(40 + l as u64));
     let mut plants: [Plant; LANES] =
         std::array::from_fn(|l| Plant::new(cfg, &mut rngs[l]).unwrap());
@@ -106,7 +108,7 @@ fn compare(cfg: &PlantConfig, steps: usize, reach: f64, drift: f64) -> Seen {
             std::array::from_fn(|l| command(&g0[l], (l, k), reach, drift));
         let cmd = columns3(|l| cmds[l]);
         let dead = live.map(|b| !b);
-        if lanes.step_idle(&cmd, dead) {
+        if idle && lanes.step_idle(&cmd, dead) {
             seen.idle += 1;
             for l in (0..LANES).filter(|&l| live[l]) {
                 let t = alone[l].step_idle(&Command::Servo { gimbal: cmds[l] });
@@ -186,15 +188,17 @@ fn same_from_here(
 fn lanes_are_the_plants_alone_bit_for_bit() {
     // 2° moves (the servo's rate and acceleration limits), rests and ramps over 32 s;
     // lane 1's NaN command is the one failure, and the common rest idles.
-    let seen = compare(&noisy(), 3200, 2f64.to_radians(), 0.0);
+    let seen = compare(&noisy(), 3200, (2f64.to_radians(), 0.0), true);
     assert_eq!(seen.failed, 1, "{seen:?}");
     assert!(seen.idle > 100, "{seen:?}");
+    let seen = compare(&noisy(), 3200, (2f64.to_radians(), 0.0), false);
+    assert_eq!((seen.failed, seen.idle), (1, 0), "{seen:?}");
 }
 
 #[test]
 fn fast_gimbal_steps_take_the_scalar_exponential_and_anchors() {
     // 40° moves at up to 3000 °/s: steps of up to 0.5 rad per gimbal.
-    let seen = compare(&fast(), 2400, 40f64.to_radians(), 0.0);
+    let seen = compare(&fast(), 2400, (40f64.to_radians(), 0.0), true);
     assert_eq!(seen.failed, 1, "{seen:?}");
 }
 
@@ -205,7 +209,7 @@ fn a_lane_in_gimbal_lock_fails_as_alone() {
     let mut cfg = noisy();
     cfg.base.roll_deg = 84.0;
     cfg.initial_misalignment_deg = Default::default();
-    let seen = compare(&cfg, 3000, 0.0, 1.5e-5);
+    let seen = compare(&cfg, 3000, (0.0, 1.5e-5), true);
     assert!(seen.failed >= 2, "{seen:?}");
 }
 

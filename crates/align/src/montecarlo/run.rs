@@ -7,7 +7,9 @@ use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, columns3, lane3};
-use gyroalign_platform::{DrawLanes, Draws, LANES, NoiseLanes, Plant, PlantLanes};
+use gyroalign_platform::{
+    DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
+};
 use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
@@ -62,8 +64,7 @@ struct ErrorCache {
 }
 
 impl ErrorCache {
-    fn new(plant: &Plant, reference_azimuth: f64) -> Self {
-        let q = plant.attitude();
+    fn new(q: UnitQuaternion<f64>, reference_azimuth: f64) -> Self {
         let r = reference(reference_azimuth);
         Self {
             azimuth: reference_azimuth.to_bits(),
@@ -73,9 +74,8 @@ impl ErrorCache {
         }
     }
 
-    #[inline]
-    fn error(&mut self, plant: &Plant, reference_azimuth: f64) -> [f64; 3] {
-        let q = plant.attitude();
+    #[inline(always)]
+    fn error(&mut self, q: UnitQuaternion<f64>, reference_azimuth: f64) -> [f64; 3] {
         let azimuth = reference_azimuth.to_bits();
         if azimuth != self.azimuth {
             self.azimuth = azimuth;
@@ -132,7 +132,7 @@ impl<'a> Stepper<'a> {
         let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
         let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
         let cmd = alg.start();
-        let errors = ErrorCache::new(plant, alg.reference_azimuth());
+        let errors = ErrorCache::new(plant.attitude(), alg.reference_azimuth());
         let e0 = errors.error;
         metrics.push(0.0, e0);
         if let Some(tr) = trace.as_deref_mut() {
@@ -157,25 +157,37 @@ impl<'a> Stepper<'a> {
         if self.held
             && let Some(t) = plant.step_idle(&self.cmd)
         {
-            // What the full step would do: the attitude, the azimuth, hence the error,
-            // and the command are those of the last step.
-            self.metrics.push(t, self.errors.error);
-            self.k += 1;
+            self.idled(t);
             return Ok(());
         }
         let m = plant.step_with(&self.cmd, d)?;
-        let e = self.errors.error(plant, self.alg.reference_azimuth());
+        self.answer(&m, plant.attitude())
+    }
+
+    /// The rest of an idle step that ended at `t`: what the full step would do, as the
+    /// attitude, the azimuth, hence the error, and the command are those of the last step.
+    #[inline(always)]
+    fn idled(&mut self, t: f64) {
+        self.metrics.push(t, self.errors.error);
+        self.k += 1;
+    }
+
+    /// The rest of a full step, which measured `m` and left the platform at `attitude`:
+    /// the metrics take the true error, the algorithm answers with the next command.
+    #[inline(always)]
+    fn answer(&mut self, m: &Measurement, attitude: UnitQuaternion<f64>) -> Result<()> {
+        let e = self.errors.error(attitude, self.alg.reference_azimuth());
         if !e.iter().all(|v| v.is_finite()) {
             return Err(AlignError::Diverged { t_s: m.t });
         }
         self.metrics.push(m.t, e);
-        self.cmd = fresh(self.alg.step(&m));
+        self.cmd = fresh(self.alg.step(m));
         self.held = self.trace.is_none() && self.alg.holds();
         self.k += 1;
         if let Some(tr) = self.trace.as_deref_mut()
             && self.k.is_multiple_of(tr.every)
         {
-            tr.push(m.t, e, Some(&m), &self.cmd, self.alg);
+            tr.push(m.t, e, Some(m), &self.cmd, self.alg);
         }
         Ok(())
     }
@@ -308,22 +320,45 @@ pub fn run_together<R: Rng + ?Sized>(
 /// (built as that lane's source was), the algorithm that drives it and its trace.
 pub type LaneMember<'a> = [(Plant, &'a mut dyn Algorithm, Option<&'a mut Trace>); LANES];
 
-/// A member of [`run_lockstep`] in progress.
-enum Group<'a> {
-    /// The two-stage loops on four untraced runs of a config the plant's kernel covers.
-    Columns(Box<Columns<'a>>),
-    /// Any other: each lane its own plant and [`Stepper`], as in [`run_together`].
-    Scalar(Box<([Plant; LANES], [Stepper<'a>; LANES])>),
+/// The servo commands of `runs`, if every `live` run's is one.
+fn servo_commands(runs: &[Stepper<'_>; LANES], live: [bool; LANES]) -> Option<[F4; 3]> {
+    let mut cmd = [Vector3::zeros(); LANES];
+    for l in 0..LANES {
+        match runs[l].cmd {
+            Command::Servo { gimbal } => cmd[l] = gimbal,
+            Command::Stabilized { .. } if live[l] => return None,
+            Command::Stabilized { .. } => {}
+        }
+    }
+    Some(columns3(|l| cmd[l]))
 }
 
-/// Plant, algorithm and metrics of four runs in columns; `runs` keep what the outcomes
-/// are made of (the algorithms, and the trackers the metrics go back to).
-struct Columns<'a> {
+/// A member of [`run_lockstep`] in progress: its four runs, and how their plants step.
+struct Group<'a> {
+    runs: [Stepper<'a>; LANES],
+    engine: Engine,
+    /// The plants could go in columns when caged ([`ServoLanes::covers`], no trace).
+    servo_covered: bool,
+}
+
+/// How a [`Group`]'s plants (and, for the two-stage loops, algorithms and metrics) step.
+enum Engine {
+    /// The two-stage loops on four untraced runs of a config the plant's kernel covers:
+    /// plant, algorithm and metrics in columns; the runs keep what the outcomes are made
+    /// of (the algorithms, and the trackers the metrics go back to).
+    TwoStage(Box<TwoStageColumns>),
+    /// Four caged plants in columns ([`ServoLanes`]), each lane's algorithm on its own.
+    Servo(Box<ServoLanes>),
+    /// Any other: each lane its own plant and [`Stepper`], as in [`run_together`].
+    Scalar(Box<[Plant; LANES]>),
+}
+
+/// Plant, algorithm and metrics of four two-stage runs in columns.
+struct TwoStageColumns {
     plants: PlantLanes,
     alg: TwoStageLanes,
     metrics: MetricsLanes,
     rate: [F4; 3],
-    runs: [Stepper<'a>; LANES],
 }
 
 impl<'a> Group<'a> {
@@ -335,27 +370,27 @@ impl<'a> Group<'a> {
             .zip(&plants)
             .map(|((alg, trace), plant)| Stepper::new(plant, alg, steps, tol_arcmin, trace));
         let mut runs: [Stepper<'a>; LANES] = std::array::from_fn(|_| runs.next().expect("four"));
-        if let Some((plants, alg, rate)) = Self::columns(&plants, &mut runs) {
-            let metrics = MetricsLanes::new(runs.each_ref().map(|s| &s.metrics));
-            return Self::Columns(Box::new(Columns {
-                plants,
-                alg,
-                metrics,
-                rate,
-                runs,
-            }));
+        let untraced = runs.iter().all(|s| s.trace.is_none());
+        let servo_covered = untraced && plants.iter().all(ServoLanes::covers);
+        let engine = match untraced
+            .then(|| Self::two_stage(&plants, &mut runs))
+            .flatten()
+        {
+            Some(c) => Engine::TwoStage(Box::new(c)),
+            None => Engine::Scalar(Box::new(plants)),
+        };
+        Self {
+            runs,
+            engine,
+            servo_covered,
         }
-        Self::Scalar(Box::new((plants, runs)))
     }
 
-    /// The columns of a member the column engine covers.
-    fn columns(
+    /// The columns of a two-stage member the column engine covers.
+    fn two_stage(
         plants: &[Plant; LANES],
         runs: &mut [Stepper<'a>; LANES],
-    ) -> Option<(PlantLanes, TwoStageLanes, [F4; 3])> {
-        if runs.iter().any(|s| s.trace.is_some()) {
-            return None;
-        }
+    ) -> Option<TwoStageColumns> {
         let mut rates = [Vector3::zeros(); LANES];
         for (r, s) in rates.iter_mut().zip(runs.iter()) {
             let Command::Stabilized { rate } = s.cmd else {
@@ -372,7 +407,89 @@ impl<'a> Group<'a> {
         ];
         let alg = TwoStageLanes::new(algs)?;
         let plants = PlantLanes::new(plants.clone())?;
-        Some((plants, alg, columns3(|l| rates[l])))
+        let metrics = MetricsLanes::new(runs.each_ref().map(|s| &s.metrics));
+        Some(TwoStageColumns {
+            plants,
+            alg,
+            metrics,
+            rate: columns3(|l| rates[l]),
+        })
+    }
+
+    /// Lane by lane, after a step that left every lane live and caged under servo
+    /// commands: the plants go in columns ([`ServoLanes`]) if the kernel takes them.
+    fn cage_columns(&mut self) {
+        if let Engine::Scalar(plants) = &self.engine
+            && plants.iter().all(|p| p.mode() == Mode::Servo)
+            && servo_commands(&self.runs, [true; LANES]).is_some()
+            && let Some(lanes) = ServoLanes::new((**plants).clone())
+        {
+            self.engine = Engine::Servo(Box::new(lanes));
+        }
+    }
+
+    /// One step of the caged plants in columns with the draws `columns` (by axis; `None`:
+    /// form them from `d`) and `d` (by lane), each live lane's run answering as
+    /// [`Stepper::step`] would; back to lane by lane when a run frees its platform.
+    #[inline(always)]
+    fn step_caged(
+        &mut self,
+        columns: Option<&DrawLanes>,
+        d: &[Draws; LANES],
+        failures: &mut [Option<AlignError>; LANES],
+    ) {
+        let Engine::Servo(plants) = &mut self.engine else {
+            return;
+        };
+        let live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+        if !live.contains(&true) {
+            return;
+        }
+        let Some(cmd) = servo_commands(&self.runs, live) else {
+            let back = (**plants).clone().into_plants();
+            self.engine = Engine::Scalar(Box::new(back));
+            return self.step_scalar(d, failures);
+        };
+        let dead = live.map(|b| !b);
+        if (0..LANES).all(|l| !live[l] || self.runs[l].held) && plants.step_idle(&cmd, dead) {
+            let t = plants.time();
+            for (run, _) in self.runs.iter_mut().zip(live).filter(|(_, live)| *live) {
+                run.idled(t);
+            }
+            return;
+        }
+        let still = plants.still();
+        let step = plants.step(&cmd, &columns.copied().unwrap_or_else(|| DrawLanes::of(d)));
+        let q = *plants.attitude();
+        for l in (0..LANES).filter(|&l| live[l]) {
+            let run = &mut self.runs[l];
+            if !step.ok[l] {
+                failures[l] = plants.failure(l).map(AlignError::from);
+            } else if run.held && still[l] && step.kept[l] {
+                run.idled(step.t);
+            } else if let Err(e) = run.answer(&plants.measurement(&step, l, &d[l]), q.lane(l)) {
+                failures[l] = Some(e);
+            }
+        }
+    }
+
+    /// One step lane by lane ([`Stepper::step`]); then the plants go in columns if they
+    /// can.
+    #[inline(always)]
+    fn step_scalar(&mut self, d: &[Draws; LANES], failures: &mut [Option<AlignError>; LANES]) {
+        let Engine::Scalar(plants) = &mut self.engine else {
+            return;
+        };
+        for l in 0..LANES {
+            if failures[l].is_none()
+                && let Err(e) = self.runs[l].step(&mut plants[l], &d[l])
+            {
+                failures[l] = Some(e);
+            }
+        }
+        if self.servo_covered && failures.iter().all(Option::is_none) {
+            self.cage_columns();
+        }
     }
 }
 
@@ -380,8 +497,10 @@ impl<'a> Group<'a> {
 /// run whose plant is `sources[l]` and whose RNG is `rngs[l]`): each lane's outcome is bit
 /// for bit what [`run`] gives that run alone. A member of two-stage runs is stepped in
 /// columns (plant, algorithm, error and metrics four lanes at a time: [`PlantLanes`],
-/// [`TwoStageLanes`], [`rotation_vector_lanes`]); the others lane by lane. A lane that
-/// fails stops; the others go on. Outcomes by member, then lane.
+/// [`TwoStageLanes`], [`rotation_vector_lanes`]); a member whose plants are caged has them
+/// in columns ([`ServoLanes`]) while they stay caged, its algorithms lane by lane; the
+/// others lane by lane. A lane that fails stops; the others go on. Outcomes by member,
+/// then lane.
 #[multiversion(targets("x86_64+avx2"))]
 pub fn run_lockstep<R: Rng>(
     sources: &mut [Plant; LANES],
@@ -410,76 +529,58 @@ pub fn run_lockstep<R: Rng>(
             }
         };
         for (group, failures) in groups.iter_mut() {
-            let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
-            match group {
-                Group::Scalar(b) => {
-                    let (plants, runs) = b.as_mut();
-                    for l in 0..LANES {
-                        if live[l]
-                            && let Err(e) = runs[l].step(&mut plants[l], &d[l])
-                        {
-                            failures[l] = Some(e);
-                        }
-                    }
+            let c = match &mut group.engine {
+                Engine::Scalar(_) => {
+                    group.step_scalar(&d, failures);
+                    continue;
                 }
-                Group::Columns(c) => {
-                    let Columns {
-                        plants,
-                        alg,
-                        metrics,
-                        rate,
-                        ..
-                    } = c.as_mut();
-                    if !live.contains(&true) {
-                        continue;
-                    }
-                    let step = plants.step(rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
-                    let phi = rotation_vector_lanes(plants.attitude());
-                    let e = phi.map(|c| c * arcmin);
-                    // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
-                    let zero =
-                        e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
-                    let finite = zero.abs().lt(F4::splat(1.0));
-                    let fine = step.ok == [true; LANES] && finite == [true; LANES];
-                    for l in (0..LANES).filter(|_| !fine) {
-                        if !live[l] {
-                            continue;
-                        }
-                        if !step.ok[l] {
-                            failures[l] = plants.failure(l).map(AlignError::from);
-                            live[l] = false;
-                        } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
-                            failures[l] = Some(AlignError::Diverged { t_s: step.t });
-                            live[l] = false;
-                        }
-                    }
-                    metrics.push(step.t, &e, live);
-                    *rate = alg.step(step.t, &step.accel);
+                Engine::Servo(_) => {
+                    group.step_caged(columns.as_ref(), &d, failures);
+                    continue;
+                }
+                Engine::TwoStage(c) => c.as_mut(),
+            };
+            let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+            if !live.contains(&true) {
+                continue;
+            }
+            let step = c
+                .plants
+                .step(&c.rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
+            let phi = rotation_vector_lanes(c.plants.attitude());
+            let e = phi.map(|c| c * arcmin);
+            // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
+            let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
+            let finite = zero.abs().lt(F4::splat(1.0));
+            let fine = step.ok == [true; LANES] && finite == [true; LANES];
+            for l in (0..LANES).filter(|_| !fine) {
+                if !live[l] {
+                    continue;
+                }
+                if !step.ok[l] {
+                    failures[l] = c.plants.failure(l).map(AlignError::from);
+                    live[l] = false;
+                } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
+                    failures[l] = Some(AlignError::Diverged { t_s: step.t });
+                    live[l] = false;
                 }
             }
+            c.metrics.push(step.t, &e, live);
+            c.rate = c.alg.step(step.t, &step.accel);
         }
     }
     groups
         .into_iter()
         .map(|(group, failures)| {
-            let runs = match group {
-                Group::Scalar(b) => b.1,
-                Group::Columns(c) => {
-                    let Columns {
-                        alg,
-                        metrics,
-                        mut runs,
-                        ..
-                    } = *c;
-                    for (l, s) in runs.iter_mut().enumerate() {
-                        s.metrics = metrics.lane(l);
-                        if let Some(one) = s.alg.two_stage() {
-                            *one = alg.lane(l);
-                        }
+            let mut runs = group.runs;
+            if let Engine::TwoStage(c) = group.engine {
+                for (l, s) in runs.iter_mut().enumerate() {
+                    s.metrics = c.metrics.lane(l);
+                    if let Some(one) = s.alg.two_stage() {
+                        *one = c.alg.lane(l);
                     }
-                    runs
                 }
-            };
+            }
             let mut failures = failures.into_iter();
             runs.map(|s| {
                 failures
@@ -498,11 +599,23 @@ mod tests {
     use gyroalign_platform::PlantConfig;
     use rand::SeedableRng;
 
+    /// The engine's kind.
+    fn engine_kind(g: &Group<'_>) -> &'static str {
+        match g.engine {
+            Engine::TwoStage(_) => "two-stage",
+            Engine::Servo(_) => "servo",
+            Engine::Scalar(_) => "scalar",
+        }
+    }
+
     #[test]
-    fn two_stage_runs_go_in_columns_and_others_lane_by_lane() {
-        // The members `run_lockstep` makes: the two-stage loops in columns on the paper's
-        // plant, the optimization lane by lane, the two-stage loops lane by lane when a
-        // lane is traced or the plant has a stabilization lag.
+    fn members_go_in_columns_where_the_kernels_cover_them() {
+        // The members `run_lockstep` makes, at the start and after two steps: the two-stage
+        // loops in columns on the paper's plant; the optimization lane by lane until its
+        // second step has caged the plants (the first holds them), then in servo columns;
+        // both lane by
+        // lane when a lane is traced, the two-stage loops too when the plant has a
+        // stabilization lag.
         let member = |pc: &PlantConfig, kind: usize, traced: bool| {
             let sheet = crate::Datasheet::of(pc, 60.0);
             let site = crate::Site::from_plant(pc);
@@ -514,28 +627,43 @@ mod tests {
                 })
                 .collect();
             let mut traces: Vec<Trace> = (0..LANES).map(|_| Trace::every(100)).collect();
-            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
-            let mut lanes = algs.iter_mut().zip(traces.iter_mut());
+            let mut rngs: [_; LANES] =
+                std::array::from_fn(|l| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64));
+            let mut sources: [Plant; LANES] =
+                std::array::from_fn(|l| Plant::new(pc, &mut rngs[l]).unwrap());
+            let mut lanes = algs.iter_mut().zip(traces.iter_mut()).zip(sources.clone());
             let m: LaneMember<'_> = std::array::from_fn(|_| {
-                let (alg, trace) = lanes.next().unwrap();
-                let plant = Plant::new(pc, &mut rng).unwrap();
+                let ((alg, trace), plant) = lanes.next().unwrap();
                 (
                     plant,
                     alg.as_mut() as &mut dyn Algorithm,
                     traced.then_some(trace),
                 )
             });
-            matches!(Group::new(m, 100, 3.0), Group::Columns(_))
+            let mut g = Group::new(m, 100, 3.0);
+            let start = engine_kind(&g);
+            let mut failures = Default::default();
+            for _ in 0..2 {
+                let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
+                match g.engine {
+                    Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
+                    Engine::Servo(_) => g.step_caged(None, &d, &mut failures),
+                    Engine::TwoStage(_) => {}
+                }
+            }
+            assert!(failures.iter().all(Option::is_none));
+            (start, engine_kind(&g))
         };
         let paper = crate::montecarlo::scenario::paper().plant;
-        assert!(member(&paper, 0, false));
-        assert!(!member(&paper, 1, false));
-        assert!(!member(&paper, 0, true));
+        assert_eq!(member(&paper, 0, false), ("two-stage", "two-stage"));
+        assert_eq!(member(&paper, 1, false), ("scalar", "servo"));
+        assert_eq!(member(&paper, 0, true), ("scalar", "scalar"));
+        assert_eq!(member(&paper, 1, true), ("scalar", "scalar"));
         let lagged = PlantConfig {
             stabilization_lag_s: 0.05,
             ..paper
         };
-        assert!(!member(&lagged, 0, false));
+        assert_eq!(member(&lagged, 0, false), ("scalar", "scalar"));
     }
 
     /// Torques the platform at an absurd rate: its attitude stops being finite.
@@ -564,7 +692,7 @@ mod tests {
         // under an azimuth that holds, changes and returns to zero.
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2);
         let mut plant = Plant::new(&PlantConfig::default(), &mut rng).unwrap();
-        let mut cache = ErrorCache::new(&plant, 0.0);
+        let mut cache = ErrorCache::new(plant.attitude(), 0.0);
         let hold = plant.truth().gimbal;
         for k in 0..600 {
             let cmd = if k < 300 {
@@ -580,7 +708,7 @@ mod tests {
                 50..100 => 0.3,
                 _ => 1e-3 * k as f64,
             };
-            let got = cache.error(&plant, azimuth);
+            let got = cache.error(plant.attitude(), azimuth);
             let want = error_arcmin(&plant, azimuth);
             assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "step {k}");
         }

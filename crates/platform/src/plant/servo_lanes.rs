@@ -81,6 +81,10 @@ struct State {
     gimbal: [F4; 3],
     /// [`Plant`]'s `still`, by lane.
     still: M4,
+    /// The lanes whose servo's last step, under `fixed_under`, left its angles and rates
+    /// as they were (`Servo::is_fixed_under`): the same command maps them to themselves.
+    fixed: M4,
+    fixed_under: [F4; 3],
 }
 
 /// One lockstep servo step's outputs, by lane.
@@ -186,6 +190,8 @@ impl ServoLanes {
             },
             gimbal: columns3(|l| plants[l].gimbal),
             still: M4::of(plants.each_ref().map(|p| p.still)),
+            fixed: M4::NONE,
+            fixed_under: [F4::splat(0.0); 3],
         };
         Some(Self {
             steps: p0.steps,
@@ -267,10 +273,17 @@ impl ServoLanes {
         if !(self.s.still | skip).all() {
             return false;
         }
+        if (self.s.fixed & same_bits3(cmd, &self.s.fixed_under) | skip).all() {
+            self.steps += 1;
+            return true;
+        }
         let (angle, rate) = servo_next_dispatch(&self.c, &self.s, cmd);
-        if !(same_bits3(&angle, &self.s.angle) | skip).all() {
+        let kept = same_bits3(&angle, &self.s.angle);
+        if !(kept | skip).all() {
             return false;
         }
+        self.s.fixed = kept & same_bits3(&rate, &self.s.servo_rate);
+        self.s.fixed_under = *cmd;
         self.s.servo_rate = rate;
         self.steps += 1;
         true
@@ -379,6 +392,8 @@ fn servo(
     let (after, servo_rate) = servo_next(c, s, cmd);
     let before = s.angle;
     let kept = same_bits3(&after, &before);
+    s.fixed = kept & same_bits3(&servo_rate, &s.servo_rate);
+    s.fixed_under = *cmd;
     let d = [
         after[0] - before[0],
         after[1] - before[1],
@@ -404,29 +419,29 @@ fn servo(
     let anchors = moved & (due | large);
     s.angle = after;
     s.servo_rate = servo_rate;
-    // `increment_xyz`: exp(J₀Δ₀) ⊗ exp(J₁Δ₁) ⊗ exp(J₂Δ₂), the columns of J times Δ.
-    let a = s.axes;
-    let (zero, one, two, half) = (
-        F4::splat(0.0),
-        F4::splat(1.0),
-        F4::splat(2.0),
-        F4::splat(0.5),
-    );
-    let q0 = exp_rotation_vector_lanes(&[a.c1c2 * d[0], a.neg_c1s2 * d[0], a.s1 * d[0]], skip);
-    let q1 = exp_rotation_vector_lanes(&[a.s2 * d[1], a.c2 * d[1], zero * d[1]], skip);
-    let q2 = exp_rotation_vector_lanes(&[zero * d[2], zero * d[2], one * d[2]], skip);
-    let increment = (q0 * q1) * q2;
-    let relative = Q4 {
-        w: moved.pick(increment.w, one),
-        x: moved.pick(increment.x, zero),
-        y: moved.pick(increment.y, zero),
-        z: moved.pick(increment.z, zero),
+    s.gimbal = [wrap(after[0]), wrap(after[1]), wrap(after[2])];
+    if (!moved & s.still | skip).all() {
+        // Every lane at rest from the attitude its last step ended at: the scalar step's
+        // `RestStep`, its rate and attitude (and so its force) as they were.
+        let (gyro, accel) = outputs(c, &s.rate, &s.force, &s.force, draws);
+        return (gyro, accel, kept);
+    }
+    let relative = if moved.any() {
+        turn(s, &d, moved, anchors, skip)
+    } else {
+        Q4 {
+            w: F4::splat(1.0),
+            x: F4::splat(0.0),
+            y: F4::splat(0.0),
+            z: F4::splat(0.0),
+        }
     };
     // exp([C_n^p Ω^n dt ×]): nalgebra's `inverse_transform_vector`, `t = 2 u × Ω`,
     // `t w + u × t + Ω` with `u` the conjugate's vector part.
     let q = s.attitude;
     let u = [-q.x, -q.y, -q.z];
     let o = &c.earth_rate;
+    let two = F4::splat(2.0);
     let t = [
         (u[1] * o[2] - u[2] * o[1]) * two,
         (u[2] * o[0] - u[0] * o[2]) * two,
@@ -445,7 +460,45 @@ fn servo(
     let earth = exp_rotation_vector_lanes(&r, skip);
     let phi = rotation_vector_lanes(&(earth * relative));
     let mean = [phi[0] / c.dt, phi[1] / c.dt, phi[2] / c.dt];
-    // `HalfAngles::advance` (moved lanes, the anchors exactly) and `rotation_and_axes`.
+    // The attitude, `specific_force`, `still`.
+    let a = c.base * s.servo_attitude;
+    let g2 = two * c.gravity;
+    let force = [
+        g2 * (a.x * a.z - a.w * a.y),
+        g2 * (a.y * a.z + a.w * a.x),
+        c.gravity - g2 * (a.x * a.x + a.y * a.y),
+    ];
+    let start = s.attitude;
+    let same_attitude = start.w.same_bits(a.w)
+        & start.x.same_bits(a.x)
+        & start.y.same_bits(a.y)
+        & start.z.same_bits(a.z);
+    s.still = !moved & same_attitude & same_bits3(&force, &s.force);
+    let (gyro, accel) = outputs(c, &mean, &s.force, &force, draws);
+    s.rate = mean;
+    s.attitude = a;
+    s.force = force;
+    (gyro, accel, kept)
+}
+
+/// The gimbal increment of the moved lanes over the step (`increment_xyz`, from the axes
+/// at its start; identity in the others), and their half angles, servo attitude and
+/// axes advanced to its end (`HalfAngles::advance`, the `anchors` exactly, and
+/// `rotation_and_axes`).
+#[inline(always)]
+fn turn(s: &mut State, d: &[F4; 3], moved: M4, anchors: M4, skip: M4) -> Q4 {
+    // exp(J₀Δ₀) ⊗ exp(J₁Δ₁) ⊗ exp(J₂Δ₂), the columns of J times Δ.
+    let a = s.axes;
+    let (zero, one, two, half) = (
+        F4::splat(0.0),
+        F4::splat(1.0),
+        F4::splat(2.0),
+        F4::splat(0.5),
+    );
+    let q0 = exp_rotation_vector_lanes(&[a.c1c2 * d[0], a.neg_c1s2 * d[0], a.s1 * d[0]], skip);
+    let q1 = exp_rotation_vector_lanes(&[a.s2 * d[1], a.c2 * d[1], zero * d[1]], skip);
+    let q2 = exp_rotation_vector_lanes(&[zero * d[2], zero * d[2], one * d[2]], skip);
+    let increment = (q0 * q1) * q2;
     let series = moved & !anchors;
     for (k, d) in d.iter().enumerate() {
         let h = half * *d;
@@ -481,40 +534,41 @@ fn servo(
         s2: moved.pick(s2, a.s2),
         c2: moved.pick(c2, a.c2),
     };
-    let start = s.attitude;
-    let a = c.base * s.servo_attitude;
-    s.rate = mean;
-    s.gimbal = [wrap(after[0]), wrap(after[1]), wrap(after[2])];
-    // `Triad::output` of the mean rate, `specific_force`, `still`, the trapezoid.
+    Q4 {
+        w: moved.pick(increment.w, one),
+        x: moved.pick(increment.x, zero),
+        y: moved.pick(increment.y, zero),
+        z: moved.pick(increment.z, zero),
+    }
+}
+
+/// `Triad::output` of the mean rate `mean` and of the trapezoid of the forces `before`
+/// and `after` of a step with the draws `draws`: the gyro and accelerometer outputs.
+#[inline(always)]
+fn outputs(
+    c: &Consts,
+    mean: &[F4; 3],
+    before: &[F4; 3],
+    after: &[F4; 3],
+    draws: &DrawLanes,
+) -> ([F4; 3], [F4; 3]) {
+    let half = F4::splat(0.5);
     let gyro = [
         (c.gyro_k[0] * mean[0] + c.gyro_bias[0]) + draws.gyro[0],
         (c.gyro_k[1] * mean[1] + c.gyro_bias[1]) + draws.gyro[1],
         (c.gyro_k[2] * mean[2] + c.gyro_bias[2]) + draws.gyro[2],
     ];
-    let g2 = two * c.gravity;
-    let force = [
-        g2 * (a.x * a.z - a.w * a.y),
-        g2 * (a.y * a.z + a.w * a.x),
-        c.gravity - g2 * (a.x * a.x + a.y * a.y),
-    ];
-    let same_attitude = start.w.same_bits(a.w)
-        & start.x.same_bits(a.x)
-        & start.y.same_bits(a.y)
-        & start.z.same_bits(a.z);
-    s.still = !moved & same_attitude & same_bits3(&force, &s.force);
-    let mean_force = [
-        (s.force[0] + force[0]) * half,
-        (s.force[1] + force[1]) * half,
-        (s.force[2] + force[2]) * half,
+    let f = [
+        (before[0] + after[0]) * half,
+        (before[1] + after[1]) * half,
+        (before[2] + after[2]) * half,
     ];
     let accel = [
-        (c.accel_k[0] * mean_force[0] + c.accel_bias[0]) + draws.accel[0],
-        (c.accel_k[1] * mean_force[1] + c.accel_bias[1]) + draws.accel[1],
-        (c.accel_k[2] * mean_force[2] + c.accel_bias[2]) + draws.accel[2],
+        (c.accel_k[0] * f[0] + c.accel_bias[0]) + draws.accel[0],
+        (c.accel_k[1] * f[1] + c.accel_bias[1]) + draws.accel[1],
+        (c.accel_k[2] * f[2] + c.accel_bias[2]) + draws.accel[2],
     ];
-    s.attitude = a;
-    s.force = force;
-    (gyro, accel, kept)
+    (gyro, accel)
 }
 
 /// The `anchors` lanes' half angles evaluated exactly at their servo angles (an anchor
