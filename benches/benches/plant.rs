@@ -110,7 +110,8 @@ fn plant_step(c: &mut Criterion) {
 /// (`scalar`) against the same four in lockstep (`lockstep`, the campaign's engine for the
 /// two-stage loops, the noise drawn in columns), four elements per iteration, so that the
 /// time per element is one run step, draws included, and compares with
-/// `plant_step/six_gaussians` (target ≤ 1.2×).
+/// `plant_step/six_gaussians` (target ≤ 1.2×); then the same in servo mode with the
+/// gimbals moving (`servo_scalar`, `servo_lockstep`; target ≤ 2×).
 fn plant_lanes(c: &mut Criterion) {
     let mut g = c.benchmark_group("plant_lanes");
     g.throughput(Throughput::Elements(LANES as u64));

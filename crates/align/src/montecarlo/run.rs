@@ -431,7 +431,7 @@ impl<'a> Group<'a> {
     /// One step of the caged plants in columns with the draws `columns` (by axis; `None`:
     /// form them from `d`) and `d` (by lane), each live lane's run answering as
     /// [`Stepper::step`] would; back to lane by lane when a run frees its platform.
-    #[inline(always)]
+    #[inline(never)]
     fn step_caged(
         &mut self,
         columns: Option<&DrawLanes>,
@@ -475,7 +475,7 @@ impl<'a> Group<'a> {
 
     /// One step lane by lane ([`Stepper::step`]); then the plants go in columns if they
     /// can.
-    #[inline(always)]
+    #[inline(never)]
     fn step_scalar(&mut self, d: &[Draws; LANES], failures: &mut [Option<AlignError>; LANES]) {
         let Engine::Scalar(plants) = &mut self.engine else {
             return;

@@ -8,11 +8,13 @@
 //! inertial increment, the half-angle update, the attitude, the wraps, the lock test, the
 //! specific force and both triads' outputs. Each lane computes the scalar step's
 //! expressions in the scalar step's order, as `PlantLanes` does, so every lane is bit for
-//! bit [`Plant::step_with`]. What the scalar step caches (a servo at its fixed point, a
-//! step at rest, a wrap) it computes again: the cached values are those same functions of
-//! the same bits. A servo axis at a limit, a rotation too large for the series, a
-//! half-angle anchor and a lane near gimbal lock take the scalar code of that lane.
-//! Design and measurements: `docs/lockstep.md`.
+//! bit [`Plant::step_with`]. What the scalar step caches is the same function of the same
+//! bits, so the kernel computes it again, except where every lane can reuse it: a step
+//! of every lane at rest from the attitude it last ended at (the scalar `RestStep`), and
+//! an idle step whose servos sit at a fixed point under the same command. A servo axis at
+//! a limit, a rotation too large for the series, a half-angle anchor and a lane near
+//! gimbal lock take the scalar code of that lane. Design and measurements:
+//! `docs/lockstep.md`.
 
 use super::{Command, DrawLanes, Draws, Measurement, Mode, Plant, command_error};
 use crate::error::PlatformError;
