@@ -65,10 +65,10 @@ impl PitchRollHeading {
 
 /// Below this θ² the exponential uses its Taylor series (θ < 0.2 rad: the first neglected
 /// term of `cos(θ/2)` is `(θ/2)¹⁰/10! < 3·10⁻¹⁷`).
-pub(crate) const EXP_SERIES_MAX_THETA2: f64 = 0.04;
+const EXP_SERIES_MAX_THETA2: f64 = 0.04;
 /// Below this θ² two terms fewer suffice (θ < 10⁻³ rad: `(θ/2)⁶/720 < 3·10⁻²²`), the usual
 /// case of one step of a platform's motion.
-pub(crate) const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
+const EXP_SHORT_SERIES_MAX_THETA2: f64 = 1e-6;
 /// Below this `u = |q_v|/q_w` the log uses the series of `atan(u)/u` (first neglected term
 /// `u¹⁰/11 < 10⁻¹⁸`).
 const LOG_SERIES_MAX_U2: f64 = 4e-4;

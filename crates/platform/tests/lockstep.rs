@@ -6,35 +6,15 @@
 
 mod common;
 
-use common::rng;
+use common::{lanes_config, rng};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{Q4, columns3, lane3};
-use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use gyroalign_platform::{
     Command, DrawLanes, Draws, LANES, Plant, PlantConfig, PlantLanes, Result,
 };
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use rand::RngExt;
-
-/// Noise, per-run sigmas and angle-sensor noise: every input of the kernel differs by lane.
-fn noisy() -> PlantConfig {
-    let mut cfg = PlantConfig::default();
-    cfg.gyro.turn_on_bias_sigma_deg_per_h = 0.01;
-    cfg.gyro.scale_factor_sigma_ppm = 20.0;
-    cfg.gyro.noise = GyroNoiseConfig {
-        arw_deg_per_sqrt_h: 1e-3,
-        ..GyroNoiseConfig::default()
-    };
-    cfg.accel.turn_on_bias_sigma_ug = 10.0;
-    cfg.accel.scale_factor_sigma_ppm = 30.0;
-    cfg.accel.noise = AccelNoiseConfig {
-        vrw_m_per_s_per_sqrt_h: 1e-4,
-        ..AccelNoiseConfig::default()
-    };
-    cfg.gimbal.angle_sensor.noise_arcsec = 1.0;
-    cfg
-}
 
 /// Lane `l`'s torquing rate at step `k`: a different rate per lane and step, a turn too
 /// fast for the short series now and then, one non-finite rate on lane 1, and a steady
@@ -109,7 +89,7 @@ fn compare(cfg: &PlantConfig, steps: usize, drift: f64) -> usize {
 #[test]
 fn lanes_are_the_plants_alone_bit_for_bit() {
     // Lane 1's NaN rate is the one failure.
-    assert_eq!(compare(&noisy(), 1200, 0.0), 1);
+    assert_eq!(compare(&lanes_config(), 1200, 0.0), 1);
 }
 
 #[test]
@@ -117,7 +97,7 @@ fn a_lane_in_gimbal_lock_fails_as_alone() {
     // The base rolled 84.5°: the platform's middle gimbal starts at −84.5°, 0.5° from the
     // 5° lock margin; the lanes turning one way (at 0.9° and 0.3°/s) reach it within the
     // 12 s while the others turn away.
-    let mut cfg = noisy();
+    let mut cfg = lanes_config();
     cfg.base.roll_deg = 84.5;
     cfg.initial_misalignment_deg = Default::default();
     assert!(compare(&cfg, 1200, 0.01) >= 2);
@@ -130,24 +110,24 @@ fn configs_the_kernel_does_not_cover_are_refused() {
             std::array::from_fn(|l| Plant::new(cfg, &mut rng(l as u64)).unwrap());
         PlantLanes::new(plants)
     };
-    assert!(build(&noisy()).is_some());
-    let mut lag = noisy();
+    assert!(build(&lanes_config()).is_some());
+    let mut lag = lanes_config();
     lag.stabilization_lag_s = 0.05;
-    let mut lsb = noisy();
+    let mut lsb = lanes_config();
     lsb.accel.lsb_ug = 1.0;
-    let mut skew = noisy();
+    let mut skew = lanes_config();
     skew.gyro.misalignment_arcsec.xy = 5.0;
-    let mut sway = noisy();
+    let mut sway = lanes_config();
     sway.base.sway.random_sigma_deg = [0.01, 0.0, 0.0];
     for cfg in [lag, lsb, skew, sway] {
         assert!(build(&cfg).is_none(), "{cfg:?}");
     }
     // Plants that have been stepped (or caged) are not taken either.
     let mut r = rng(1);
-    let mut caged = Plant::new(&noisy(), &mut r).unwrap();
+    let mut caged = Plant::new(&lanes_config(), &mut r).unwrap();
     let gimbal = caged.truth().gimbal;
     caged.step(&Command::Servo { gimbal }, &mut r).unwrap();
-    let fresh = Plant::new(&noisy(), &mut r).unwrap();
+    let fresh = Plant::new(&lanes_config(), &mut r).unwrap();
     assert!(PlantLanes::new([caged, fresh.clone(), fresh.clone(), fresh]).is_none());
 }
 

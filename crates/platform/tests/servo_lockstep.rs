@@ -7,10 +7,9 @@
 
 mod common;
 
-use common::rng;
+use common::{lanes_config, rng};
 use gyroalign_platform::frames::{exp_rotation_vector, exp_rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, M4, columns3, lane3};
-use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use gyroalign_platform::{
     Command, DrawLanes, Draws, LANES, Plant, PlantConfig, Result, ServoLanes,
 };
@@ -19,29 +18,10 @@ use proptest::prelude::*;
 use rand::RngExt;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-/// Noise, per-run sigmas and angle-sensor noise: every input of the kernel differs by lane.
-fn noisy() -> PlantConfig {
-    let mut cfg = PlantConfig::default();
-    cfg.gyro.turn_on_bias_sigma_deg_per_h = 0.01;
-    cfg.gyro.scale_factor_sigma_ppm = 20.0;
-    cfg.gyro.noise = GyroNoiseConfig {
-        arw_deg_per_sqrt_h: 1e-3,
-        ..GyroNoiseConfig::default()
-    };
-    cfg.accel.turn_on_bias_sigma_ug = 10.0;
-    cfg.accel.scale_factor_sigma_ppm = 30.0;
-    cfg.accel.noise = AccelNoiseConfig {
-        vrw_m_per_s_per_sqrt_h: 1e-4,
-        ..AccelNoiseConfig::default()
-    };
-    cfg.gimbal.angle_sensor.noise_arcsec = 1.0;
-    cfg
-}
-
 /// A servo fast enough (300 °/s, 3000 °/s²) that a step can turn a gimbal by more than
 /// the half-angle series' 0.02 rad and the gimbal increment's 0.2 rad series.
 fn fast() -> PlantConfig {
-    let mut cfg = noisy();
+    let mut cfg = lanes_config();
     cfg.gimbal.servo.natural_frequency_hz = 15.0;
     cfg.gimbal.servo.rate_limit_deg_per_s = 3000.0;
     cfg.gimbal.servo.accel_limit_deg_per_s2 = 300_000.0;
@@ -188,10 +168,10 @@ fn same_from_here(
 fn lanes_are_the_plants_alone_bit_for_bit() {
     // 2° moves (the servo's rate and acceleration limits), rests and ramps over 32 s;
     // lane 1's NaN command is the one failure, and the common rest idles.
-    let seen = compare(&noisy(), 3200, (2f64.to_radians(), 0.0), true);
+    let seen = compare(&lanes_config(), 3200, (2f64.to_radians(), 0.0), true);
     assert_eq!(seen.failed, 1, "{seen:?}");
     assert!(seen.idle > 100, "{seen:?}");
-    let seen = compare(&noisy(), 3200, (2f64.to_radians(), 0.0), false);
+    let seen = compare(&lanes_config(), 3200, (2f64.to_radians(), 0.0), false);
     assert_eq!((seen.failed, seen.idle), (1, 0), "{seen:?}");
 }
 
@@ -206,7 +186,7 @@ fn fast_gimbal_steps_take_the_scalar_exponential_and_anchors() {
 fn a_lane_in_gimbal_lock_fails_as_alone() {
     // The base rolled 84°: the middle gimbal starts at −84°, 1° from the 5° lock margin;
     // the lanes drifting one way (2.6° and 0.9° over 30 s) reach it, the others turn away.
-    let mut cfg = noisy();
+    let mut cfg = lanes_config();
     cfg.base.roll_deg = 84.0;
     cfg.initial_misalignment_deg = Default::default();
     let seen = compare(&cfg, 3000, (0.0, 1.5e-5), true);
@@ -223,18 +203,18 @@ fn plants_the_kernel_does_not_cover_are_refused() {
         p
     };
     let build = |cfg: &PlantConfig| ServoLanes::new(std::array::from_fn(|l| caged(cfg, l as u64)));
-    assert!(build(&noisy()).is_some());
-    let mut lsb = noisy();
+    assert!(build(&lanes_config()).is_some());
+    let mut lsb = lanes_config();
     lsb.gyro.lsb_deg_per_h = 0.01;
-    let mut skew = noisy();
+    let mut skew = lanes_config();
     skew.accel.misalignment_arcsec.xy = 5.0;
-    let mut sway = noisy();
+    let mut sway = lanes_config();
     sway.base.sway.random_sigma_deg = [0.01, 0.0, 0.0];
     for cfg in [lsb, skew, sway] {
         assert!(build(&cfg).is_none(), "{cfg:?}");
     }
     // A plant not caged, one stepped once more, one of another servo: not taken.
-    let c = noisy();
+    let c = lanes_config();
     let fresh = Plant::new(&c, &mut rng(9)).unwrap();
     let mut ahead = caged(&c, 8);
     let gimbal = ahead.truth().gimbal;

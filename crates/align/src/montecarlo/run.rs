@@ -430,7 +430,9 @@ impl<'a> Group<'a> {
 
     /// One step of the caged plants in columns with the draws `columns` (by axis; `None`:
     /// form them from `d`) and `d` (by lane), each live lane's run answering as
-    /// [`Stepper::step`] would; back to lane by lane when a run frees its platform.
+    /// [`Stepper::step`] would; back to lane by lane when a run frees its platform. Out
+    /// of line, as [`Self::step_scalar`]: inlined, they slowed `run_lockstep`'s two-stage
+    /// columns (`docs/lockstep.md`).
     #[inline(never)]
     fn step_caged(
         &mut self,

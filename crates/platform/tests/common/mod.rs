@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use gyroalign_platform::frames::{PitchRollHeading, rotation_vector};
+use gyroalign_platform::sensor::{AccelNoiseConfig, GyroNoiseConfig};
 use gyroalign_platform::{Plant, PlantConfig};
 use nalgebra::UnitQuaternion;
 use rand::SeedableRng;
@@ -32,4 +33,24 @@ pub fn plant(cfg: &PlantConfig, seed: u64) -> (Plant, Xoshiro256PlusPlus) {
     let mut r = rng(seed);
     let p = Plant::new(cfg, &mut r).expect("valid config");
     (p, r)
+}
+
+/// Noise, per-run sigmas and angle-sensor noise: every input of the lockstep kernels
+/// differs by lane (white noise only: every kernel covers it).
+pub fn lanes_config() -> PlantConfig {
+    let mut cfg = PlantConfig::default();
+    cfg.gyro.turn_on_bias_sigma_deg_per_h = 0.01;
+    cfg.gyro.scale_factor_sigma_ppm = 20.0;
+    cfg.gyro.noise = GyroNoiseConfig {
+        arw_deg_per_sqrt_h: 1e-3,
+        ..GyroNoiseConfig::default()
+    };
+    cfg.accel.turn_on_bias_sigma_ug = 10.0;
+    cfg.accel.scale_factor_sigma_ppm = 30.0;
+    cfg.accel.noise = AccelNoiseConfig {
+        vrw_m_per_s_per_sqrt_h: 1e-4,
+        ..AccelNoiseConfig::default()
+    };
+    cfg.gimbal.angle_sensor.noise_arcsec = 1.0;
+    cfg
 }
