@@ -668,6 +668,105 @@ mod tests {
         assert_eq!(member(&lagged, 0, false), ("scalar", "scalar"));
     }
 
+    /// Cages the platform at its second step and turns its inner gimbal, frees it at
+    /// step 150, cages it again at step 250 where it then is, and from step 400 holds it
+    /// there (and says so).
+    #[derive(Clone, Default)]
+    struct CageFreeCage {
+        k: usize,
+        hold: Option<Vector3<f64>>,
+    }
+    impl Algorithm for CageFreeCage {
+        fn stages(&self) -> &'static [&'static str] {
+            &["caged"]
+        }
+        fn start(&mut self) -> Command {
+            Command::Stabilized {
+                rate: Vector3::zeros(),
+            }
+        }
+        fn step(&mut self, m: &Measurement) -> Command {
+            self.k += 1;
+            if (150..250).contains(&self.k) {
+                self.hold = None;
+                return self.start();
+            }
+            let hold = *self.hold.get_or_insert_with(|| m.gimbal());
+            let turn = if self.k < 400 {
+                1e-4 * (self.k % 100) as f64
+            } else {
+                0.0
+            };
+            Command::Servo {
+                gimbal: hold + Vector3::new(0.0, 0.0, turn),
+            }
+        }
+        fn marker(&self) -> Marker {
+            Marker::default()
+        }
+        fn holds(&self) -> bool {
+            self.k >= 400
+        }
+    }
+
+    #[test]
+    fn caged_members_leave_and_return_to_the_servo_columns_bit_for_bit() {
+        // Four noisy runs of `CageFreeCage`: in servo columns while caged, lane by lane
+        // while free, every outcome that of the run alone.
+        // Aligned from the start: the errors stay in the band, so that the steady state
+        // counts every step's sample, idle or not.
+        let mut pc = PlantConfig {
+            initial_misalignment_deg: Default::default(),
+            ..PlantConfig::default()
+        };
+        pc.gyro.noise.arw_deg_per_sqrt_h = 1e-3;
+        pc.accel.noise.vrw_m_per_s_per_sqrt_h = 1e-4;
+        pc.gimbal.angle_sensor.noise_arcsec = 1.0;
+        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 3);
+        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
+        let mut sources: [Plant; LANES] =
+            std::array::from_fn(|l| Plant::new(&pc, &mut rngs[l]).unwrap());
+        let mut algs: [CageFreeCage; LANES] = Default::default();
+        let mut plants = sources.clone().into_iter();
+        let mut lanes = algs.iter_mut();
+        let member: LaneMember<'_> = std::array::from_fn(|_| {
+            let alg = lanes.next().unwrap() as &mut dyn Algorithm;
+            (plants.next().unwrap(), alg, None)
+        });
+        // The engine along the way, stepping the member by hand.
+        let mut g = Group::new(member, 1200, 3.0);
+        let mut failures = Default::default();
+        let mut kinds = vec![];
+        for k in 0..1200 {
+            let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
+            match g.engine {
+                Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
+                Engine::Servo(_) => g.step_caged(None, &d, &mut failures),
+                Engine::TwoStage(_) => unreachable!("not two-stage"),
+            }
+            // Caged, free, caged again, held, held with the servo settled (idle steps).
+            if [50, 150, 250, 450, 1150].contains(&k) {
+                kinds.push(engine_kind(&g));
+            }
+        }
+        assert!(failures.iter().all(Option::is_none));
+        assert_eq!(kinds, ["servo", "scalar", "servo", "servo", "servo"]);
+        let together = g.runs.map(|s| format!("{:?}", s.finish()));
+        for (l, got) in together.iter().enumerate() {
+            let mut r = seeded(l);
+            let mut plant = Plant::new(&pc, &mut r).unwrap();
+            let alone = run(
+                &mut plant,
+                &mut CageFreeCage::default(),
+                1200,
+                3.0,
+                &mut r,
+                None,
+            );
+            assert_eq!(*got, format!("{:?}", alone.unwrap()), "lane {l}");
+        }
+    }
+
     /// Torques the platform at an absurd rate: its attitude stops being finite.
     #[derive(Clone)]
     struct Runaway;
