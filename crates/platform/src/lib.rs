@@ -18,8 +18,7 @@
 //!   attitude, gimbal lock, angle sensors;
 //! * [`servo`], [`sway`], [`plant`]: the gimbal servo, base sway, the plant and its step;
 //! * [`units`]: human units → SI, each factor once;
-//! * [`lanes`]: two-lane and four-lane arithmetic (runs in lockstep: [`PlantLanes`],
-//!   [`ServoLanes`]).
+//! * [`lanes`]: two- and four-lane arithmetic, for [`PlantLanes`] and [`ServoLanes`].
 //!
 //! Configs are plain structs in human units with the unit in the key name, serde with
 //! `deny_unknown_fields` and defaults, validated with errors that name the field, its value

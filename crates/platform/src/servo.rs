@@ -144,6 +144,7 @@ impl Servo {
 
     /// The constants of [`Self::axis_step`]'s linear step, for the lockstep kernel
     /// (`plant::servo_lanes`): `Φ` by row, ω², 2ζω, the acceleration and rate limits.
+    #[inline]
     pub(crate) fn linear(&self) -> ([f64; 4], [f64; 4]) {
         let p = &self.phi;
         (

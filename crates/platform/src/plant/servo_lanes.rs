@@ -41,11 +41,8 @@ struct Consts {
     base: Q4,
     /// π/2 − the lock margin \[rad\].
     lock: F4,
-    /// The servo's `Φ` by row, ω², 2ζω, acceleration and rate limits (the same in every
-    /// lane: one config).
-    phi: [f64; 4],
-    limits: [f64; 4],
-    /// Lane 0's servo, for its clamped step (a function of the config only).
+    /// Lane 0's servo, for its linear and clamped steps (functions of the config only,
+    /// the same in every lane).
     servo: Servo,
     gyro_k: [F4; 3],
     gyro_bias: [F4; 3],
@@ -114,7 +111,7 @@ pub struct ServoLanes {
     steps: u64,
     failures: [Option<PlatformError>; LANES],
     /// Failed lanes (still stepped; their values mean nothing).
-    dead: [bool; LANES],
+    dead: M4,
 }
 
 impl ServoLanes {
@@ -141,7 +138,6 @@ impl ServoLanes {
         if !covered {
             return None;
         }
-        let (phi, limits) = p0.servo.linear();
         let triads = plants.each_ref().map(|p| {
             let (gk, _, gb) = p.gyro.elementwise().expect("covered");
             let (ak, _, ab) = p.accel.elementwise().expect("covered");
@@ -156,8 +152,6 @@ impl ServoLanes {
             earth_rate: columns3(|l| plants[l].earth_rate),
             base: Q4::gather(plants.each_ref().map(|p| &p.base)),
             lock: F4::from_fn(|l| FRAC_PI_2 - plants[l].lock_margin),
-            phi,
-            limits,
             servo: p0.servo.clone(),
             gyro_k: by(&|l| triads[l].0),
             gyro_bias: by(&|l| triads[l].1),
@@ -201,7 +195,7 @@ impl ServoLanes {
             c,
             s,
             failures: Default::default(),
-            dead: [false; LANES],
+            dead: M4::NONE,
         })
     }
 
@@ -310,7 +304,7 @@ impl ServoLanes {
                 *ok = false;
             }
         }
-        let (gyro, accel, kept) = servo(&self.c, &mut self.s, cmd, M4::of(self.dead), draws);
+        let (gyro, accel, kept) = servo(&self.c, &mut self.s, cmd, self.dead, draws);
         self.steps += 1;
         for (l, ok) in ok.iter_mut().enumerate() {
             let middle = self.s.gimbal[1].0[l];
@@ -346,7 +340,7 @@ impl ServoLanes {
 
     fn fail(&mut self, l: usize, e: PlatformError) {
         self.failures[l] = Some(e);
-        self.dead[l] = true;
+        self.dead.0[l] = u64::MAX;
     }
 }
 
@@ -354,8 +348,9 @@ impl ServoLanes {
 /// step in four lanes, an axis of a lane at a limit by the scalar clamped step.
 #[inline(always)]
 fn servo_next(c: &Consts, s: &State, cmd: &[F4; 3]) -> ([F4; 3], [F4; 3]) {
-    let [p00, p01, p10, p11] = c.phi.map(F4::splat);
-    let [w2, tzw, accel_limit, rate_limit] = c.limits.map(F4::splat);
+    let (phi, limits) = c.servo.linear();
+    let [p00, p01, p10, p11] = phi.map(F4::splat);
+    let [w2, tzw, accel_limit, rate_limit] = limits.map(F4::splat);
     let mut angle = s.angle;
     let mut rate = s.servo_rate;
     for i in 0..3 {
