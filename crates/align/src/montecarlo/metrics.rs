@@ -15,7 +15,7 @@
 //! The truth (φ) enters here only: algorithms never see it.
 
 use gyroalign_platform::LANES;
-use gyroalign_platform::lanes::F4;
+use gyroalign_platform::lanes::{F4, M4};
 use serde::{Deserialize, Serialize};
 
 /// Index of the three channels.
@@ -171,7 +171,7 @@ pub(crate) struct MetricsLanes {
 /// One channel of [`MetricsLanes`].
 #[derive(Debug, Clone, Copy)]
 struct ChannelLanes {
-    settled: [bool; LANES],
+    settled: M4,
     settled_at: F4,
     n: F4,
     mean: F4,
@@ -196,7 +196,7 @@ impl MetricsLanes {
         let ch = std::array::from_fn(|c| {
             let of = |f: &dyn Fn(&ChannelTracker) -> f64| F4::from_fn(|l| f(&t[l].ch[c]));
             ChannelLanes {
-                settled: std::array::from_fn(|l| t[l].ch[c].settled_at.is_some()),
+                settled: M4::of(std::array::from_fn(|l| t[l].ch[c].settled_at.is_some())),
                 settled_at: of(&|k| k.settled_at.unwrap_or(0.0)),
                 n: of(&|k| k.n as f64),
                 mean: of(&|k| k.mean),
@@ -217,7 +217,7 @@ impl MetricsLanes {
             tol_arcmin: self.tol.0[l],
             steady_from: self.steady_from,
             ch: self.ch.map(|c| ChannelTracker {
-                settled_at: c.settled[l].then_some(c.settled_at.0[l]),
+                settled_at: c.settled.lane(l).then_some(c.settled_at.0[l]),
                 n: c.n.0[l] as u64,
                 mean: c.mean.0[l],
                 m2: c.m2.0[l],
@@ -226,36 +226,36 @@ impl MetricsLanes {
         }
     }
 
-    /// [`MetricsTracker::push`] of `lane3(err_arcmin, l)` at `t` in every lane `l` with
-    /// `live[l]` (the others are left as they are).
+    /// [`MetricsTracker::push`] of `lane3(err_arcmin, l)` at `t` in every `live` lane `l`
+    /// (the others are left as they are).
     #[inline(always)]
-    pub(crate) fn push(&mut self, t: f64, err_arcmin: &[F4; 3], live: [bool; LANES]) {
+    pub(crate) fn push(&mut self, t: f64, err_arcmin: &[F4; 3], live: M4) {
         let steady = t >= self.steady_from;
         let zero = F4::splat(0.0);
-        let all_live = live == [true; LANES];
+        let all_live = live.all();
         for (c, &e) in self.ch.iter_mut().zip(err_arcmin) {
-            let out = self.tol.lt(e.abs());
-            // The usual case, every lane live, settled and inside: what the selects below
+            let out = self.tol.lt_mask(e.abs());
+            // The usual case, every lane live, settled and inside: what the picks below
             // keep of it (the last error, and the Welford step once steady) without them.
-            if all_live && out == [false; LANES] && c.settled == [true; LANES] {
+            if all_live && !out.any() && c.settled.all() {
                 c.last = e;
                 if steady {
                     (c.n, c.mean, c.m2) = c.welford(e);
                 }
                 continue;
             }
-            // The Welford step of every lane, kept where it applies (selects, no branches).
+            // The Welford step of every lane, kept where it applies (picks, no branches).
             let (n, mean, m2) = c.welford(e);
-            let reset: [bool; LANES] = std::array::from_fn(|l| live[l] && out[l]);
-            let inside: [bool; LANES] = std::array::from_fn(|l| live[l] && !out[l]);
-            let settles: [bool; LANES] = std::array::from_fn(|l| inside[l] && !c.settled[l]);
-            let update: [bool; LANES] = std::array::from_fn(|l| inside[l] && steady);
-            c.last = F4::select(live, e, c.last);
-            c.settled_at = F4::select(settles, F4::splat(t), c.settled_at);
-            c.settled = std::array::from_fn(|l| inside[l] || (c.settled[l] && !reset[l]));
-            c.n = F4::select(reset, zero, F4::select(update, n, c.n));
-            c.mean = F4::select(reset, zero, F4::select(update, mean, c.mean));
-            c.m2 = F4::select(reset, zero, F4::select(update, m2, c.m2));
+            let reset = live & out;
+            let inside = live & !out;
+            let settles = inside & !c.settled;
+            let update = if steady { inside } else { M4::NONE };
+            c.last = live.pick(e, c.last);
+            c.settled_at = settles.pick(F4::splat(t), c.settled_at);
+            c.settled = inside | (c.settled & !reset);
+            c.n = reset.pick(zero, update.pick(n, c.n));
+            c.mean = reset.pick(zero, update.pick(mean, c.mean));
+            c.m2 = reset.pick(zero, update.pick(m2, c.m2));
         }
     }
 }

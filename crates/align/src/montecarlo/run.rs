@@ -6,7 +6,7 @@ use crate::algorithms::two_stage::{TwoStage, TwoStageLanes};
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
-use gyroalign_platform::lanes::{F4, columns3, lane3};
+use gyroalign_platform::lanes::{F4, M4, columns3, lane3};
 use gyroalign_platform::{
     DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
 };
@@ -113,6 +113,7 @@ struct Stepper<'a> {
     errors: ErrorCache,
     cmd: Command,
     trace: Option<&'a mut Trace>,
+    /// Steps taken, for the trace's sampling (untraced members in columns do not count).
     k: usize,
     /// The algorithm holds its command and nothing is traced: while the plant is quiet,
     /// a step only counts and takes the same error ([`Algorithm::holds`]).
@@ -157,30 +158,41 @@ impl<'a> Stepper<'a> {
         if self.held
             && let Some(t) = plant.step_idle(&self.cmd)
         {
-            self.idled(t);
+            // What the full step would do: the attitude, the azimuth, hence the error, and
+            // the command are those of the last step.
+            self.metrics.push(t, self.errors.error);
+            self.k += 1;
             return Ok(());
         }
         let m = plant.step_with(&self.cmd, d)?;
         self.answer(&m, plant.attitude())
     }
 
-    /// The rest of an idle step that ended at `t`: what the full step would do, as the
-    /// attitude, the azimuth, hence the error, and the command are those of the last step.
-    #[inline(always)]
-    fn idled(&mut self, t: f64) {
-        self.metrics.push(t, self.errors.error);
-        self.k += 1;
-    }
-
     /// The rest of a full step, which measured `m` and left the platform at `attitude`:
     /// the metrics take the true error, the algorithm answers with the next command.
     #[inline(always)]
     fn answer(&mut self, m: &Measurement, attitude: UnitQuaternion<f64>) -> Result<()> {
+        let e = self.error(m.t, attitude)?;
+        self.metrics.push(m.t, e);
+        self.respond(m, e);
+        Ok(())
+    }
+
+    /// The true error of a full step that ended at `t` with the platform at `attitude`,
+    /// or [`AlignError::Diverged`] when it is not finite.
+    #[inline(always)]
+    fn error(&mut self, t: f64, attitude: UnitQuaternion<f64>) -> Result<[f64; 3]> {
         let e = self.errors.error(attitude, self.alg.reference_azimuth());
         if !e.iter().all(|v| v.is_finite()) {
-            return Err(AlignError::Diverged { t_s: m.t });
+            return Err(AlignError::Diverged { t_s: t });
         }
-        self.metrics.push(m.t, e);
+        Ok(e)
+    }
+
+    /// The rest of [`Self::answer`] once the metrics have the error `e`: the algorithm
+    /// answers `m` with the next command, the trace takes its sample.
+    #[inline(always)]
+    fn respond(&mut self, m: &Measurement, e: [f64; 3]) {
         self.cmd = fresh(self.alg.step(m));
         self.held = self.trace.is_none() && self.alg.holds();
         self.k += 1;
@@ -189,7 +201,6 @@ impl<'a> Stepper<'a> {
         {
             tr.push(m.t, e, Some(m), &self.cmd, self.alg);
         }
-        Ok(())
     }
 
     fn finish(self) -> RunOutcome {
@@ -347,8 +358,8 @@ enum Engine {
     /// plant, algorithm and metrics in columns; the runs keep what the outcomes are made
     /// of (the algorithms, and the trackers the metrics go back to).
     TwoStage(Box<TwoStageColumns>),
-    /// Four caged plants in columns ([`ServoLanes`]), each lane's algorithm on its own.
-    Servo(Box<ServoLanes>),
+    /// Four caged plants and their metrics in columns, each lane's algorithm on its own.
+    Servo(Box<ServoColumns>),
     /// Any other: each lane its own plant and [`Stepper`], as in [`run_together`].
     Scalar(Box<[Plant; LANES]>),
 }
@@ -359,6 +370,14 @@ struct TwoStageColumns {
     alg: TwoStageLanes,
     metrics: MetricsLanes,
     rate: [F4; 3],
+}
+
+/// Four caged runs' plants ([`ServoLanes`]) and metrics in columns, with each lane's last
+/// error (the sample a step that keeps the attitude takes again).
+struct ServoColumns {
+    plants: ServoLanes,
+    metrics: MetricsLanes,
+    error: [F4; 3],
 }
 
 impl<'a> Group<'a> {
@@ -418,61 +437,77 @@ impl<'a> Group<'a> {
 
     /// Lane by lane, after a step that left every lane live and caged under servo
     /// commands: the plants go in columns ([`ServoLanes`]) if the kernel takes them.
+    #[inline(always)]
     fn cage_columns(&mut self) {
         if let Engine::Scalar(plants) = &self.engine
             && plants.iter().all(|p| p.mode() == Mode::Servo)
             && servo_commands(&self.runs, [true; LANES]).is_some()
-            && let Some(lanes) = ServoLanes::new((**plants).clone())
         {
-            self.engine = Engine::Servo(Box::new(lanes));
+            self.enter_servo_columns();
         }
     }
 
-    /// One step of the caged plants in columns with the draws `columns` (by axis; `None`:
-    /// form them from `d`) and `d` (by lane), each live lane's run answering as
-    /// [`Stepper::step`] would; back to lane by lane when a run frees its platform. Out
-    /// of line, as [`Self::step_scalar`]: inlined, they slowed `run_lockstep`'s two-stage
-    /// columns (`docs/lockstep.md`).
+    /// The move of [`Self::cage_columns`], and [`Self::leave_servo_columns`]: cold (once
+    /// a caging) and out of line, so that the copies of four plants they make do not
+    /// enlarge the stepping functions' stack frames (~30 kB, probed page by page at every
+    /// call).
+    #[cold]
     #[inline(never)]
-    fn step_caged(
-        &mut self,
-        columns: Option<&DrawLanes>,
-        d: &[Draws; LANES],
-        failures: &mut [Option<AlignError>; LANES],
-    ) {
-        let Engine::Servo(plants) = &mut self.engine else {
+    fn enter_servo_columns(&mut self) {
+        let Engine::Scalar(plants) = &self.engine else {
             return;
         };
-        let live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
-        if !live.contains(&true) {
-            return;
+        if let Some(plants) = ServoLanes::new((**plants).clone()) {
+            let runs = &self.runs;
+            self.engine = Engine::Servo(Box::new(ServoColumns {
+                plants,
+                metrics: MetricsLanes::new(runs.each_ref().map(|s| &s.metrics)),
+                error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
+            }));
         }
-        let Some(cmd) = servo_commands(&self.runs, live) else {
-            let back = (**plants).clone().into_plants();
-            self.engine = Engine::Scalar(Box::new(back));
-            return self.step_scalar(d, failures);
+    }
+
+    /// Back to lane by lane: the plants out of the columns, the metrics back to the runs.
+    #[cold]
+    #[inline(never)]
+    fn leave_servo_columns(&mut self) {
+        let Engine::Servo(c) = &self.engine else {
+            return;
         };
-        let dead = live.map(|b| !b);
-        if (0..LANES).all(|l| !live[l] || self.runs[l].held) && plants.step_idle(&cmd, dead) {
-            let t = plants.time();
-            for (run, _) in self.runs.iter_mut().zip(live).filter(|(_, live)| *live) {
-                run.idled(t);
-            }
-            return;
+        let back = c.plants.clone().into_plants();
+        for (l, run) in self.runs.iter_mut().enumerate() {
+            run.metrics = c.metrics.lane(l);
         }
-        let still = plants.still();
-        let step = plants.step(&cmd, &columns.copied().unwrap_or_else(|| DrawLanes::of(d)));
-        let q = *plants.attitude();
-        for l in (0..LANES).filter(|&l| live[l]) {
-            let run = &mut self.runs[l];
-            if !step.ok[l] {
-                failures[l] = plants.failure(l).map(AlignError::from);
-            } else if run.held && still[l] && step.kept[l] {
-                run.idled(step.t);
-            } else if let Err(e) = run.answer(&plants.measurement(&step, l, &d[l]), q.lane(l)) {
-                failures[l] = Some(e);
+        self.engine = Engine::Scalar(Box::new(back));
+    }
+
+    /// The outcomes, each lane's failure or its run's metrics (from the columns, if there)
+    /// and its algorithm's answers.
+    fn finish(self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
+        let mut runs = self.runs;
+        match self.engine {
+            Engine::TwoStage(c) => {
+                for (l, s) in runs.iter_mut().enumerate() {
+                    s.metrics = c.metrics.lane(l);
+                    if let Some(one) = s.alg.two_stage() {
+                        *one = c.alg.lane(l);
+                    }
+                }
             }
+            Engine::Servo(c) => {
+                for (l, s) in runs.iter_mut().enumerate() {
+                    s.metrics = c.metrics.lane(l);
+                }
+            }
+            Engine::Scalar(_) => {}
         }
+        let mut failures = failures.into_iter();
+        runs.map(|s| {
+            failures
+                .next()
+                .flatten()
+                .map_or_else(|| Ok(s.finish()), Err)
+        })
     }
 
     /// One step lane by lane ([`Stepper::step`]); then the plants go in columns if they
@@ -493,6 +528,65 @@ impl<'a> Group<'a> {
             self.cage_columns();
         }
     }
+}
+
+/// One step of the caged plants in columns with the draws `columns` (by axis; `None`:
+/// form them from `d`) and `d` (by lane), each live lane's run answering as
+/// [`Stepper::step`] would, the metrics taking the errors in columns; back to lane by
+/// lane when a run frees its platform. A function of its own, with an AVX2 version as
+/// [`run_lockstep`]'s: inlined, it slowed `run_lockstep`'s two-stage columns
+/// (`docs/lockstep.md`).
+#[multiversion(targets("x86_64+avx2"))]
+fn step_caged(
+    group: &mut Group<'_>,
+    columns: Option<&DrawLanes>,
+    d: &[Draws; LANES],
+    failures: &mut [Option<AlignError>; LANES],
+) {
+    let Engine::Servo(c) = &mut group.engine else {
+        return;
+    };
+    let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+    if !live.contains(&true) {
+        return;
+    }
+    let Some(cmd) = servo_commands(&group.runs, live) else {
+        group.leave_servo_columns();
+        return group.step_scalar(d, failures);
+    };
+    let dead = live.map(|b| !b);
+    if (0..LANES).all(|l| !live[l] || group.runs[l].held) && c.plants.step_idle(&cmd, dead) {
+        c.metrics.push(c.plants.time(), &c.error, M4::of(live));
+        return;
+    }
+    let still = c.plants.still();
+    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
+    let step = c.plants.step(&cmd, &draws);
+    let q = *c.plants.attitude();
+    for l in 0..LANES {
+        let run = &mut group.runs[l];
+        if !live[l] {
+            continue;
+        } else if !step.ok[l] {
+            failures[l] = c.plants.failure(l).map(AlignError::from);
+        } else if run.held && still[l] && step.kept[l] {
+            // An idle step of this lane: the same error again.
+            continue;
+        } else {
+            match run.error(step.t, q.lane(l)) {
+                Ok(e) => {
+                    for (col, e) in c.error.iter_mut().zip(e) {
+                        col.0[l] = e;
+                    }
+                    run.respond(&c.plants.measurement(&step, l, &d[l]), e);
+                    continue;
+                }
+                Err(e) => failures[l] = Some(e),
+            }
+        }
+        live[l] = false;
+    }
+    c.metrics.push(step.t, &c.error, M4::of(live));
 }
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
@@ -537,7 +631,7 @@ pub fn run_lockstep<R: Rng>(
                     continue;
                 }
                 Engine::Servo(_) => {
-                    group.step_caged(columns.as_ref(), &d, failures);
+                    step_caged(group, columns.as_ref(), &d, failures);
                     continue;
                 }
                 Engine::TwoStage(c) => c.as_mut(),
@@ -567,30 +661,13 @@ pub fn run_lockstep<R: Rng>(
                     live[l] = false;
                 }
             }
-            c.metrics.push(step.t, &e, live);
+            c.metrics.push(step.t, &e, M4::of(live));
             c.rate = c.alg.step(step.t, &step.accel);
         }
     }
     groups
         .into_iter()
-        .map(|(group, failures)| {
-            let mut runs = group.runs;
-            if let Engine::TwoStage(c) = group.engine {
-                for (l, s) in runs.iter_mut().enumerate() {
-                    s.metrics = c.metrics.lane(l);
-                    if let Some(one) = s.alg.two_stage() {
-                        *one = c.alg.lane(l);
-                    }
-                }
-            }
-            let mut failures = failures.into_iter();
-            runs.map(|s| {
-                failures
-                    .next()
-                    .flatten()
-                    .map_or_else(|| Ok(s.finish()), Err)
-            })
-        })
+        .map(|(group, failures)| group.finish(failures))
         .collect()
 }
 
@@ -649,7 +726,7 @@ mod tests {
                 let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
                 match g.engine {
                     Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
-                    Engine::Servo(_) => g.step_caged(None, &d, &mut failures),
+                    Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
                     Engine::TwoStage(_) => {}
                 }
             }
@@ -669,7 +746,7 @@ mod tests {
     }
 
     /// Cages the platform at its second step and turns its inner gimbal, frees it at
-    /// step 150, cages it again at step 250 where it then is, and from step 400 holds it
+    /// step 1650, cages it again at step 1750 where it then is, and from step 1800 holds it
     /// there (and says so).
     #[derive(Clone, Default)]
     struct CageFreeCage {
@@ -687,12 +764,12 @@ mod tests {
         }
         fn step(&mut self, m: &Measurement) -> Command {
             self.k += 1;
-            if (150..250).contains(&self.k) {
+            if (1650..1750).contains(&self.k) {
                 self.hold = None;
                 return self.start();
             }
             let hold = *self.hold.get_or_insert_with(|| m.gimbal());
-            let turn = if self.k < 400 {
+            let turn = if self.k < 1800 {
                 1e-4 * (self.k % 100) as f64
             } else {
                 0.0
@@ -705,7 +782,7 @@ mod tests {
             Marker::default()
         }
         fn holds(&self) -> bool {
-            self.k >= 400
+            self.k >= 1800
         }
     }
 
@@ -714,7 +791,9 @@ mod tests {
         // Four noisy runs of `CageFreeCage`: in servo columns while caged, lane by lane
         // while free, every outcome that of the run alone.
         // Aligned from the start: the errors stay in the band, so that the steady state
-        // counts every step's sample, idle or not.
+        // (from step 1600) counts every step's sample, idle or not, in the columns before
+        // the freeing at 1650 and after the caging at 1750.
+        const STEPS: usize = 2400;
         let mut pc = PlantConfig {
             initial_misalignment_deg: Default::default(),
             ..PlantConfig::default()
@@ -734,31 +813,31 @@ mod tests {
             (plants.next().unwrap(), alg, None)
         });
         // The engine along the way, stepping the member by hand.
-        let mut g = Group::new(member, 1200, 3.0);
+        let mut g = Group::new(member, STEPS, 3.0);
         let mut failures = Default::default();
         let mut kinds = vec![];
-        for k in 0..1200 {
+        for k in 0..STEPS {
             let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
             match g.engine {
                 Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
-                Engine::Servo(_) => g.step_caged(None, &d, &mut failures),
+                Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
                 Engine::TwoStage(_) => unreachable!("not two-stage"),
             }
             // Caged, free, caged again, held, held with the servo settled (idle steps).
-            if [50, 150, 250, 450, 1150].contains(&k) {
+            if [50, 1700, 1760, 1850, 2350].contains(&k) {
                 kinds.push(engine_kind(&g));
             }
         }
         assert!(failures.iter().all(Option::is_none));
         assert_eq!(kinds, ["servo", "scalar", "servo", "servo", "servo"]);
-        let together = g.runs.map(|s| format!("{:?}", s.finish()));
+        let together = g.finish(failures).map(|r| format!("{:?}", r.unwrap()));
         for (l, got) in together.iter().enumerate() {
             let mut r = seeded(l);
             let mut plant = Plant::new(&pc, &mut r).unwrap();
             let alone = run(
                 &mut plant,
                 &mut CageFreeCage::default(),
-                1200,
+                STEPS,
                 3.0,
                 &mut r,
                 None,
