@@ -566,6 +566,9 @@ impl Kalman {
         self.x.fixed_rows::<3>(5).into()
     }
 
+    /// Out of line (once an interval): inlined, its 10×10 temporaries made
+    /// [`Algorithm::step`]'s stack frame 5.6 kB, probed at every step.
+    #[inline(never)]
     fn end_of_interval(&mut self) {
         // Propagate over the interval just ended with the u that was applied.
         if (self.psi - self.psi_start).abs() < 1e-12 {
