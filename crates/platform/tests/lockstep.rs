@@ -58,13 +58,13 @@ fn compare(cfg: &PlantConfig, steps: usize, drift: f64) -> usize {
             match want {
                 Ok(m) => {
                     assert!(got.ok[l], "step {k} lane {l}: {:?}", lanes.failure(l));
-                    assert_eq!(got.t.to_bits(), m.t.to_bits(), "step {k} lane {l}");
-                    assert_eq!(bits(lane3(&got.gyro, l)), bits(m.gyro), "step {k} lane {l}");
-                    assert_eq!(
-                        bits(lane3(&got.accel, l)),
-                        bits(m.accel),
-                        "step {k} lane {l}"
-                    );
+                    // The measurement a scalar algorithm reads, gimbal readings included
+                    // (its outputs are the step's, `got.accel` and `got.gyro`).
+                    let g = lanes.measurement(&got, l, &draws[l]);
+                    assert_eq!(g.t.to_bits(), m.t.to_bits(), "step {k} lane {l}");
+                    assert_eq!(bits(g.gyro), bits(m.gyro), "step {k} lane {l}");
+                    assert_eq!(bits(g.accel), bits(m.accel), "step {k} lane {l}");
+                    assert_eq!(bits(g.gimbal()), bits(m.gimbal()), "step {k} lane {l}");
                     assert!(
                         same_bits(&q.lane(l), &alone[l].attitude()),
                         "step {k} lane {l}"

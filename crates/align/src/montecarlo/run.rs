@@ -331,14 +331,17 @@ pub fn run_together<R: Rng + ?Sized>(
 /// (built as that lane's source was), the algorithm that drives it and its trace.
 pub type LaneMember<'a> = [(Plant, &'a mut dyn Algorithm, Option<&'a mut Trace>); LANES];
 
-/// The servo commands of `runs`, if every `live` run's is one.
-fn servo_commands(runs: &[Stepper<'_>; LANES], live: [bool; LANES]) -> Option<[F4; 3]> {
+/// The commands of `runs` by axis, if every `live` run's is a servo command (`servo`) or
+/// a stabilized one (`!servo`).
+fn commands(runs: &[Stepper<'_>; LANES], live: [bool; LANES], servo: bool) -> Option<[F4; 3]> {
     let mut cmd = [Vector3::zeros(); LANES];
     for l in 0..LANES {
-        match runs[l].cmd {
-            Command::Servo { gimbal } => cmd[l] = gimbal,
-            Command::Stabilized { .. } if live[l] => return None,
-            Command::Stabilized { .. } => {}
+        match (runs[l].cmd, servo) {
+            (Command::Servo { gimbal: v }, true) | (Command::Stabilized { rate: v }, false) => {
+                cmd[l] = v;
+            }
+            _ if live[l] => return None,
+            _ => {}
         }
     }
     Some(columns3(|l| cmd[l]))
@@ -358,8 +361,11 @@ enum Engine {
     /// plant, algorithm and metrics in columns; the runs keep what the outcomes are made
     /// of (the algorithms, and the trackers the metrics go back to).
     TwoStage(Box<TwoStageColumns>),
+    /// Four stabilized plants and their metrics in columns, each lane's algorithm on its
+    /// own (from the start, while every command is a stabilized one).
+    Stabilized(Box<Columns<PlantLanes>>),
     /// Four caged plants and their metrics in columns, each lane's algorithm on its own.
-    Servo(Box<ServoColumns>),
+    Servo(Box<Columns<ServoLanes>>),
     /// Any other: each lane its own plant and [`Stepper`], as in [`run_together`].
     Scalar(Box<[Plant; LANES]>),
 }
@@ -372,12 +378,42 @@ struct TwoStageColumns {
     rate: [F4; 3],
 }
 
-/// Four caged runs' plants ([`ServoLanes`]) and metrics in columns, with each lane's last
-/// error (the sample a step that keeps the attitude takes again).
-struct ServoColumns {
-    plants: ServoLanes,
+/// Four runs' plants (`P`: [`PlantLanes`] or [`ServoLanes`]) and metrics in columns, with
+/// each lane's last error (the sample a step that keeps the attitude takes again).
+struct Columns<P> {
+    plants: P,
     metrics: MetricsLanes,
     error: [F4; 3],
+}
+
+impl<P> Columns<P> {
+    /// `plants` in columns with the metrics and last errors of `runs`.
+    fn new(plants: P, runs: &[Stepper<'_>; LANES]) -> Self {
+        Self {
+            plants,
+            metrics: MetricsLanes::new(runs.each_ref().map(|s| &s.metrics)),
+            error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
+        }
+    }
+
+    /// [`Stepper::answer`] of lane `l`'s run after a full step that ended at `t` with the
+    /// platform at `attitude` and measured `m`, its error kept in the columns for the
+    /// metrics.
+    #[inline(always)]
+    fn answer(
+        &mut self,
+        run: &mut Stepper<'_>,
+        l: usize,
+        (t, attitude): (f64, UnitQuaternion<f64>),
+        m: impl FnOnce(&P) -> Measurement,
+    ) -> Result<()> {
+        let e = run.error(t, attitude)?;
+        for (col, e) in self.error.iter_mut().zip(e) {
+            col.0[l] = e;
+        }
+        run.respond(&m(&self.plants), e);
+        Ok(())
+    }
 }
 
 impl<'a> Group<'a> {
@@ -391,12 +427,16 @@ impl<'a> Group<'a> {
         let mut runs: [Stepper<'a>; LANES] = std::array::from_fn(|_| runs.next().expect("four"));
         let untraced = runs.iter().all(|s| s.trace.is_none());
         let servo_covered = untraced && plants.iter().all(ServoLanes::covers);
-        let engine = match untraced
-            .then(|| Self::two_stage(&plants, &mut runs))
-            .flatten()
+        let engine = if !untraced {
+            Engine::Scalar(Box::new(plants))
+        } else if let Some(c) = Self::two_stage(&plants, &mut runs) {
+            Engine::TwoStage(Box::new(c))
+        } else if commands(&runs, [true; LANES], false).is_some()
+            && let Some(p) = PlantLanes::new(plants.clone())
         {
-            Some(c) => Engine::TwoStage(Box::new(c)),
-            None => Engine::Scalar(Box::new(plants)),
+            Engine::Stabilized(Box::new(Columns::new(p, &runs)))
+        } else {
+            Engine::Scalar(Box::new(plants))
         };
         Self {
             runs,
@@ -410,13 +450,7 @@ impl<'a> Group<'a> {
         plants: &[Plant; LANES],
         runs: &mut [Stepper<'a>; LANES],
     ) -> Option<TwoStageColumns> {
-        let mut rates = [Vector3::zeros(); LANES];
-        for (r, s) in rates.iter_mut().zip(runs.iter()) {
-            let Command::Stabilized { rate } = s.cmd else {
-                return None;
-            };
-            *r = rate;
-        }
+        let rate = commands(runs, [true; LANES], false)?;
         let algs = runs.each_mut().map(|s| s.alg.two_stage());
         let algs: [&TwoStage; LANES] = [
             algs[0].as_deref()?,
@@ -431,7 +465,7 @@ impl<'a> Group<'a> {
             plants,
             alg,
             metrics,
-            rate: columns3(|l| rates[l]),
+            rate,
         })
     }
 
@@ -441,13 +475,13 @@ impl<'a> Group<'a> {
     fn cage_columns(&mut self) {
         if let Engine::Scalar(plants) = &self.engine
             && plants.iter().all(|p| p.mode() == Mode::Servo)
-            && servo_commands(&self.runs, [true; LANES]).is_some()
+            && commands(&self.runs, [true; LANES], true).is_some()
         {
             self.enter_servo_columns();
         }
     }
 
-    /// The move of [`Self::cage_columns`], and [`Self::leave_servo_columns`]: cold (once
+    /// The move of [`Self::cage_columns`], and [`Self::leave_columns`]: cold (once
     /// a caging) and out of line, so that the copies of four plants they make do not
     /// enlarge the stepping functions' stack frames (~30 kB, probed page by page at every
     /// call).
@@ -458,25 +492,21 @@ impl<'a> Group<'a> {
             return;
         };
         if let Some(plants) = ServoLanes::new((**plants).clone()) {
-            let runs = &self.runs;
-            self.engine = Engine::Servo(Box::new(ServoColumns {
-                plants,
-                metrics: MetricsLanes::new(runs.each_ref().map(|s| &s.metrics)),
-                error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
-            }));
+            self.engine = Engine::Servo(Box::new(Columns::new(plants, &self.runs)));
         }
     }
 
     /// Back to lane by lane: the plants out of the columns, the metrics back to the runs.
     #[cold]
     #[inline(never)]
-    fn leave_servo_columns(&mut self) {
-        let Engine::Servo(c) = &self.engine else {
-            return;
+    fn leave_columns(&mut self) {
+        let (back, metrics) = match &self.engine {
+            Engine::Stabilized(c) => (c.plants.clone().into_plants(), &c.metrics),
+            Engine::Servo(c) => (c.plants.clone().into_plants(), &c.metrics),
+            Engine::TwoStage(_) | Engine::Scalar(_) => return,
         };
-        let back = c.plants.clone().into_plants();
         for (l, run) in self.runs.iter_mut().enumerate() {
-            run.metrics = c.metrics.lane(l);
+            run.metrics = metrics.lane(l);
         }
         self.engine = Engine::Scalar(Box::new(back));
     }
@@ -492,6 +522,11 @@ impl<'a> Group<'a> {
                     if let Some(one) = s.alg.two_stage() {
                         *one = c.alg.lane(l);
                     }
+                }
+            }
+            Engine::Stabilized(c) => {
+                for (l, s) in runs.iter_mut().enumerate() {
+                    s.metrics = c.metrics.lane(l);
                 }
             }
             Engine::Servo(c) => {
@@ -550,8 +585,8 @@ fn step_caged(
     if !live.contains(&true) {
         return;
     }
-    let Some(cmd) = servo_commands(&group.runs, live) else {
-        group.leave_servo_columns();
+    let Some(cmd) = commands(&group.runs, live, true) else {
+        group.leave_columns();
         return group.step_scalar(d, failures);
     };
     let dead = live.map(|b| !b);
@@ -573,14 +608,51 @@ fn step_caged(
             // An idle step of this lane: the same error again.
             continue;
         } else {
-            match run.error(step.t, q.lane(l)) {
-                Ok(e) => {
-                    for (col, e) in c.error.iter_mut().zip(e) {
-                        col.0[l] = e;
-                    }
-                    run.respond(&c.plants.measurement(&step, l, &d[l]), e);
-                    continue;
-                }
+            let m = |p: &ServoLanes| p.measurement(&step, l, &d[l]);
+            match c.answer(run, l, (step.t, q.lane(l)), m) {
+                Ok(()) => continue,
+                Err(e) => failures[l] = Some(e),
+            }
+        }
+        live[l] = false;
+    }
+    c.metrics.push(step.t, &c.error, M4::of(live));
+}
+
+/// One step of the stabilized plants in columns, as [`step_caged`] of the caged ones:
+/// each live lane's run answering as [`Stepper::step`] would (a stabilized plant never
+/// idles), the metrics taking the errors in columns; back to lane by lane when a run
+/// commands its servo.
+#[multiversion(targets("x86_64+avx2"))]
+fn step_stabilized(
+    group: &mut Group<'_>,
+    columns: Option<&DrawLanes>,
+    d: &[Draws; LANES],
+    failures: &mut [Option<AlignError>; LANES],
+) {
+    let Engine::Stabilized(c) = &mut group.engine else {
+        return;
+    };
+    let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+    if !live.contains(&true) {
+        return;
+    }
+    let Some(rate) = commands(&group.runs, live, false) else {
+        group.leave_columns();
+        return group.step_scalar(d, failures);
+    };
+    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
+    let step = c.plants.step(&rate, &draws);
+    let q = *c.plants.attitude();
+    for l in 0..LANES {
+        if !live[l] {
+            continue;
+        } else if !step.ok[l] {
+            failures[l] = c.plants.failure(l).map(AlignError::from);
+        } else {
+            let m = |p: &PlantLanes| p.measurement(&step, l, &d[l]);
+            match c.answer(&mut group.runs[l], l, (step.t, q.lane(l)), m) {
+                Ok(()) => continue,
                 Err(e) => failures[l] = Some(e),
             }
         }
@@ -628,6 +700,10 @@ pub fn run_lockstep<R: Rng>(
             let c = match &mut group.engine {
                 Engine::Scalar(_) => {
                     group.step_scalar(&d, failures);
+                    continue;
+                }
+                Engine::Stabilized(_) => {
+                    step_stabilized(group, columns.as_ref(), &d, failures);
                     continue;
                 }
                 Engine::Servo(_) => {
@@ -682,6 +758,7 @@ mod tests {
     fn engine_kind(g: &Group<'_>) -> &'static str {
         match g.engine {
             Engine::TwoStage(_) => "two-stage",
+            Engine::Stabilized(_) => "stabilized",
             Engine::Servo(_) => "servo",
             Engine::Scalar(_) => "scalar",
         }
@@ -690,10 +767,10 @@ mod tests {
     #[test]
     fn members_go_in_columns_where_the_kernels_cover_them() {
         // The members `run_lockstep` makes, at the start and after two steps: the two-stage
-        // loops in columns on the paper's plant; the optimization lane by lane until its
-        // second step has caged the plants (the first holds them), then in servo columns;
-        // both lane by
-        // lane when a lane is traced, the two-stage loops too when the plant has a
+        // loops in columns on the paper's plant; the optimization's and the analytic
+        // algorithm's plants in stabilized columns until their second step has caged them
+        // (the first holds them), then in servo columns; the Kalman filter's in stabilized
+        // columns; all lane by lane when a lane is traced, and when the plant has a
         // stabilization lag.
         let member = |pc: &PlantConfig, kind: usize, traced: bool| {
             let sheet = crate::Datasheet::of(pc, 60.0);
@@ -726,6 +803,7 @@ mod tests {
                 let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
                 match g.engine {
                     Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
+                    Engine::Stabilized(_) => step_stabilized(&mut g, None, &d, &mut failures),
                     Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
                     Engine::TwoStage(_) => {}
                 }
@@ -735,14 +813,18 @@ mod tests {
         };
         let paper = crate::montecarlo::scenario::paper().plant;
         assert_eq!(member(&paper, 0, false), ("two-stage", "two-stage"));
-        assert_eq!(member(&paper, 1, false), ("scalar", "servo"));
-        assert_eq!(member(&paper, 0, true), ("scalar", "scalar"));
-        assert_eq!(member(&paper, 1, true), ("scalar", "scalar"));
+        assert_eq!(member(&paper, 1, false), ("stabilized", "servo"));
+        assert_eq!(member(&paper, 2, false), ("stabilized", "servo"));
+        assert_eq!(member(&paper, 3, false), ("stabilized", "stabilized"));
+        for kind in 0..4 {
+            assert_eq!(member(&paper, kind, true), ("scalar", "scalar"), "{kind}");
+        }
         let lagged = PlantConfig {
             stabilization_lag_s: 0.05,
             ..paper
         };
         assert_eq!(member(&lagged, 0, false), ("scalar", "scalar"));
+        assert_eq!(member(&lagged, 3, false), ("scalar", "scalar"));
     }
 
     /// Cages the platform at its second step and turns its inner gimbal, frees it at
@@ -786,14 +868,59 @@ mod tests {
         }
     }
 
+    /// Four runs of `pc` (seeds 3–6) with the algorithms `make` builds, as one member
+    /// stepped by hand for `steps` steps: the engine's kind after each step in `at`. Every
+    /// outcome must be that of the run alone, bit for bit.
+    fn by_hand(
+        pc: &PlantConfig,
+        make: &dyn Fn() -> crate::BoxedAlgorithm,
+        steps: usize,
+        at: &[usize],
+    ) -> Vec<&'static str> {
+        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 3);
+        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
+        let mut sources: [Plant; LANES] =
+            std::array::from_fn(|l| Plant::new(pc, &mut rngs[l]).unwrap());
+        let mut algs: [crate::BoxedAlgorithm; LANES] = std::array::from_fn(|_| make());
+        let mut plants = sources.clone().into_iter();
+        let mut lanes = algs.iter_mut();
+        let member: LaneMember<'_> = std::array::from_fn(|_| {
+            let alg = lanes.next().unwrap().as_mut() as &mut dyn Algorithm;
+            (plants.next().unwrap(), alg, None)
+        });
+        let mut g = Group::new(member, steps, 3.0);
+        let mut failures = Default::default();
+        let mut kinds = vec![];
+        for k in 0..steps {
+            let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
+            match g.engine {
+                Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
+                Engine::Stabilized(_) => step_stabilized(&mut g, None, &d, &mut failures),
+                Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
+                Engine::TwoStage(_) => unreachable!("not two-stage"),
+            }
+            if at.contains(&k) {
+                kinds.push(engine_kind(&g));
+            }
+        }
+        assert!(failures.iter().all(Option::is_none));
+        let together = g.finish(failures).map(|r| format!("{:?}", r.unwrap()));
+        for (l, got) in together.iter().enumerate() {
+            let mut r = seeded(l);
+            let mut plant = Plant::new(pc, &mut r).unwrap();
+            let alone = run(&mut plant, make().as_mut(), steps, 3.0, &mut r, None);
+            assert_eq!(*got, format!("{:?}", alone.unwrap()), "lane {l}");
+        }
+        kinds
+    }
+
     #[test]
     fn caged_members_leave_and_return_to_the_servo_columns_bit_for_bit() {
-        // Four noisy runs of `CageFreeCage`: in servo columns while caged, lane by lane
-        // while free, every outcome that of the run alone.
+        // Four noisy runs of `CageFreeCage`: in stabilized columns for their first step,
+        // in servo columns while caged, lane by lane while free.
         // Aligned from the start: the errors stay in the band, so that the steady state
         // (from step 1600) counts every step's sample, idle or not, in the columns before
         // the freeing at 1650 and after the caging at 1750.
-        const STEPS: usize = 2400;
         let mut pc = PlantConfig {
             initial_misalignment_deg: Default::default(),
             ..PlantConfig::default()
@@ -801,49 +928,32 @@ mod tests {
         pc.gyro.noise.arw_deg_per_sqrt_h = 1e-3;
         pc.accel.noise.vrw_m_per_s_per_sqrt_h = 1e-4;
         pc.gimbal.angle_sensor.noise_arcsec = 1.0;
-        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 3);
-        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
-        let mut sources: [Plant; LANES] =
-            std::array::from_fn(|l| Plant::new(&pc, &mut rngs[l]).unwrap());
-        let mut algs: [CageFreeCage; LANES] = Default::default();
-        let mut plants = sources.clone().into_iter();
-        let mut lanes = algs.iter_mut();
-        let member: LaneMember<'_> = std::array::from_fn(|_| {
-            let alg = lanes.next().unwrap() as &mut dyn Algorithm;
-            (plants.next().unwrap(), alg, None)
+        let make = || Box::new(CageFreeCage::default()) as crate::BoxedAlgorithm;
+        // Caged, free, caged again, held, held with the servo settled (idle steps).
+        let kinds = by_hand(&pc, &make, 2400, &[0, 50, 1700, 1760, 1850, 2350]);
+        assert_eq!(
+            kinds,
+            ["stabilized", "servo", "scalar", "servo", "servo", "servo"]
+        );
+    }
+
+    #[test]
+    fn a_kalman_member_turns_in_the_stabilized_columns_bit_for_bit() {
+        // The two-position Kalman filter on the paper's plant for 330 s: its platform turns
+        // from 300 to 318 s (the reference azimuth changing every step of the turn, then
+        // π), in the stabilized columns throughout.
+        let pc = crate::montecarlo::scenario::paper().plant;
+        let (site, sheet) = (
+            crate::Site::from_plant(&pc),
+            crate::Datasheet::of(&pc, 60.0),
+        );
+        let cfg = crate::AlgorithmConfig::Kalman(crate::KalmanConfig {
+            two_position: true,
+            ..Default::default()
         });
-        // The engine along the way, stepping the member by hand.
-        let mut g = Group::new(member, STEPS, 3.0);
-        let mut failures = Default::default();
-        let mut kinds = vec![];
-        for k in 0..STEPS {
-            let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
-            match g.engine {
-                Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
-                Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
-                Engine::TwoStage(_) => unreachable!("not two-stage"),
-            }
-            // Caged, free, caged again, held, held with the servo settled (idle steps).
-            if [50, 1700, 1760, 1850, 2350].contains(&k) {
-                kinds.push(engine_kind(&g));
-            }
-        }
-        assert!(failures.iter().all(Option::is_none));
-        assert_eq!(kinds, ["servo", "scalar", "servo", "servo", "servo"]);
-        let together = g.finish(failures).map(|r| format!("{:?}", r.unwrap()));
-        for (l, got) in together.iter().enumerate() {
-            let mut r = seeded(l);
-            let mut plant = Plant::new(&pc, &mut r).unwrap();
-            let alone = run(
-                &mut plant,
-                &mut CageFreeCage::default(),
-                STEPS,
-                3.0,
-                &mut r,
-                None,
-            );
-            assert_eq!(*got, format!("{:?}", alone.unwrap()), "lane {l}");
-        }
+        let make = || cfg.build(&site, &sheet).unwrap();
+        let kinds = by_hand(&pc, &make, 33_000, &[0, 29_999, 30_500, 32_999]);
+        assert_eq!(kinds, ["stabilized"; 4]);
     }
 
     /// Torques the platform at an absurd rate: its attitude stops being finite.

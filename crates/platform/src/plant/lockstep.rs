@@ -11,9 +11,10 @@
 //! exponential; a lane near gimbal lock takes the scalar lock test; a non-finite command
 //! fails its lane with the scalar error. Design and measurements: `docs/lockstep.md`.
 
-use super::{Command, Draws, Mode, Plant, command_error};
+use super::{Command, Draws, Measurement, Mode, Plant, command_error};
 use crate::error::PlatformError;
 use crate::frames::{exp_rotation_vector, exp_rotation_vector_lanes};
+use crate::gimbal::{Readout, TrueAngles};
 use crate::lanes::{F4, M4, Q4, columns3, lane3};
 use multiversion::multiversion;
 
@@ -190,6 +191,25 @@ impl PlantLanes {
             accel,
             gyro: *rate,
             ok,
+        }
+    }
+
+    /// Lane `l`'s measurement of `step`, which drew `draws` ([`Plant::step_with`]'s, bit for
+    /// bit): the outputs of the step, the gimbal readings formed from the attitude when
+    /// read.
+    pub fn measurement(&self, step: &LaneStep, l: usize, draws: &Draws) -> Measurement {
+        let p = &self.plants[l];
+        Measurement {
+            t: step.t,
+            gyro: lane3(&step.gyro, l),
+            accel: lane3(&step.accel, l),
+            readout: Readout {
+                angles: TrueAngles::Of {
+                    attitude: self.s.attitude.lane(l),
+                    base_inv: p.base_inv,
+                },
+                error: p.angle_sensor.error(&draws.angle),
+            },
         }
     }
 }
