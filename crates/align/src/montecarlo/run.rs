@@ -6,7 +6,7 @@ use crate::algorithms::two_stage::{TwoStage, TwoStageLanes};
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
-use gyroalign_platform::lanes::{F4, M4, columns3, lane3};
+use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
 use gyroalign_platform::{
     DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
 };
@@ -86,6 +86,19 @@ impl ErrorCache {
         self.attitude = q;
         self.error = error_from(q, self.reference.as_ref());
         self.error
+    }
+
+    /// The reference rotation for `reference_azimuth` (`None`: none to make), for errors
+    /// formed elsewhere (in columns); the cache's attitude and error are then stale, and
+    /// [`Self::new`] makes it anew before it serves [`Self::error`] again.
+    #[inline(always)]
+    fn reference_at(&mut self, reference_azimuth: f64) -> Option<UnitQuaternion<f64>> {
+        let azimuth = reference_azimuth.to_bits();
+        if azimuth != self.azimuth {
+            self.azimuth = azimuth;
+            self.reference = reference(reference_azimuth);
+        }
+        self.reference
     }
 }
 
@@ -507,6 +520,8 @@ impl<'a> Group<'a> {
         };
         for (l, run) in self.runs.iter_mut().enumerate() {
             run.metrics = metrics.lane(l);
+            // The stabilized columns form the errors themselves (`reference_at`).
+            run.errors = ErrorCache::new(back[l].attitude(), run.alg.reference_azimuth());
         }
         self.engine = Engine::Scalar(Box::new(back));
     }
@@ -643,22 +658,46 @@ fn step_stabilized(
     };
     let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
     let step = c.plants.step(&rate, &draws);
+    // The errors in columns, as `error_arcmin` forms each: `log(C_p^n R_Uᵀ)`, the
+    // product made in the lanes whose reference azimuth is not zero.
     let q = *c.plants.attitude();
+    let mut rotate = [false; LANES];
+    let mut r = [UnitQuaternion::identity(); LANES];
+    for l in (0..LANES).filter(|&l| live[l]) {
+        let run = &mut group.runs[l];
+        if let Some(x) = run.errors.reference_at(run.alg.reference_azimuth()) {
+            (rotate[l], r[l]) = (true, x);
+        }
+    }
+    let rotated = if rotate.contains(&true) {
+        let (p, m) = (q * Q4::gather(r.each_ref()), M4::of(rotate));
+        Q4 {
+            w: m.pick(p.w, q.w),
+            x: m.pick(p.x, q.x),
+            y: m.pick(p.y, q.y),
+            z: m.pick(p.z, q.z),
+        }
+    } else {
+        q
+    };
+    let e = rotation_vector_lanes(&rotated).map(|c| c * F4::splat(ARCMIN_PER_RAD));
     for l in 0..LANES {
         if !live[l] {
             continue;
         } else if !step.ok[l] {
             failures[l] = c.plants.failure(l).map(AlignError::from);
+        } else if let e = lane3(&e, l)
+            && e.iter().all(|v| v.is_finite())
+        {
+            let m = c.plants.measurement(&step, l, &d[l]);
+            group.runs[l].respond(&m, [e.x, e.y, e.z]);
+            continue;
         } else {
-            let m = |p: &PlantLanes| p.measurement(&step, l, &d[l]);
-            match c.answer(&mut group.runs[l], l, (step.t, q.lane(l)), m) {
-                Ok(()) => continue,
-                Err(e) => failures[l] = Some(e),
-            }
+            failures[l] = Some(AlignError::Diverged { t_s: step.t });
         }
         live[l] = false;
     }
-    c.metrics.push(step.t, &c.error, M4::of(live));
+    c.metrics.push(step.t, &e, M4::of(live));
 }
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
