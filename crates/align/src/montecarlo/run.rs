@@ -704,10 +704,11 @@ fn step_stabilized(
 /// run whose plant is `sources[l]` and whose RNG is `rngs[l]`): each lane's outcome is bit
 /// for bit what [`run`] gives that run alone. A member of two-stage runs is stepped in
 /// columns (plant, algorithm, error and metrics four lanes at a time: [`PlantLanes`],
-/// [`TwoStageLanes`], [`rotation_vector_lanes`]); a member whose plants are caged has them
-/// in columns ([`ServoLanes`]) while they stay caged, its algorithms lane by lane; the
-/// others lane by lane. A lane that fails stops; the others go on. Outcomes by member,
-/// then lane.
+/// [`TwoStageLanes`], [`rotation_vector_lanes`]); another member has its plants, errors
+/// and metrics in columns while they are stabilized from the start ([`PlantLanes`]) or
+/// caged ([`ServoLanes`]), its algorithms lane by lane; the others (traced, or plants the
+/// kernels do not cover) lane by lane. A lane that fails stops; the others go on.
+/// Outcomes by member, then lane.
 #[multiversion(targets("x86_64+avx2"))]
 pub fn run_lockstep<R: Rng>(
     sources: &mut [Plant; LANES],
