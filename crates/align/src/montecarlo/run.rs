@@ -526,6 +526,29 @@ impl<'a> Group<'a> {
         self.engine = Engine::Scalar(Box::new(back));
     }
 
+    /// For a step of plants in columns: the live lanes and their commands, if every live
+    /// run's is of the columns' kind (`servo`: caged, else stabilized). `None` when no lane
+    /// is live, and when one's command is of the other kind: then the step is taken lane
+    /// by lane, out of the columns.
+    #[inline(always)]
+    fn column_commands(
+        &mut self,
+        servo: bool,
+        d: &[Draws; LANES],
+        failures: &mut [Option<AlignError>; LANES],
+    ) -> Option<([bool; LANES], [F4; 3])> {
+        let live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+        if !live.contains(&true) {
+            return None;
+        }
+        let cmd = commands(&self.runs, live, servo);
+        if cmd.is_none() {
+            self.leave_columns();
+            self.step_scalar(d, failures);
+        }
+        Some((live, cmd?))
+    }
+
     /// The outcomes, each lane's failure or its run's metrics (from the columns, if there)
     /// and its algorithm's answers.
     fn finish(self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
@@ -593,16 +616,11 @@ fn step_caged(
     d: &[Draws; LANES],
     failures: &mut [Option<AlignError>; LANES],
 ) {
-    let Engine::Servo(c) = &mut group.engine else {
+    let Some((mut live, cmd)) = group.column_commands(true, d, failures) else {
         return;
     };
-    let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
-    if !live.contains(&true) {
+    let Engine::Servo(c) = &mut group.engine else {
         return;
-    }
-    let Some(cmd) = commands(&group.runs, live, true) else {
-        group.leave_columns();
-        return group.step_scalar(d, failures);
     };
     let dead = live.map(|b| !b);
     if (0..LANES).all(|l| !live[l] || group.runs[l].held) && c.plants.step_idle(&cmd, dead) {
@@ -645,16 +663,11 @@ fn step_stabilized(
     d: &[Draws; LANES],
     failures: &mut [Option<AlignError>; LANES],
 ) {
-    let Engine::Stabilized(c) = &mut group.engine else {
+    let Some((mut live, rate)) = group.column_commands(false, d, failures) else {
         return;
     };
-    let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
-    if !live.contains(&true) {
+    let Engine::Stabilized(c) = &mut group.engine else {
         return;
-    }
-    let Some(rate) = commands(&group.runs, live, false) else {
-        group.leave_columns();
-        return group.step_scalar(d, failures);
     };
     let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
     let step = c.plants.step(&rate, &draws);
