@@ -553,26 +553,21 @@ impl<'a> Group<'a> {
     /// and its algorithm's answers.
     fn finish(self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
         let mut runs = self.runs;
-        match self.engine {
-            Engine::TwoStage(c) => {
-                for (l, s) in runs.iter_mut().enumerate() {
-                    s.metrics = c.metrics.lane(l);
-                    if let Some(one) = s.alg.two_stage() {
-                        *one = c.alg.lane(l);
-                    }
-                }
+        let metrics = match &self.engine {
+            Engine::TwoStage(c) => Some(&c.metrics),
+            Engine::Stabilized(c) => Some(&c.metrics),
+            Engine::Servo(c) => Some(&c.metrics),
+            Engine::Scalar(_) => None,
+        };
+        for (l, s) in runs.iter_mut().enumerate() {
+            if let Some(m) = metrics {
+                s.metrics = m.lane(l);
             }
-            Engine::Stabilized(c) => {
-                for (l, s) in runs.iter_mut().enumerate() {
-                    s.metrics = c.metrics.lane(l);
-                }
+            if let Engine::TwoStage(c) = &self.engine
+                && let Some(one) = s.alg.two_stage()
+            {
+                *one = c.alg.lane(l);
             }
-            Engine::Servo(c) => {
-                for (l, s) in runs.iter_mut().enumerate() {
-                    s.metrics = c.metrics.lane(l);
-                }
-            }
-            Engine::Scalar(_) => {}
         }
         let mut failures = failures.into_iter();
         runs.map(|s| {
@@ -694,23 +689,22 @@ fn step_stabilized(
         q
     };
     let e = rotation_vector_lanes(&rotated).map(|c| c * F4::splat(ARCMIN_PER_RAD));
+    c.error = e;
     for l in 0..LANES {
         if !live[l] {
             continue;
         } else if !step.ok[l] {
             failures[l] = c.plants.failure(l).map(AlignError::from);
-        } else if let e = lane3(&e, l)
-            && e.iter().all(|v| v.is_finite())
-        {
+        } else if e.iter().all(|c| c.0[l].is_finite()) {
             let m = c.plants.measurement(&step, l, &d[l]);
-            group.runs[l].respond(&m, [e.x, e.y, e.z]);
+            group.runs[l].respond(&m, e.map(|c| c.0[l]));
             continue;
         } else {
             failures[l] = Some(AlignError::Diverged { t_s: step.t });
         }
         live[l] = false;
     }
-    c.metrics.push(step.t, &e, M4::of(live));
+    c.metrics.push(step.t, &c.error, M4::of(live));
 }
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
@@ -922,14 +916,15 @@ mod tests {
     }
 
     /// Four runs of `pc` (seeds 3–6) with the algorithms `make` builds, as one member
-    /// stepped by hand for `steps` steps: the engine's kind after each step in `at`. Every
-    /// outcome must be that of the run alone, bit for bit.
+    /// stepped by hand for `steps` steps: the engine's kind after each step in `at`, and
+    /// how many runs failed. Every outcome, failures included, must be that of the run
+    /// alone, bit for bit.
     fn by_hand(
         pc: &PlantConfig,
         make: &dyn Fn() -> crate::BoxedAlgorithm,
         steps: usize,
         at: &[usize],
-    ) -> Vec<&'static str> {
+    ) -> (Vec<&'static str>, usize) {
         let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 3);
         let mut rngs: [_; LANES] = std::array::from_fn(seeded);
         let mut sources: [Plant; LANES] =
@@ -956,15 +951,15 @@ mod tests {
                 kinds.push(engine_kind(&g));
             }
         }
-        assert!(failures.iter().all(Option::is_none));
-        let together = g.finish(failures).map(|r| format!("{:?}", r.unwrap()));
+        let failed = failures.iter().filter(|f| f.is_some()).count();
+        let together = g.finish(failures).map(|r| format!("{r:?}"));
         for (l, got) in together.iter().enumerate() {
             let mut r = seeded(l);
             let mut plant = Plant::new(pc, &mut r).unwrap();
             let alone = run(&mut plant, make().as_mut(), steps, 3.0, &mut r, None);
-            assert_eq!(*got, format!("{:?}", alone.unwrap()), "lane {l}");
+            assert_eq!(*got, format!("{alone:?}"), "lane {l}");
         }
-        kinds
+        (kinds, failed)
     }
 
     #[test]
@@ -984,10 +979,8 @@ mod tests {
         let make = || Box::new(CageFreeCage::default()) as crate::BoxedAlgorithm;
         // Caged, free, caged again, held, held with the servo settled (idle steps).
         let kinds = by_hand(&pc, &make, 2400, &[0, 50, 1700, 1760, 1850, 2350]);
-        assert_eq!(
-            kinds,
-            ["stabilized", "servo", "scalar", "servo", "servo", "servo"]
-        );
+        let want = ["stabilized", "servo", "scalar", "servo", "servo", "servo"];
+        assert_eq!(kinds, (want.to_vec(), 0));
     }
 
     #[test]
@@ -1006,7 +999,17 @@ mod tests {
         });
         let make = || cfg.build(&site, &sheet).unwrap();
         let kinds = by_hand(&pc, &make, 33_000, &[0, 29_999, 30_500, 32_999]);
-        assert_eq!(kinds, ["stabilized"; 4]);
+        assert_eq!(kinds, (vec!["stabilized"; 4], 0));
+    }
+
+    #[test]
+    fn runaway_lanes_in_the_stabilized_columns_fail_as_alone() {
+        // Torqued at 1e300 rad/s, the attitudes stop being finite: each lane fails (as it
+        // does alone: a diverged error or a platform error) and the member stays in the
+        // columns.
+        let pc = crate::montecarlo::scenario::paper().plant;
+        let make = || Box::new(Runaway) as crate::BoxedAlgorithm;
+        assert_eq!(by_hand(&pc, &make, 50, &[49]), (vec!["stabilized"], 4));
     }
 
     /// Torques the platform at an absurd rate: its attitude stops being finite.
