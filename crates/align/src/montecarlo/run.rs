@@ -8,7 +8,7 @@ use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
 use gyroalign_platform::{
-    DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
+    DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
 };
 use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -76,15 +76,12 @@ impl ErrorCache {
 
     #[inline(always)]
     fn error(&mut self, q: UnitQuaternion<f64>, reference_azimuth: f64) -> [f64; 3] {
-        let azimuth = reference_azimuth.to_bits();
-        if azimuth != self.azimuth {
-            self.azimuth = azimuth;
-            self.reference = reference(reference_azimuth);
-        } else if same_bits(&q, &self.attitude) {
+        if reference_azimuth.to_bits() == self.azimuth && same_bits(&q, &self.attitude) {
             return self.error;
         }
+        let r = self.reference_at(reference_azimuth);
         self.attitude = q;
-        self.error = error_from(q, self.reference.as_ref());
+        self.error = error_from(q, r.as_ref());
         self.error
     }
 
@@ -408,25 +405,6 @@ impl<P> Columns<P> {
             error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
         }
     }
-
-    /// [`Stepper::answer`] of lane `l`'s run after a full step that ended at `t` with the
-    /// platform at `attitude` and measured `m`, its error kept in the columns for the
-    /// metrics.
-    #[inline(always)]
-    fn answer(
-        &mut self,
-        run: &mut Stepper<'_>,
-        l: usize,
-        (t, attitude): (f64, UnitQuaternion<f64>),
-        m: impl FnOnce(&P) -> Measurement,
-    ) -> Result<()> {
-        let e = run.error(t, attitude)?;
-        for (col, e) in self.error.iter_mut().zip(e) {
-            col.0[l] = e;
-        }
-        run.respond(&m(&self.plants), e);
-        Ok(())
-    }
 }
 
 impl<'a> Group<'a> {
@@ -636,9 +614,14 @@ fn step_caged(
             // An idle step of this lane: the same error again.
             continue;
         } else {
-            let m = |p: &ServoLanes| p.measurement(&step, l, &d[l]);
-            match c.answer(run, l, (step.t, q.lane(l)), m) {
-                Ok(()) => continue,
+            match run.error(step.t, q.lane(l)) {
+                Ok(e) => {
+                    for (col, e) in c.error.iter_mut().zip(e) {
+                        col.0[l] = e;
+                    }
+                    run.respond(&c.plants.measurement(&step, l, &d[l]), e);
+                    continue;
+                }
                 Err(e) => failures[l] = Some(e),
             }
         }
@@ -688,23 +671,44 @@ fn step_stabilized(
     } else {
         q
     };
-    let e = rotation_vector_lanes(&rotated).map(|c| c * F4::splat(ARCMIN_PER_RAD));
-    c.error = e;
-    for l in 0..LANES {
-        if !live[l] {
-            continue;
-        } else if !step.ok[l] {
-            failures[l] = c.plants.failure(l).map(AlignError::from);
-        } else if e.iter().all(|c| c.0[l].is_finite()) {
-            let m = c.plants.measurement(&step, l, &d[l]);
-            group.runs[l].respond(&m, e.map(|c| c.0[l]));
-            continue;
-        } else {
-            failures[l] = Some(AlignError::Diverged { t_s: step.t });
-        }
-        live[l] = false;
+    c.error = lane_errors(&mut c.plants, &step, &rotated, &mut live, failures);
+    for l in (0..LANES).filter(|&l| live[l]) {
+        let m = c.plants.measurement(&step, l, &d[l]);
+        group.runs[l].respond(&m, c.error.map(|c| c.0[l]));
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
+}
+
+/// The true errors \[arcmin\] of four stabilized lanes that took `step` and whose
+/// platforms, the reference product made, are `rotated`, by axis; a `live` lane whose step
+/// failed, or whose error is not finite, fails (`failures`, and no longer `live`) as
+/// [`Stepper::answer`] fails it.
+#[inline(always)]
+fn lane_errors(
+    plants: &mut PlantLanes,
+    step: &LaneStep,
+    rotated: &Q4,
+    live: &mut [bool; LANES],
+    failures: &mut [Option<AlignError>; LANES],
+) -> [F4; 3] {
+    let e = rotation_vector_lanes(rotated).map(|c| c * F4::splat(ARCMIN_PER_RAD));
+    // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
+    let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
+    let finite = zero.abs().lt(F4::splat(1.0));
+    let fine = step.ok == [true; LANES] && finite == [true; LANES];
+    for l in (0..LANES).filter(|_| !fine) {
+        if !live[l] {
+            continue;
+        }
+        if !step.ok[l] {
+            failures[l] = plants.failure(l).map(AlignError::from);
+            live[l] = false;
+        } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
+            failures[l] = Some(AlignError::Diverged { t_s: step.t });
+            live[l] = false;
+        }
+    }
+    e
 }
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
@@ -728,7 +732,6 @@ pub fn run_lockstep<R: Rng>(
         .into_iter()
         .map(|m| (Group::new(m, steps, tol_arcmin), Default::default()))
         .collect();
-    let arcmin = F4::splat(ARCMIN_PER_RAD);
     let mut noise = NoiseLanes::new(sources);
     for _ in 0..steps {
         let (columns, d) = match noise.as_mut() {
@@ -766,24 +769,8 @@ pub fn run_lockstep<R: Rng>(
             let step = c
                 .plants
                 .step(&c.rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
-            let phi = rotation_vector_lanes(c.plants.attitude());
-            let e = phi.map(|c| c * arcmin);
-            // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
-            let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
-            let finite = zero.abs().lt(F4::splat(1.0));
-            let fine = step.ok == [true; LANES] && finite == [true; LANES];
-            for l in (0..LANES).filter(|_| !fine) {
-                if !live[l] {
-                    continue;
-                }
-                if !step.ok[l] {
-                    failures[l] = c.plants.failure(l).map(AlignError::from);
-                    live[l] = false;
-                } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
-                    failures[l] = Some(AlignError::Diverged { t_s: step.t });
-                    live[l] = false;
-                }
-            }
+            let q = *c.plants.attitude();
+            let e = lane_errors(&mut c.plants, &step, &q, &mut live, failures);
             c.metrics.push(step.t, &e, M4::of(live));
             c.rate = c.alg.step(step.t, &step.accel);
         }
