@@ -304,6 +304,31 @@ impl Q4 {
         }
     }
 
+    /// `q` in every lane.
+    #[inline(always)]
+    pub fn splat(q: &UnitQuaternion<f64>) -> Self {
+        Self::gather([q; 4])
+    }
+
+    /// Writes `q` into lane `l`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, l: usize, q: &UnitQuaternion<f64>) {
+        (self.w.0[l], self.x.0[l], self.y.0[l], self.z.0[l]) = (q.w, q.i, q.j, q.k);
+    }
+
+    /// Each lane's `q v` of the by-axis `v`, bit for bit nalgebra's `transform_vector`.
+    #[inline(always)]
+    pub fn transform_vector(&self, v: &[F4; 3]) -> [F4; 3] {
+        rotate(self.w, [self.x, self.y, self.z], v)
+    }
+
+    /// Each lane's `q⁻¹ v`, bit for bit nalgebra's `inverse_transform_vector` (the
+    /// conjugate's `transform_vector`).
+    #[inline(always)]
+    pub fn inverse_transform_vector(&self, v: &[F4; 3]) -> [F4; 3] {
+        rotate(self.w, [-self.x, -self.y, -self.z], v)
+    }
+
     /// Lane `l`'s quaternion.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> UnitQuaternion<f64> {
@@ -347,6 +372,23 @@ impl Mul for Q4 {
             w: a.w * b.w + (-a.x) * b.x + (-a.y) * b.y + (-a.z) * b.z,
         }
     }
+}
+
+/// The rotation of `v` by the quaternion `(w, u)` as nalgebra forms it: `t = 2 u × v`,
+/// `(t w + u × t) + v`, each cross product `(a_y b_z − a_z b_y, …)`.
+#[inline(always)]
+fn rotate(w: F4, u: [F4; 3], v: &[F4; 3]) -> [F4; 3] {
+    let cross = |a: &[F4; 3], b: &[F4; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let two = F4::splat(2.0);
+    let t = cross(&u, v).map(|c| c * two);
+    let ut = cross(&u, &t);
+    std::array::from_fn(|i| (t[i] * w + ut[i]) + v[i])
 }
 
 /// Lane `l` of a by-axis vector.

@@ -25,8 +25,12 @@
 use super::datasheet::Datasheet;
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_platform::LANES;
 use gyroalign_platform::check::positive;
-use gyroalign_platform::frames::{exp_rotation_vector, rotation_vector};
+use gyroalign_platform::frames::{
+    exp_rotation_vector, exp_rotation_vector_lanes, rotation_vector, rotation_vector_lanes,
+};
+use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
 use gyroalign_platform::units;
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -688,5 +692,146 @@ impl Algorithm for Kalman {
     fn reported_sigma(&self) -> Option<Vector3<f64>> {
         let (sigma, fix) = (self.estimation_sigma(), self.estimate());
         Some(sigma.zip_map(&fix, f64::hypot))
+    }
+    fn kalman(&mut self) -> Option<&mut Kalman> {
+        Some(self)
+    }
+}
+
+/// Four filters of one job group (same config, site and schedule) stepped in columns,
+/// each lane bit for bit its [`Kalman`] alone: the per-step work (the nominal, the
+/// velocity, the command) by axis, four lanes at a time; the end of each interval (once
+/// per `update_s`) lane by lane on each lane's own filter. The schedule the lanes share
+/// (ψ_c, its reference rotation, the turn in flight, the step count) is kept once, in
+/// lane 0's filter.
+#[derive(Debug, Clone)]
+pub struct KalmanLanes {
+    /// Each lane's filter: its state, covariance and update count (current), the rest
+    /// read from the columns below ([`Self::lane`]).
+    lanes: [Kalman; LANES],
+    nominal: Q4,
+    v: [F4; 2],
+    cmd: [F4; 3],
+    /// `ε̂` by axis.
+    bias: [F4; 3],
+}
+
+impl KalmanLanes {
+    /// The four filters in columns; `None` unless they share config, site and schedule
+    /// (four runs of one job group, none stepped yet or all stepped alike).
+    pub fn new(lanes: [&Kalman; LANES]) -> Option<Self> {
+        let a = lanes[0];
+        let shared =
+            |k: &Kalman| [k.psi, k.psi_start, k.in_flight, k.reference_inv.1.w].map(f64::to_bits);
+        let same = lanes.iter().all(|b| {
+            b.cfg == a.cfg
+                && b.site == a.site
+                && (b.k, b.updates, b.restart_due) == (a.k, a.updates, a.restart_due)
+                && shared(b) == shared(a)
+        });
+        if !same {
+            return None;
+        }
+        Some(Self {
+            nominal: Q4::gather(lanes.map(|k| &k.nominal)),
+            v: [0, 1].map(|i| F4::from_fn(|l| lanes[l].v[i])),
+            cmd: columns3(|l| lanes[l].cmd),
+            bias: columns3(|l| lanes[l].gyro_bias_estimate()),
+            lanes: lanes.map(Kalman::clone),
+        })
+    }
+
+    /// Lane `l` as a [`Kalman`].
+    pub fn lane(&self, l: usize) -> Kalman {
+        let mut one = self.lanes[l].clone();
+        self.fill(l)(&mut one);
+        one
+    }
+
+    /// What writes the columns' lane `l` and the shared schedule into a filter.
+    fn fill(&self, l: usize) -> impl FnOnce(&mut Kalman) + use<> {
+        let s = &self.lanes[0];
+        let (psi, reference_inv, in_flight, k) = (s.psi, s.reference_inv, s.in_flight, s.k);
+        let nominal = self.nominal.lane(l);
+        let v = Vector2::new(self.v[0].0[l], self.v[1].0[l]);
+        let cmd = lane3(&self.cmd, l);
+        move |one| {
+            (one.psi, one.reference_inv, one.in_flight, one.k) = (psi, reference_inv, in_flight, k);
+            (one.nominal, one.v, one.cmd) = (nominal, v, cmd);
+        }
+    }
+
+    /// ψ_c once the step commanded last is taken ([`Algorithm::reference_azimuth`]),
+    /// the same in every lane.
+    pub fn reference_azimuth(&self) -> f64 {
+        self.lanes[0].reference_azimuth()
+    }
+
+    /// [`Algorithm::step`] of every `live` lane, its measurement at time `t` with the
+    /// accelerometer outputs `accel` by axis; the next rates commanded, by axis (the other
+    /// lanes' are computed too, and not to be read).
+    #[inline(always)]
+    pub fn step(&mut self, t: f64, accel: &[F4; 3], live: [bool; LANES]) -> [F4; 3] {
+        let skip = !M4::of(live);
+        let s = &mut self.lanes[0];
+        let dt = F4::splat(s.site.dt);
+        s.psi += s.in_flight;
+        if s.psi.to_bits() != s.reference_inv.0 {
+            s.reference_inv = reference_inv(s.psi);
+        }
+        let before = self.nominal;
+        let turn = exp_rotation_vector_lanes(&self.cmd.map(|c| c * dt), skip);
+        self.nominal = Q4::splat(&s.earth_step) * before * turn;
+        let (a, b) = (
+            before.transform_vector(accel),
+            self.nominal.transform_vector(accel),
+        );
+        let half = F4::splat(0.5);
+        for i in 0..2 {
+            self.v[i] = self.v[i] + (a[i] + b[i]) * half * dt;
+        }
+        s.k += 1;
+        if s.k.is_multiple_of(s.steps_per_update) {
+            self.end_of_interval(live);
+        }
+        let s = &mut self.lanes[0];
+        s.in_flight = s.turn_step(t);
+        self.cmd = self.control();
+        self.cmd
+    }
+
+    /// [`Kalman::end_of_interval`] of each `live` lane's filter; out of line (once an
+    /// interval), as that is.
+    #[inline(never)]
+    fn end_of_interval(&mut self, live: [bool; LANES]) {
+        for l in (0..LANES).filter(|&l| live[l]) {
+            let fill = self.fill(l);
+            let one = &mut self.lanes[l];
+            fill(one);
+            one.end_of_interval();
+            self.nominal.set_lane(l, &one.nominal);
+            (self.v[0].0[l], self.v[1].0[l]) = (one.v.x, one.v.y);
+            let bias = one.gyro_bias_estimate();
+            for (c, b) in self.bias.iter_mut().zip(bias.iter()) {
+                c.0[l] = *b;
+            }
+        }
+    }
+
+    /// [`Kalman::control`] of every lane, by axis.
+    #[inline(always)]
+    fn control(&self) -> [F4; 3] {
+        let s = &self.lanes[0];
+        let estimate = rotation_vector_lanes(&(self.nominal * Q4::splat(&s.reference_inv.1)));
+        let tau = F4::splat(s.cfg.correction_time_s);
+        let e = s.earth_rate_n;
+        let w_n = [0, 1, 2].map(|i| F4::splat(e[i]) - estimate[i] / tau);
+        let r = self.nominal.inverse_transform_vector(&w_n);
+        let turn = F4::splat(s.in_flight / s.site.dt);
+        [
+            r[0] + self.bias[0],
+            r[1] + self.bias[1],
+            r[2] + self.bias[2] + turn,
+        ]
     }
 }

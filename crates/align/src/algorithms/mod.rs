@@ -167,4 +167,9 @@ pub trait Algorithm: CloneAlgorithm {
     fn two_stage(&mut self) -> Option<&mut two_stage::TwoStage> {
         None
     }
+    /// The algorithm as the Kalman filter, which the lockstep engine steps four runs at a
+    /// time in columns ([`kalman::KalmanLanes`]); `None` for the others.
+    fn kalman(&mut self) -> Option<&mut kalman::Kalman> {
+        None
+    }
 }

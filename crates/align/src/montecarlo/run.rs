@@ -2,7 +2,8 @@
 
 use super::metrics::{MetricsTracker, RunMetrics};
 use super::trace::Trace;
-use crate::algorithms::two_stage::{TwoStage, TwoStageLanes};
+use crate::algorithms::kalman::KalmanLanes;
+use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
@@ -51,51 +52,64 @@ fn error_from(mut q: UnitQuaternion<f64>, reference: Option<&UnitQuaternion<f64>
     [phi.x, phi.y, phi.z]
 }
 
-/// [`error_arcmin`] for each step of a run, bit for bit, with the work that repeats kept:
-/// the reference rotation (its `sin_cos`) is made again only when the azimuth's bits
-/// change (the Kalman filter's only while it turns, never for the others), and the error
-/// is formed again only when the attitude's or the azimuth's bits change (a caged
-/// platform at rest on a static base keeps its attitude bit for bit).
-struct ErrorCache {
+/// `R_U(reference_azimuth)ᵀ` ([`reference`]) of the azimuth last asked, made again
+/// (its `sin_cos`) only when the azimuth's bits change: for the Kalman filter only while
+/// it turns, never for the others.
+struct Reference {
     azimuth: u64,
-    reference: Option<UnitQuaternion<f64>>,
+    rotation: Option<UnitQuaternion<f64>>,
+}
+
+impl Reference {
+    fn new(reference_azimuth: f64) -> Self {
+        Self {
+            azimuth: reference_azimuth.to_bits(),
+            rotation: reference(reference_azimuth),
+        }
+    }
+
+    /// The reference rotation for `reference_azimuth` (`None`: none to make).
+    #[inline(always)]
+    fn at(&mut self, reference_azimuth: f64) -> Option<UnitQuaternion<f64>> {
+        let azimuth = reference_azimuth.to_bits();
+        if azimuth != self.azimuth {
+            *self = Self::new(reference_azimuth);
+        }
+        self.rotation
+    }
+}
+
+/// [`error_arcmin`] for each step of a run, bit for bit, with the work that repeats kept:
+/// the reference rotation ([`Reference`]), and the error, formed again only when the
+/// attitude's or the azimuth's bits change (a caged platform at rest on a static base
+/// keeps its attitude bit for bit).
+struct ErrorCache {
+    /// Also serves errors formed elsewhere (in columns); the cache's attitude and error
+    /// are then stale, and [`Self::new`] makes it anew before it serves [`Self::error`].
+    reference: Reference,
     attitude: UnitQuaternion<f64>,
     error: [f64; 3],
 }
 
 impl ErrorCache {
     fn new(q: UnitQuaternion<f64>, reference_azimuth: f64) -> Self {
-        let r = reference(reference_azimuth);
+        let reference = Reference::new(reference_azimuth);
         Self {
-            azimuth: reference_azimuth.to_bits(),
-            reference: r,
+            error: error_from(q, reference.rotation.as_ref()),
+            reference,
             attitude: q,
-            error: error_from(q, r.as_ref()),
         }
     }
 
     #[inline(always)]
     fn error(&mut self, q: UnitQuaternion<f64>, reference_azimuth: f64) -> [f64; 3] {
-        if reference_azimuth.to_bits() == self.azimuth && same_bits(&q, &self.attitude) {
+        if reference_azimuth.to_bits() == self.reference.azimuth && same_bits(&q, &self.attitude) {
             return self.error;
         }
-        let r = self.reference_at(reference_azimuth);
+        let r = self.reference.at(reference_azimuth);
         self.attitude = q;
         self.error = error_from(q, r.as_ref());
         self.error
-    }
-
-    /// The reference rotation for `reference_azimuth` (`None`: none to make), for errors
-    /// formed elsewhere (in columns); the cache's attitude and error are then stale, and
-    /// [`Self::new`] makes it anew before it serves [`Self::error`] again.
-    #[inline(always)]
-    fn reference_at(&mut self, reference_azimuth: f64) -> Option<UnitQuaternion<f64>> {
-        let azimuth = reference_azimuth.to_bits();
-        if azimuth != self.azimuth {
-            self.azimuth = azimuth;
-            self.reference = reference(reference_azimuth);
-        }
-        self.reference
     }
 }
 
@@ -365,12 +379,13 @@ struct Group<'a> {
     servo_covered: bool,
 }
 
-/// How a [`Group`]'s plants (and, for the two-stage loops, algorithms and metrics) step.
+/// How a [`Group`]'s plants (and, for the two-stage loops and the Kalman filter,
+/// algorithms and metrics) step.
 enum Engine {
-    /// The two-stage loops on four untraced runs of a config the plant's kernel covers:
-    /// plant, algorithm and metrics in columns; the runs keep what the outcomes are made
-    /// of (the algorithms, and the trackers the metrics go back to).
-    TwoStage(Box<TwoStageColumns>),
+    /// The two-stage loops or the Kalman filter on four untraced runs of a config the
+    /// plant's kernel covers: plant, algorithm and metrics in columns; the runs keep what
+    /// the outcomes are made of (the algorithms, and the trackers the metrics go back to).
+    Algorithm(Box<AlgorithmColumns>),
     /// Four stabilized plants and their metrics in columns, each lane's algorithm on its
     /// own (from the start, while every command is a stabilized one).
     Stabilized(Box<Columns<PlantLanes>>),
@@ -380,12 +395,75 @@ enum Engine {
     Scalar(Box<[Plant; LANES]>),
 }
 
-/// Plant, algorithm and metrics of four two-stage runs in columns.
-struct TwoStageColumns {
+/// Plant, algorithm and metrics of four runs in columns, with the rates commanded for the
+/// next step and the reference rotation of the errors.
+struct AlgorithmColumns {
     plants: PlantLanes,
-    alg: TwoStageLanes,
+    alg: LaneAlgorithm,
     metrics: MetricsLanes,
     rate: [F4; 3],
+    reference: Reference,
+}
+
+/// The algorithms [`Engine::Algorithm`] steps in columns (in its box, so the sizes of
+/// the variants do not matter).
+#[allow(clippy::large_enum_variant)]
+enum LaneAlgorithm {
+    TwoStage(TwoStageLanes),
+    Kalman(KalmanLanes),
+}
+
+impl LaneAlgorithm {
+    /// The algorithms of `runs` in columns, if they are of a kind that goes there and
+    /// agree (as four runs of one job group do).
+    fn new(runs: &mut [Stepper<'_>; LANES]) -> Option<Self> {
+        fn all<T>(a: [Option<&mut T>; LANES]) -> Option<[&T; LANES]> {
+            let [a, b, c, d] = a;
+            Some([&*a?, &*b?, &*c?, &*d?])
+        }
+        if let Some(algs) = all(runs.each_mut().map(|s| s.alg.two_stage())) {
+            return TwoStageLanes::new(algs).map(Self::TwoStage);
+        }
+        let algs = all(runs.each_mut().map(|s| s.alg.kalman()))?;
+        KalmanLanes::new(algs).map(Self::Kalman)
+    }
+
+    /// The reference azimuth of the errors ([`Algorithm::reference_azimuth`]), the same in
+    /// every lane.
+    #[inline(always)]
+    fn reference_azimuth(&self) -> f64 {
+        match self {
+            Self::TwoStage(_) => 0.0,
+            Self::Kalman(k) => k.reference_azimuth(),
+        }
+    }
+
+    /// Every lane's [`Algorithm::step`] on a step that ended at `t` with the accelerometer
+    /// outputs `accel`: the next rates commanded, those of the lanes not `live` not to be
+    /// read.
+    #[inline(always)]
+    fn step(&mut self, t: f64, accel: &[F4; 3], live: [bool; LANES]) -> [F4; 3] {
+        match self {
+            Self::TwoStage(a) => a.step(t, accel),
+            Self::Kalman(k) => k.step(t, accel, live),
+        }
+    }
+
+    /// Lane `l`'s algorithm written back into `alg`, the run's own.
+    fn write_back(&self, l: usize, alg: &mut dyn Algorithm) {
+        match self {
+            Self::TwoStage(a) => {
+                if let Some(one) = alg.two_stage() {
+                    *one = a.lane(l);
+                }
+            }
+            Self::Kalman(k) => {
+                if let Some(one) = alg.kalman() {
+                    *one = k.lane(l);
+                }
+            }
+        }
+    }
 }
 
 /// Four runs' plants (`P`: [`PlantLanes`] or [`ServoLanes`]) and metrics in columns, with
@@ -420,8 +498,8 @@ impl<'a> Group<'a> {
         let servo_covered = untraced && plants.iter().all(ServoLanes::covers);
         let engine = if !untraced {
             Engine::Scalar(Box::new(plants))
-        } else if let Some(c) = Self::two_stage(&plants, &mut runs) {
-            Engine::TwoStage(Box::new(c))
+        } else if let Some(c) = Self::algorithm_columns(&plants, &mut runs) {
+            Engine::Algorithm(Box::new(c))
         } else if commands(&runs, [true; LANES], false).is_some()
             && let Some(p) = PlantLanes::new(plants.clone())
         {
@@ -436,24 +514,18 @@ impl<'a> Group<'a> {
         }
     }
 
-    /// The columns of a two-stage member the column engine covers.
-    fn two_stage(
+    /// The columns of a member whose algorithms and plants the column engines cover.
+    fn algorithm_columns(
         plants: &[Plant; LANES],
         runs: &mut [Stepper<'a>; LANES],
-    ) -> Option<TwoStageColumns> {
+    ) -> Option<AlgorithmColumns> {
         let rate = commands(runs, [true; LANES], false)?;
-        let algs = runs.each_mut().map(|s| s.alg.two_stage());
-        let algs: [&TwoStage; LANES] = [
-            algs[0].as_deref()?,
-            algs[1].as_deref()?,
-            algs[2].as_deref()?,
-            algs[3].as_deref()?,
-        ];
-        let alg = TwoStageLanes::new(algs)?;
+        let alg = LaneAlgorithm::new(runs)?;
         let plants = PlantLanes::new(plants.clone())?;
         let metrics = MetricsLanes::new(runs.each_ref().map(|s| &s.metrics));
-        Some(TwoStageColumns {
+        Some(AlgorithmColumns {
             plants,
+            reference: Reference::new(alg.reference_azimuth()),
             alg,
             metrics,
             rate,
@@ -494,11 +566,11 @@ impl<'a> Group<'a> {
         let (back, metrics) = match &self.engine {
             Engine::Stabilized(c) => (c.plants.clone().into_plants(), &c.metrics),
             Engine::Servo(c) => (c.plants.clone().into_plants(), &c.metrics),
-            Engine::TwoStage(_) | Engine::Scalar(_) => return,
+            Engine::Algorithm(_) | Engine::Scalar(_) => return,
         };
         for (l, run) in self.runs.iter_mut().enumerate() {
             run.metrics = metrics.lane(l);
-            // The stabilized columns form the errors themselves (`reference_at`).
+            // The stabilized columns form the errors themselves (`Reference::at`).
             run.errors = ErrorCache::new(back[l].attitude(), run.alg.reference_azimuth());
         }
         self.engine = Engine::Scalar(Box::new(back));
@@ -532,7 +604,7 @@ impl<'a> Group<'a> {
     fn finish(self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
         let mut runs = self.runs;
         let metrics = match &self.engine {
-            Engine::TwoStage(c) => Some(&c.metrics),
+            Engine::Algorithm(c) => Some(&c.metrics),
             Engine::Stabilized(c) => Some(&c.metrics),
             Engine::Servo(c) => Some(&c.metrics),
             Engine::Scalar(_) => None,
@@ -541,10 +613,8 @@ impl<'a> Group<'a> {
             if let Some(m) = metrics {
                 s.metrics = m.lane(l);
             }
-            if let Engine::TwoStage(c) = &self.engine
-                && let Some(one) = s.alg.two_stage()
-            {
-                *one = c.alg.lane(l);
+            if let Engine::Algorithm(c) = &self.engine {
+                c.alg.write_back(l, s.alg);
             }
         }
         let mut failures = failures.into_iter();
@@ -656,7 +726,7 @@ fn step_stabilized(
     let mut r = [UnitQuaternion::identity(); LANES];
     for l in (0..LANES).filter(|&l| live[l]) {
         let run = &mut group.runs[l];
-        if let Some(x) = run.errors.reference_at(run.alg.reference_azimuth()) {
+        if let Some(x) = run.errors.reference.at(run.alg.reference_azimuth()) {
             (rotate[l], r[l]) = (true, x);
         }
     }
@@ -711,6 +781,38 @@ fn lane_errors(
     e
 }
 
+/// One step of `group` by its engine, with the draws `columns` (by axis; `None`: form
+/// them from `d`) and `d` (by lane).
+#[inline(always)]
+fn step_group(
+    group: &mut Group<'_>,
+    columns: Option<&DrawLanes>,
+    d: &[Draws; LANES],
+    failures: &mut [Option<AlignError>; LANES],
+) {
+    let c = match &mut group.engine {
+        Engine::Scalar(_) => return group.step_scalar(d, failures),
+        Engine::Stabilized(_) => return step_stabilized(group, columns, d, failures),
+        Engine::Servo(_) => return step_caged(group, columns, d, failures),
+        Engine::Algorithm(c) => c.as_mut(),
+    };
+    let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
+    if !live.contains(&true) {
+        return;
+    }
+    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
+    let step = c.plants.step(&c.rate, &draws);
+    // The errors as `error_arcmin` forms them, the reference product made unless the
+    // lanes' shared azimuth is zero.
+    let mut q = *c.plants.attitude();
+    if let Some(r) = c.reference.at(c.alg.reference_azimuth()) {
+        q = q * Q4::splat(&r);
+    }
+    let e = lane_errors(&mut c.plants, &step, &q, &mut live, failures);
+    c.metrics.push(step.t, &e, M4::of(live));
+    c.rate = c.alg.step(step.t, &step.accel, live);
+}
+
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
 /// run whose plant is `sources[l]` and whose RNG is `rngs[l]`): each lane's outcome is bit
 /// for bit what [`run`] gives that run alone. A member of two-stage runs is stepped in
@@ -747,32 +849,7 @@ pub fn run_lockstep<R: Rng>(
             }
         };
         for (group, failures) in groups.iter_mut() {
-            let c = match &mut group.engine {
-                Engine::Scalar(_) => {
-                    group.step_scalar(&d, failures);
-                    continue;
-                }
-                Engine::Stabilized(_) => {
-                    step_stabilized(group, columns.as_ref(), &d, failures);
-                    continue;
-                }
-                Engine::Servo(_) => {
-                    step_caged(group, columns.as_ref(), &d, failures);
-                    continue;
-                }
-                Engine::TwoStage(c) => c.as_mut(),
-            };
-            let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
-            if !live.contains(&true) {
-                continue;
-            }
-            let step = c
-                .plants
-                .step(&c.rate, &columns.unwrap_or_else(|| DrawLanes::of(&d)));
-            let q = *c.plants.attitude();
-            let e = lane_errors(&mut c.plants, &step, &q, &mut live, failures);
-            c.metrics.push(step.t, &e, M4::of(live));
-            c.rate = c.alg.step(step.t, &step.accel);
+            step_group(group, columns.as_ref(), &d, failures);
         }
     }
     groups
@@ -790,8 +867,11 @@ mod tests {
 
     /// The engine's kind.
     fn engine_kind(g: &Group<'_>) -> &'static str {
-        match g.engine {
-            Engine::TwoStage(_) => "two-stage",
+        match &g.engine {
+            Engine::Algorithm(c) => match c.alg {
+                LaneAlgorithm::TwoStage(_) => "two-stage",
+                LaneAlgorithm::Kalman(_) => "kalman",
+            },
             Engine::Stabilized(_) => "stabilized",
             Engine::Servo(_) => "servo",
             Engine::Scalar(_) => "scalar",
@@ -803,8 +883,8 @@ mod tests {
         // The members `run_lockstep` makes, at the start and after two steps: the two-stage
         // loops in columns on the paper's plant; the optimization's and the analytic
         // algorithm's plants in stabilized columns until their second step has caged them
-        // (the first holds them), then in servo columns; the Kalman filter's in stabilized
-        // columns; all lane by lane when a lane is traced, and when the plant has a
+        // (the first holds them), then in servo columns; the Kalman filter in columns with
+        // its plants; all lane by lane when a lane is traced, and when the plant has a
         // stabilization lag.
         let member = |pc: &PlantConfig, kind: usize, traced: bool| {
             let sheet = crate::Datasheet::of(pc, 60.0);
@@ -835,12 +915,7 @@ mod tests {
             let mut failures = Default::default();
             for _ in 0..2 {
                 let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
-                match g.engine {
-                    Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
-                    Engine::Stabilized(_) => step_stabilized(&mut g, None, &d, &mut failures),
-                    Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
-                    Engine::TwoStage(_) => {}
-                }
+                step_group(&mut g, None, &d, &mut failures);
             }
             assert!(failures.iter().all(Option::is_none));
             (start, engine_kind(&g))
@@ -849,7 +924,7 @@ mod tests {
         assert_eq!(member(&paper, 0, false), ("two-stage", "two-stage"));
         assert_eq!(member(&paper, 1, false), ("stabilized", "servo"));
         assert_eq!(member(&paper, 2, false), ("stabilized", "servo"));
-        assert_eq!(member(&paper, 3, false), ("stabilized", "stabilized"));
+        assert_eq!(member(&paper, 3, false), ("kalman", "kalman"));
         for kind in 0..4 {
             assert_eq!(member(&paper, kind, true), ("scalar", "scalar"), "{kind}");
         }
@@ -928,12 +1003,7 @@ mod tests {
         let mut kinds = vec![];
         for k in 0..steps {
             let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
-            match g.engine {
-                Engine::Scalar(_) => g.step_scalar(&d, &mut failures),
-                Engine::Stabilized(_) => step_stabilized(&mut g, None, &d, &mut failures),
-                Engine::Servo(_) => step_caged(&mut g, None, &d, &mut failures),
-                Engine::TwoStage(_) => unreachable!("not two-stage"),
-            }
+            step_group(&mut g, None, &d, &mut failures);
             if at.contains(&k) {
                 kinds.push(engine_kind(&g));
             }
@@ -971,10 +1041,10 @@ mod tests {
     }
 
     #[test]
-    fn a_kalman_member_turns_in_the_stabilized_columns_bit_for_bit() {
+    fn a_kalman_member_turns_in_columns_bit_for_bit() {
         // The two-position Kalman filter on the paper's plant for 330 s: its platform turns
         // from 300 to 318 s (the reference azimuth changing every step of the turn, then
-        // π), in the stabilized columns throughout.
+        // π), filter, plant and metrics in columns throughout.
         let pc = crate::montecarlo::scenario::paper().plant;
         let (site, sheet) = (
             crate::Site::from_plant(&pc),
@@ -986,7 +1056,7 @@ mod tests {
         });
         let make = || cfg.build(&site, &sheet).unwrap();
         let kinds = by_hand(&pc, &make, 33_000, &[0, 29_999, 30_500, 32_999]);
-        assert_eq!(kinds, (vec!["stabilized"; 4], 0));
+        assert_eq!(kinds, (vec!["kalman"; 4], 0));
     }
 
     #[test]

@@ -433,33 +433,17 @@ fn servo(
             z: F4::splat(0.0),
         }
     };
-    // exp([C_n^p Ω^n dt ×]): nalgebra's `inverse_transform_vector`, `t = 2 u × Ω`,
-    // `t w + u × t + Ω` with `u` the conjugate's vector part.
-    let q = s.attitude;
-    let u = [-q.x, -q.y, -q.z];
-    let o = &c.earth_rate;
-    let two = F4::splat(2.0);
-    let t = [
-        (u[1] * o[2] - u[2] * o[1]) * two,
-        (u[2] * o[0] - u[0] * o[2]) * two,
-        (u[0] * o[1] - u[1] * o[0]) * two,
-    ];
-    let ut = [
-        u[1] * t[2] - u[2] * t[1],
-        u[2] * t[0] - u[0] * t[2],
-        u[0] * t[1] - u[1] * t[0],
-    ];
-    let r = [
-        ((t[0] * q.w + ut[0]) + o[0]) * c.dt,
-        ((t[1] * q.w + ut[1]) + o[1]) * c.dt,
-        ((t[2] * q.w + ut[2]) + o[2]) * c.dt,
-    ];
+    // exp([C_n^p Ω^n dt ×]).
+    let r = s
+        .attitude
+        .inverse_transform_vector(&c.earth_rate)
+        .map(|x| x * c.dt);
     let earth = exp_rotation_vector_lanes(&r, skip);
     let phi = rotation_vector_lanes(&(earth * relative));
     let mean = [phi[0] / c.dt, phi[1] / c.dt, phi[2] / c.dt];
     // The attitude, `specific_force`, `still`.
     let a = c.base * s.servo_attitude;
-    let g2 = two * c.gravity;
+    let g2 = F4::splat(2.0) * c.gravity;
     let force = [
         g2 * (a.x * a.z - a.w * a.y),
         g2 * (a.y * a.z + a.w * a.x),
