@@ -536,11 +536,6 @@ impl Kalman {
         }
     }
 
-    fn propagate(&mut self, d: &Discrete) {
-        self.x = d.phi * self.x;
-        self.p = d.phi * self.p * d.phi.transpose() + d.q;
-    }
-
     /// The azimuth turned in a step starting at `t` \[rad\]: the turn rate times dt, the
     /// last step cut so that the turn ends exactly at π.
     fn turn_step(&self, t: f64) -> f64 {
@@ -574,50 +569,60 @@ impl Kalman {
     /// [`Algorithm::step`]'s stack frame 5.6 kB, probed at every step.
     #[inline(never)]
     fn end_of_interval(&mut self) {
-        // Propagate over the interval just ended with the u that was applied.
-        if (self.psi - self.psi_start).abs() < 1e-12 {
-            let d = self.still[usize::from(self.psi > 0.5 * PI)].clone();
-            self.propagate(&d);
+        let (d, gain, restart) = self.covariance_end();
+        let (x, nominal, v) = (&mut self.x, &mut self.nominal, &mut self.v);
+        state_end(x, nominal, v, &d, gain.as_ref(), restart);
+        self.schedule_end(restart);
+    }
+
+    /// The covariance's part of an interval's end, which reads no measurement (the same
+    /// in every run of a job group): P propagated over the interval just ended, the
+    /// zero-velocity update's gain, P updated, and the restart's P if it is due. The
+    /// interval's model, the gain (`None`: no update) and whether the filter restarts,
+    /// for [`state_end`].
+    fn covariance_end(&mut self) -> (Discrete, Option<Gain>, bool) {
+        // The interval just ended, with the u that was applied.
+        let d = if (self.psi - self.psi_start).abs() < 1e-12 {
+            self.still[usize::from(self.psi > 0.5 * PI)].clone()
         } else if let Some(c) = &self.carousel {
-            let d = Self::turned(c, self.psi_start);
-            self.propagate(&d);
+            Self::turned(c, self.psi_start)
         } else {
-            let d = self.turning(self.psi_start, self.psi - self.psi_start);
-            self.propagate(&d);
-        }
+            self.turning(self.psi_start, self.psi - self.psi_start)
+        };
+        self.p = d.phi * self.p * d.phi.transpose() + d.q;
         // Zero-velocity update: z = V, H picks δV.
         let s_v = self.cfg.velocity_sigma_m_per_s.powi(2);
         let p_vv = self.p.fixed_view::<2, 2>(3, 3) + Matrix2x2::identity() * s_v;
-        if let Some(s_inv) = p_vv.try_inverse() {
-            let pht: SMatrix<f64, NX, 2> = self.p.fixed_view::<NX, 2>(0, 3).into();
+        let gain = p_vv.try_inverse().map(|s_inv| {
+            let pht: Gain = self.p.fixed_view::<NX, 2>(0, 3).into();
             let gain = pht * s_inv;
-            let innov = self.v - self.x.fixed_rows::<2>(3);
-            self.x += gain * innov;
             // Joseph form keeps P symmetric and positive.
             let mut ikh = Mat::identity();
             let mut cols = ikh.fixed_view_mut::<NX, 2>(0, 3);
             cols -= gain;
             let kr = gain * s_v;
             self.p = ikh * self.p * ikh.transpose() + kr * gain.transpose();
-        }
-        // Fold the estimated errors into the nominal and V, and reset them.
-        let dphi: Vector3<f64> = self.x.fixed_rows::<3>(0).into();
-        self.nominal = exp_rotation_vector(&dphi) * self.nominal;
-        self.v -= Vector2::new(self.x[3], self.x[4]);
-        for i in 0..5 {
-            self.x[i] = 0.0;
-        }
-        self.updates += 1;
-        self.psi_start = self.psi;
-        if self.restart_due && self.k as f64 * self.site.dt >= self.cfg.restart_at_s - 1e-9 {
-            self.restart_due = false;
+            gain
+        });
+        let restart =
+            self.restart_due && self.k as f64 * self.site.dt >= self.cfg.restart_at_s - 1e-9;
+        if restart {
             // The prior then: the biases' random walks have run since the start.
             let t = self.k as f64 * self.site.dt;
-            self.x = Vec10::zeros();
             self.p = self.p0;
             for i in 5..NX {
                 self.p[(i, i)] += self.q_diag[i] * t;
             }
+        }
+        (d, gain, restart)
+    }
+
+    /// The schedule's part of an interval's end (after [`state_end`]).
+    fn schedule_end(&mut self, restart: bool) {
+        self.updates += 1;
+        self.psi_start = self.psi;
+        if restart {
+            self.restart_due = false;
         }
     }
 
@@ -632,6 +637,36 @@ impl Kalman {
 }
 
 type Matrix2x2 = nalgebra::Matrix2<f64>;
+/// The zero-velocity update's gain.
+type Gain = SMatrix<f64, NX, 2>;
+
+/// The state's part of an interval's end, after [`Kalman::covariance_end`] gave `d`,
+/// `gain` and `restart`: the state `x` propagated and updated on the velocity `v`, the
+/// estimated errors folded into the `nominal` and `v` and reset, all of `x` reset on a
+/// restart.
+fn state_end(
+    x: &mut Vec10,
+    nominal: &mut UnitQuaternion<f64>,
+    v: &mut Vector2<f64>,
+    d: &Discrete,
+    gain: Option<&Gain>,
+    restart: bool,
+) {
+    *x = d.phi * *x;
+    if let Some(gain) = gain {
+        let innov = *v - x.fixed_rows::<2>(3);
+        *x += gain * innov;
+    }
+    let dphi: Vector3<f64> = x.fixed_rows::<3>(0).into();
+    *nominal = exp_rotation_vector(&dphi) * *nominal;
+    *v -= Vector2::new(x[3], x[4]);
+    for i in 0..5 {
+        x[i] = 0.0;
+    }
+    if restart {
+        *x = Vec10::zeros();
+    }
+}
 
 impl Algorithm for Kalman {
     fn stages(&self) -> &'static [&'static str] {
@@ -700,15 +735,16 @@ impl Algorithm for Kalman {
 
 /// Four filters of one job group (same config, site and schedule) stepped in columns,
 /// each lane bit for bit its [`Kalman`] alone: the per-step work (the nominal, the
-/// velocity, the command) by axis, four lanes at a time; the end of each interval (once
-/// per `update_s`) lane by lane on each lane's own filter. The schedule the lanes share
-/// (ψ_c, its reference rotation, the turn in flight, the step count) is kept once, in
-/// lane 0's filter.
+/// velocity, the command) by axis, four lanes at a time; at each interval's end the
+/// covariance once for the four (it reads no measurement, so it is the same in every
+/// lane) and each lane's state on its own.
 #[derive(Debug, Clone)]
 pub struct KalmanLanes {
-    /// Each lane's filter: its state, covariance and update count (current), the rest
-    /// read from the columns below ([`Self::lane`]).
-    lanes: [Kalman; LANES],
+    /// What the lanes share: config, schedule, covariance (its own state, nominal,
+    /// velocity and command are not used).
+    one: Kalman,
+    /// Each lane's state.
+    x: [Vec10; LANES],
     nominal: Q4,
     v: [F4; 2],
     cmd: [F4; 3],
@@ -717,54 +753,46 @@ pub struct KalmanLanes {
 }
 
 impl KalmanLanes {
-    /// The four filters in columns; `None` unless they share config, site and schedule
-    /// (four runs of one job group, none stepped yet or all stepped alike).
+    /// The four filters in columns; `None` unless they share config, site, schedule and
+    /// covariance (four runs of one job group, none stepped yet or all stepped alike).
     pub fn new(lanes: [&Kalman; LANES]) -> Option<Self> {
         let a = lanes[0];
-        let shared =
-            |k: &Kalman| [k.psi, k.psi_start, k.in_flight, k.reference_inv.1.w].map(f64::to_bits);
-        let same = lanes.iter().all(|b| {
-            b.cfg == a.cfg
-                && b.site == a.site
-                && (b.k, b.updates, b.restart_due) == (a.k, a.updates, a.restart_due)
-                && shared(b) == shared(a)
-        });
+        let shared = |k: &Kalman| {
+            let bits = [k.psi, k.psi_start, k.in_flight, k.reference_inv.1.w].map(f64::to_bits);
+            let p: Vec<u64> = k.p.iter().map(|v| v.to_bits()).collect();
+            (bits, p, k.k, k.updates, k.restart_due)
+        };
+        let same = lanes
+            .iter()
+            .all(|b| b.cfg == a.cfg && b.site == a.site && shared(b) == shared(a));
         if !same {
             return None;
         }
         Some(Self {
+            one: a.clone(),
+            x: lanes.map(|k| k.x),
             nominal: Q4::gather(lanes.map(|k| &k.nominal)),
             v: [0, 1].map(|i| F4::from_fn(|l| lanes[l].v[i])),
             cmd: columns3(|l| lanes[l].cmd),
             bias: columns3(|l| lanes[l].gyro_bias_estimate()),
-            lanes: lanes.map(Kalman::clone),
         })
     }
 
     /// Lane `l` as a [`Kalman`].
     pub fn lane(&self, l: usize) -> Kalman {
-        let mut one = self.lanes[l].clone();
-        self.fill(l)(&mut one);
-        one
-    }
-
-    /// What writes the columns' lane `l` and the shared schedule into a filter.
-    fn fill(&self, l: usize) -> impl FnOnce(&mut Kalman) + use<> {
-        let s = &self.lanes[0];
-        let (psi, reference_inv, in_flight, k) = (s.psi, s.reference_inv, s.in_flight, s.k);
-        let nominal = self.nominal.lane(l);
-        let v = Vector2::new(self.v[0].0[l], self.v[1].0[l]);
-        let cmd = lane3(&self.cmd, l);
-        move |one| {
-            (one.psi, one.reference_inv, one.in_flight, one.k) = (psi, reference_inv, in_flight, k);
-            (one.nominal, one.v, one.cmd) = (nominal, v, cmd);
+        Kalman {
+            x: self.x[l],
+            nominal: self.nominal.lane(l),
+            v: Vector2::new(self.v[0].0[l], self.v[1].0[l]),
+            cmd: lane3(&self.cmd, l),
+            ..self.one.clone()
         }
     }
 
     /// ψ_c once the step commanded last is taken ([`Algorithm::reference_azimuth`]),
     /// the same in every lane.
     pub fn reference_azimuth(&self) -> f64 {
-        self.lanes[0].reference_azimuth()
+        self.one.reference_azimuth()
     }
 
     /// [`Algorithm::step`] of every `live` lane, its measurement at time `t` with the
@@ -773,7 +801,7 @@ impl KalmanLanes {
     #[inline(always)]
     pub fn step(&mut self, t: f64, accel: &[F4; 3], live: [bool; LANES]) -> [F4; 3] {
         let skip = !M4::of(live);
-        let s = &mut self.lanes[0];
+        let s = &mut self.one;
         let dt = F4::splat(s.site.dt);
         s.psi += s.in_flight;
         if s.psi.to_bits() != s.reference_inv.0 {
@@ -794,34 +822,35 @@ impl KalmanLanes {
         if s.k.is_multiple_of(s.steps_per_update) {
             self.end_of_interval(live);
         }
-        let s = &mut self.lanes[0];
+        let s = &mut self.one;
         s.in_flight = s.turn_step(t);
         self.cmd = self.control();
         self.cmd
     }
 
-    /// [`Kalman::end_of_interval`] of each `live` lane's filter; out of line (once an
-    /// interval), as that is.
+    /// [`Kalman::end_of_interval`] of every `live` lane: the covariance's part once, the
+    /// state's lane by lane; out of line (once an interval), as that is.
     #[inline(never)]
     fn end_of_interval(&mut self, live: [bool; LANES]) {
+        let (d, gain, restart) = self.one.covariance_end();
         for l in (0..LANES).filter(|&l| live[l]) {
-            let fill = self.fill(l);
-            let one = &mut self.lanes[l];
-            fill(one);
-            one.end_of_interval();
-            self.nominal.set_lane(l, &one.nominal);
-            (self.v[0].0[l], self.v[1].0[l]) = (one.v.x, one.v.y);
-            let bias = one.gyro_bias_estimate();
-            for (c, b) in self.bias.iter_mut().zip(bias.iter()) {
+            let mut nominal = self.nominal.lane(l);
+            let mut v = Vector2::new(self.v[0].0[l], self.v[1].0[l]);
+            let x = &mut self.x[l];
+            state_end(x, &mut nominal, &mut v, &d, gain.as_ref(), restart);
+            self.nominal.set_lane(l, &nominal);
+            (self.v[0].0[l], self.v[1].0[l]) = (v.x, v.y);
+            for (c, b) in self.bias.iter_mut().zip(&x.as_slice()[5..8]) {
                 c.0[l] = *b;
             }
         }
+        self.one.schedule_end(restart);
     }
 
     /// [`Kalman::control`] of every lane, by axis.
     #[inline(always)]
     fn control(&self) -> [F4; 3] {
-        let s = &self.lanes[0];
+        let s = &self.one;
         let estimate = rotation_vector_lanes(&(self.nominal * Q4::splat(&s.reference_inv.1)));
         let tau = F4::splat(s.cfg.correction_time_s);
         let e = s.earth_rate_n;
