@@ -2,7 +2,7 @@
 //! stepped alone, bit for bit — commands, and the filter handed back (estimate, covariance,
 //! update count) — through the interval ends, the restart and the turns of the carousel
 //! and the two-position schedule; a lane left out (a failed run, its inputs NaN from then
-//! on) changes no other lane.
+//! on) changes no other lane; filters that differ in what the lanes share are refused.
 
 use gyroalign_align::algorithms::kalman::KalmanLanes;
 use gyroalign_align::{Algorithm, Command, Datasheet, Kalman, KalmanConfig, Site};
@@ -107,4 +107,32 @@ fn the_two_position_filter_in_columns_is_each_filter_alone() {
         ..KalmanConfig::default()
     };
     compare(&cfg, 4200, 1999);
+}
+
+#[test]
+fn filters_that_differ_do_not_go_in_columns() {
+    // Columns share one covariance and one schedule: four filters must agree on config,
+    // site, noise model, prior, covariance and schedule.
+    let pc = PlantConfig::default();
+    let site = Site::from_plant(&pc);
+    let sheet = Datasheet::of(&pc, 600.0);
+    let cfg = KalmanConfig::default();
+    let a = Kalman::new(&site, &cfg, &sheet).unwrap();
+    let same = |b: &Kalman| KalmanLanes::new([&a, &a, b, &a]).is_some();
+    assert!(same(&a.clone()));
+    let slower = KalmanConfig {
+        correction_time_s: 20.0,
+        ..cfg
+    };
+    assert!(!same(&Kalman::new(&site, &slower, &sheet).unwrap()));
+    let mut noisy = pc.clone();
+    noisy.gyro.noise.arw_deg_per_sqrt_h = 0.01;
+    let told = Datasheet::of(&noisy, 600.0);
+    assert!(!same(&Kalman::new(&site, &cfg, &told).unwrap()));
+    let mut stepped = a.clone();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut plant = Plant::new(&pc, &mut rng).unwrap();
+    let cmd = stepped.start();
+    stepped.step(&plant.step(&cmd, &mut rng).unwrap());
+    assert!(!same(&stepped));
 }

@@ -757,10 +757,19 @@ impl KalmanLanes {
     /// covariance (four runs of one job group, none stepped yet or all stepped alike).
     pub fn new(lanes: [&Kalman; LANES]) -> Option<Self> {
         let a = lanes[0];
+        // Config, site, noise model, prior, covariance and schedule; the rest is made of
+        // these.
         let shared = |k: &Kalman| {
-            let bits = [k.psi, k.psi_start, k.in_flight, k.reference_inv.1.w].map(f64::to_bits);
-            let p: Vec<u64> = k.p.iter().map(|v| v.to_bits()).collect();
-            (bits, p, k.k, k.updates, k.restart_due)
+            let values = [k.psi, k.psi_start, k.in_flight].into_iter();
+            let values = values.chain(
+                k.q_diag
+                    .iter()
+                    .chain(k.p0.iter())
+                    .chain(k.p.iter())
+                    .copied(),
+            );
+            let bits: Vec<u64> = values.map(f64::to_bits).collect();
+            (bits, k.k, k.updates, k.restart_due)
         };
         let same = lanes
             .iter()
