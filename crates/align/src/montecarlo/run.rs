@@ -815,9 +815,10 @@ fn step_group(
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
 /// run whose plant is `sources[l]` and whose RNG is `rngs[l]`): each lane's outcome is bit
-/// for bit what [`run`] gives that run alone. A member of two-stage runs is stepped in
-/// columns (plant, algorithm, error and metrics four lanes at a time: [`PlantLanes`],
-/// [`TwoStageLanes`], [`rotation_vector_lanes`]); another member has its plants, errors
+/// for bit what [`run`] gives that run alone. A member of two-stage or Kalman runs is
+/// stepped in columns (plant, algorithm, error and metrics four lanes at a time:
+/// [`PlantLanes`], [`TwoStageLanes`] or [`KalmanLanes`], [`rotation_vector_lanes`]);
+/// another member has its plants, errors
 /// and metrics in columns while they are stabilized from the start ([`PlantLanes`]) or
 /// caged ([`ServoLanes`]), its algorithms lane by lane; the others (traced, or plants the
 /// kernels do not cover) lane by lane. A lane that fails stops; the others go on.
