@@ -9,7 +9,8 @@ use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
 use gyroalign_platform::{
-    DrawLanes, Draws, LANES, LaneStep, Measurement, Mode, NoiseLanes, Plant, PlantLanes, ServoLanes,
+    DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, PlatformError,
+    ServoLanes,
 };
 use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -673,29 +674,26 @@ fn step_caged(
     let still = c.plants.still();
     let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
     let step = c.plants.step(&cmd, &draws);
-    let q = *c.plants.attitude();
-    for l in 0..LANES {
+    let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
+    let plants = &mut c.plants;
+    let e = lane_errors(
+        &rotated,
+        step.ok,
+        step.t,
+        |l| plants.failure(l),
+        &mut live,
+        failures,
+    );
+    for l in (0..LANES).filter(|&l| live[l]) {
         let run = &mut group.runs[l];
-        if !live[l] {
-            continue;
-        } else if !step.ok[l] {
-            failures[l] = c.plants.failure(l).map(AlignError::from);
-        } else if run.held && still[l] && step.kept[l] {
-            // An idle step of this lane: the same error again.
-            continue;
-        } else {
-            match run.error(step.t, q.lane(l)) {
-                Ok(e) => {
-                    for (col, e) in c.error.iter_mut().zip(e) {
-                        col.0[l] = e;
-                    }
-                    run.respond(&c.plants.measurement(&step, l, &d[l]), e);
-                    continue;
-                }
-                Err(e) => failures[l] = Some(e),
+        // An idle step of a lane keeps its last error (the same, bit for bit).
+        if !(run.held && still[l] && step.kept[l]) {
+            let e = lane3(&e, l);
+            for (col, e) in c.error.iter_mut().zip(e.iter()) {
+                col.0[l] = *e;
             }
+            run.respond(&c.plants.measurement(&step, l, &d[l]), [e.x, e.y, e.z]);
         }
-        live[l] = false;
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
 }
@@ -719,29 +717,16 @@ fn step_stabilized(
     };
     let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
     let step = c.plants.step(&rate, &draws);
-    // The errors in columns, as `error_arcmin` forms each: `log(C_p^n R_Uᵀ)`, the
-    // product made in the lanes whose reference azimuth is not zero.
-    let q = *c.plants.attitude();
-    let mut rotate = [false; LANES];
-    let mut r = [UnitQuaternion::identity(); LANES];
-    for l in (0..LANES).filter(|&l| live[l]) {
-        let run = &mut group.runs[l];
-        if let Some(x) = run.errors.reference.at(run.alg.reference_azimuth()) {
-            (rotate[l], r[l]) = (true, x);
-        }
-    }
-    let rotated = if rotate.contains(&true) {
-        let (p, m) = (q * Q4::gather(r.each_ref()), M4::of(rotate));
-        Q4 {
-            w: m.pick(p.w, q.w),
-            x: m.pick(p.x, q.x),
-            y: m.pick(p.y, q.y),
-            z: m.pick(p.z, q.z),
-        }
-    } else {
-        q
-    };
-    c.error = lane_errors(&mut c.plants, &step, &rotated, &mut live, failures);
+    let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
+    let plants = &mut c.plants;
+    c.error = lane_errors(
+        &rotated,
+        step.ok,
+        step.t,
+        |l| plants.failure(l),
+        &mut live,
+        failures,
+    );
     for l in (0..LANES).filter(|&l| live[l]) {
         let m = c.plants.measurement(&step, l, &d[l]);
         group.runs[l].respond(&m, c.error.map(|c| c.0[l]));
@@ -749,15 +734,41 @@ fn step_stabilized(
     c.metrics.push(step.t, &c.error, M4::of(live));
 }
 
-/// The true errors \[arcmin\] of four stabilized lanes that took `step` and whose
-/// platforms, the reference product made, are `rotated`, by axis; a `live` lane whose step
-/// failed, or whose error is not finite, fails (`failures`, and no longer `live`) as
-/// [`Stepper::answer`] fails it.
+/// The attitudes `q` of the `live` lanes of `runs` times their reference rotations, as
+/// `error_arcmin` forms them: `C_p^n R_Uᵀ`, the product made in the lanes whose reference
+/// azimuth is not zero (each lane's [`Reference`] keeps its `sin_cos`).
+#[inline(always)]
+fn rotated(runs: &mut [Stepper<'_>; LANES], q: &Q4, live: [bool; LANES]) -> Q4 {
+    let mut rotate = [false; LANES];
+    let mut r = [UnitQuaternion::identity(); LANES];
+    for l in (0..LANES).filter(|&l| live[l]) {
+        let run = &mut runs[l];
+        if let Some(x) = run.errors.reference.at(run.alg.reference_azimuth()) {
+            (rotate[l], r[l]) = (true, x);
+        }
+    }
+    if !rotate.contains(&true) {
+        return *q;
+    }
+    let (p, m) = (*q * Q4::gather(r.each_ref()), M4::of(rotate));
+    Q4 {
+        w: m.pick(p.w, q.w),
+        x: m.pick(p.x, q.x),
+        y: m.pick(p.y, q.y),
+        z: m.pick(p.z, q.z),
+    }
+}
+
+/// The true errors \[arcmin\] of four lanes whose platforms, the reference product made,
+/// are `rotated`, by axis, after a step that ended at `t` and succeeded in the lanes `ok`;
+/// a `live` lane whose step failed (`failure` says why) or whose error is not finite fails
+/// (`failures`, and no longer `live`) as [`Stepper::answer`] fails it.
 #[inline(always)]
 fn lane_errors(
-    plants: &mut PlantLanes,
-    step: &LaneStep,
     rotated: &Q4,
+    ok: [bool; LANES],
+    t: f64,
+    mut failure: impl FnMut(usize) -> Option<PlatformError>,
     live: &mut [bool; LANES],
     failures: &mut [Option<AlignError>; LANES],
 ) -> [F4; 3] {
@@ -765,16 +776,16 @@ fn lane_errors(
     // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
     let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
     let finite = zero.abs().lt(F4::splat(1.0));
-    let fine = step.ok == [true; LANES] && finite == [true; LANES];
+    let fine = ok == [true; LANES] && finite == [true; LANES];
     for l in (0..LANES).filter(|_| !fine) {
         if !live[l] {
             continue;
         }
-        if !step.ok[l] {
-            failures[l] = plants.failure(l).map(AlignError::from);
+        if !ok[l] {
+            failures[l] = failure(l).map(AlignError::from);
             live[l] = false;
         } else if !lane3(&e, l).iter().all(|v| v.is_finite()) {
-            failures[l] = Some(AlignError::Diverged { t_s: step.t });
+            failures[l] = Some(AlignError::Diverged { t_s: t });
             live[l] = false;
         }
     }
@@ -808,7 +819,15 @@ fn step_group(
     if let Some(r) = c.reference.at(c.alg.reference_azimuth()) {
         q = q * Q4::splat(&r);
     }
-    let e = lane_errors(&mut c.plants, &step, &q, &mut live, failures);
+    let plants = &mut c.plants;
+    let e = lane_errors(
+        &q,
+        step.ok,
+        step.t,
+        |l| plants.failure(l),
+        &mut live,
+        failures,
+    );
     c.metrics.push(step.t, &e, M4::of(live));
     c.rate = c.alg.step(step.t, &step.accel, live);
 }
