@@ -27,8 +27,10 @@
 use super::caged::{Means, Window, turn};
 use crate::error::Result;
 use crate::{Algorithm, Command, Marker, Measurement, Site};
+use gyroalign_platform::LANES;
 use gyroalign_platform::check::{non_negative, positive};
 use gyroalign_platform::frames::{exp_rotation_vector, rotation_vector};
+use gyroalign_platform::lanes::{F4, M4, columns3, lane3};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -336,6 +338,112 @@ impl Algorithm for Analytic {
     /// Aligned (not tracking): the setpoint is held.
     fn holds(&self) -> bool {
         matches!(self.phase, Phase::Aligned)
+    }
+
+    fn analytic(&mut self) -> Option<&mut Analytic> {
+        Some(self)
+    }
+}
+
+/// The growing windows of four analytic algorithms of one job group that all track, in
+/// columns: a step that does not solve only adds its readings to the windows (the lanes
+/// whose `resume` has passed), as [`Analytic::track`] does, bit for bit; a lane whose step
+/// solves takes that step on its own algorithm ([`Self::put`], [`Algorithm::step`],
+/// [`Self::take`]).
+#[derive(Debug, Clone)]
+pub struct TrackingLanes {
+    accel: [F4; 3],
+    gyro: [F4; 3],
+    n: [u64; LANES],
+    next: [f64; LANES],
+    resume: [f64; LANES],
+    /// The site's `dt` and half of it, as `track` forms it.
+    dt: f64,
+    half: f64,
+}
+
+impl TrackingLanes {
+    /// The windows of four algorithms at one site that all track; `None` otherwise.
+    pub fn new(lanes: [&Analytic; LANES]) -> Option<Self> {
+        let dt = lanes[0].site.dt;
+        let mut tracks = [None; LANES];
+        for (t, a) in tracks.iter_mut().zip(lanes) {
+            if let Phase::Tracking(tr) = &a.phase
+                && a.site.dt.to_bits() == dt.to_bits()
+            {
+                *t = Some(tr);
+            }
+        }
+        let [Some(a), Some(b), Some(c), Some(d)] = tracks else {
+            return None;
+        };
+        let tr = [a, b, c, d];
+        let by_axis = |f: &dyn Fn(&Track) -> Vector3<f64>| columns3(|l| f(tr[l]));
+        Some(Self {
+            accel: by_axis(&|t| t.accel),
+            gyro: by_axis(&|t| t.gyro),
+            n: tr.map(|t| t.n),
+            next: tr.map(|t| t.next),
+            resume: tr.map(|t| t.resume),
+            dt,
+            half: 0.5 * dt,
+        })
+    }
+
+    /// A step of every `live` lane, which measured `accel` and `gyro` (by axis) at `t`:
+    /// the lanes whose step solves, left as they were for their algorithms to step; the
+    /// others' readings added to their windows.
+    #[inline(always)]
+    pub fn step(
+        &mut self,
+        t: f64,
+        accel: &[F4; 3],
+        gyro: &[F4; 3],
+        live: [bool; LANES],
+    ) -> [bool; LANES] {
+        let mut solves = [false; LANES];
+        let mut add = [false; LANES];
+        for l in (0..LANES).filter(|&l| live[l]) {
+            let adds = t + self.half > self.resume[l];
+            let n = self.n[l] + u64::from(adds);
+            if n as f64 * self.dt + self.half < self.next[l] {
+                (add[l], self.n[l]) = (adds, n);
+            } else {
+                solves[l] = true;
+            }
+        }
+        if add.contains(&true) {
+            let m = M4::of(add);
+            for i in 0..3 {
+                self.accel[i] = m.pick(self.accel[i] + accel[i], self.accel[i]);
+                self.gyro[i] = m.pick(self.gyro[i] + gyro[i], self.gyro[i]);
+            }
+        }
+        solves
+    }
+
+    /// Lane `l`'s window written into `a`, its algorithm.
+    pub fn put(&self, l: usize, a: &mut Analytic) {
+        a.phase = Phase::Tracking(Track {
+            accel: lane3(&self.accel, l),
+            gyro: lane3(&self.gyro, l),
+            n: self.n[l],
+            next: self.next[l],
+            resume: self.resume[l],
+        });
+    }
+
+    /// Lane `l`'s window read back from `a`, its algorithm, after a step of its own
+    /// (a tracking algorithm tracks to the end).
+    pub fn take(&mut self, l: usize, a: &Analytic) {
+        let Phase::Tracking(tr) = &a.phase else {
+            return;
+        };
+        for i in 0..3 {
+            self.accel[i].0[l] = tr.accel[i];
+            self.gyro[i].0[l] = tr.gyro[i];
+        }
+        (self.n[l], self.next[l], self.resume[l]) = (tr.n, tr.next, tr.resume);
     }
 }
 

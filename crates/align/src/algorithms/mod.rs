@@ -172,4 +172,9 @@ pub trait Algorithm: CloneAlgorithm {
     fn kalman(&mut self) -> Option<&mut kalman::Kalman> {
         None
     }
+    /// The algorithm as the analytic one, whose tracking windows the lockstep engine keeps
+    /// four runs at a time in columns ([`analytic::TrackingLanes`]); `None` for the others.
+    fn analytic(&mut self) -> Option<&mut analytic::Analytic> {
+        None
+    }
 }

@@ -2,6 +2,7 @@
 
 use super::metrics::{MetricsTracker, RunMetrics};
 use super::trace::Trace;
+use crate::algorithms::analytic::TrackingLanes;
 use crate::algorithms::kalman::KalmanLanes;
 use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
@@ -418,10 +419,6 @@ impl LaneAlgorithm {
     /// The algorithms of `runs` in columns, if they are of a kind that goes there and
     /// agree (as four runs of one job group do).
     fn new(runs: &mut [Stepper<'_>; LANES]) -> Option<Self> {
-        fn all<T>(a: [Option<&mut T>; LANES]) -> Option<[&T; LANES]> {
-            let [a, b, c, d] = a;
-            Some([&*a?, &*b?, &*c?, &*d?])
-        }
         if let Some(algs) = all(runs.each_mut().map(|s| s.alg.two_stage())) {
             return TwoStageLanes::new(algs).map(Self::TwoStage);
         }
@@ -473,6 +470,21 @@ struct Columns<P> {
     plants: P,
     metrics: MetricsLanes,
     error: [F4; 3],
+    /// Caged members only: the analytic algorithms' windows in columns once every lane
+    /// tracks ([`TrackingLanes`]), and the steps until the engine looks again whether
+    /// they do.
+    tracking: Option<TrackingLanes>,
+    look_in: u32,
+}
+
+/// Steps between two looks of a caged member in columns at whether its algorithms all
+/// track (a look asks the four algorithms).
+const TRACKING_LOOK_EVERY: u32 = 128;
+
+/// The four references if every lane has one.
+fn all<T>(a: [Option<&mut T>; LANES]) -> Option<[&T; LANES]> {
+    let [a, b, c, d] = a;
+    Some([&*a?, &*b?, &*c?, &*d?])
 }
 
 impl<P> Columns<P> {
@@ -482,6 +494,8 @@ impl<P> Columns<P> {
             plants,
             metrics: MetricsLanes::new(runs.each_ref().map(|s| &s.metrics)),
             error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
+            tracking: None,
+            look_in: TRACKING_LOOK_EVERY,
         }
     }
 }
@@ -564,6 +578,7 @@ impl<'a> Group<'a> {
     #[cold]
     #[inline(never)]
     fn leave_columns(&mut self) {
+        self.hand_back_tracking();
         let (back, metrics) = match &self.engine {
             Engine::Stabilized(c) => (c.plants.clone().into_plants(), &c.metrics),
             Engine::Servo(c) => (c.plants.clone().into_plants(), &c.metrics),
@@ -575,6 +590,34 @@ impl<'a> Group<'a> {
             run.errors = ErrorCache::new(back[l].attitude(), run.alg.reference_azimuth());
         }
         self.engine = Engine::Scalar(Box::new(back));
+    }
+
+    /// A caged member in columns whose algorithms all track: their windows in columns
+    /// ([`TrackingLanes`]). Cold (once every [`TRACKING_LOOK_EVERY`] steps).
+    #[cold]
+    #[inline(never)]
+    fn look_for_tracking(&mut self) {
+        let Engine::Servo(c) = &mut self.engine else {
+            return;
+        };
+        c.look_in = TRACKING_LOOK_EVERY;
+        c.tracking =
+            all(self.runs.each_mut().map(|s| s.alg.analytic())).and_then(TrackingLanes::new);
+    }
+
+    /// The tracking windows in columns, if any, written back into the runs' algorithms.
+    fn hand_back_tracking(&mut self) {
+        let Engine::Servo(c) = &self.engine else {
+            return;
+        };
+        let Some(tr) = &c.tracking else {
+            return;
+        };
+        for (l, run) in self.runs.iter_mut().enumerate() {
+            if let Some(a) = run.alg.analytic() {
+                tr.put(l, a);
+            }
+        }
     }
 
     /// For a step of plants in columns: the live lanes and their commands, if every live
@@ -602,7 +645,8 @@ impl<'a> Group<'a> {
 
     /// The outcomes, each lane's failure or its run's metrics (from the columns, if there)
     /// and its algorithm's answers.
-    fn finish(self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
+    fn finish(mut self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
+        self.hand_back_tracking();
         let mut runs = self.runs;
         let metrics = match &self.engine {
             Engine::Algorithm(c) => Some(&c.metrics),
@@ -684,18 +728,44 @@ fn step_caged(
         &mut live,
         failures,
     );
+    // Tracking in columns, the lanes whose step solves (and which answer on their own).
+    let solves = c
+        .tracking
+        .as_mut()
+        .map(|tr| tr.step(step.t, &step.accel, &step.gyro, live));
     for l in (0..LANES).filter(|&l| live[l]) {
         let run = &mut group.runs[l];
         // An idle step of a lane keeps its last error (the same, bit for bit).
-        if !(run.held && still[l] && step.kept[l]) {
-            let e = lane3(&e, l);
-            for (col, e) in c.error.iter_mut().zip(e.iter()) {
-                col.0[l] = *e;
+        if run.held && still[l] && step.kept[l] {
+            continue;
+        }
+        let e = lane3(&e, l);
+        for (col, e) in c.error.iter_mut().zip(e.iter()) {
+            col.0[l] = *e;
+        }
+        let m = || c.plants.measurement(&step, l, &d[l]);
+        match (solves, &mut c.tracking) {
+            (Some(s), _) if !s[l] => {}
+            (Some(_), Some(tr)) => {
+                // The lane's own step, from its window and back.
+                if let Some(a) = run.alg.analytic() {
+                    tr.put(l, a);
+                }
+                run.respond(&m(), [e.x, e.y, e.z]);
+                if let Some(a) = run.alg.analytic() {
+                    tr.take(l, a);
+                }
             }
-            run.respond(&c.plants.measurement(&step, l, &d[l]), [e.x, e.y, e.z]);
+            _ => run.respond(&m(), [e.x, e.y, e.z]),
         }
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
+    if c.tracking.is_none() {
+        c.look_in -= 1;
+        if c.look_in == 0 {
+            group.look_for_tracking();
+        }
+    }
 }
 
 /// One step of the stabilized plants in columns, as [`step_caged`] of the caged ones:
@@ -893,6 +963,7 @@ mod tests {
                 LaneAlgorithm::Kalman(_) => "kalman",
             },
             Engine::Stabilized(_) => "stabilized",
+            Engine::Servo(c) if c.tracking.is_some() => "tracking",
             Engine::Servo(_) => "servo",
             Engine::Scalar(_) => "scalar",
         }
@@ -1077,6 +1148,29 @@ mod tests {
         let make = || cfg.build(&site, &sheet).unwrap();
         let kinds = by_hand(&pc, &make, 33_000, &[0, 29_999, 30_500, 32_999]);
         assert_eq!(kinds, (vec!["kalman"; 4], 0));
+    }
+
+    #[test]
+    fn tracking_analytic_members_keep_their_windows_in_columns_bit_for_bit() {
+        // The analytic algorithm on noisy sensors for 120 s: caged at its second step,
+        // tracking from 50 s (its windows in columns from the next look), solving at 23,
+        // 26.5, 30.4 … s of averaging (from 73 s on), each solve a lane's own step.
+        let mut pc = crate::montecarlo::scenario::paper().plant;
+        pc.gyro.noise.arw_deg_per_sqrt_h = 1e-3;
+        pc.accel.noise.vrw_m_per_s_per_sqrt_h = 1e-4;
+        pc.gimbal.angle_sensor.noise_arcsec = 1.0;
+        let (site, sheet) = (
+            crate::Site::from_plant(&pc),
+            crate::Datasheet::of(&pc, 60.0),
+        );
+        let make = || {
+            crate::AlgorithmConfig::defaults()[2]
+                .build(&site, &sheet)
+                .unwrap()
+        };
+        let kinds = by_hand(&pc, &make, 12_000, &[0, 4_990, 5_200, 11_999]);
+        let want = ["stabilized", "servo", "tracking", "tracking"];
+        assert_eq!(kinds, (want.to_vec(), 0));
     }
 
     #[test]
