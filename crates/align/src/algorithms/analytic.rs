@@ -354,9 +354,10 @@ impl Algorithm for Analytic {
 pub struct TrackingLanes {
     accel: [F4; 3],
     gyro: [F4; 3],
-    n: [u64; LANES],
-    next: [f64; LANES],
-    resume: [f64; LANES],
+    /// The readings in each window, as exact `f64` (`Track::n` below 2⁵³).
+    n: F4,
+    next: F4,
+    resume: F4,
     /// The site's `dt` and half of it, as `track` forms it.
     dt: f64,
     half: f64,
@@ -382,9 +383,9 @@ impl TrackingLanes {
         Some(Self {
             accel: by_axis(&|t| t.accel),
             gyro: by_axis(&|t| t.gyro),
-            n: tr.map(|t| t.n),
-            next: tr.map(|t| t.next),
-            resume: tr.map(|t| t.resume),
+            n: F4::from_fn(|l| tr[l].n as f64),
+            next: F4::from_fn(|l| tr[l].next),
+            resume: F4::from_fn(|l| tr[l].resume),
             dt,
             half: 0.5 * dt,
         })
@@ -401,25 +402,21 @@ impl TrackingLanes {
         gyro: &[F4; 3],
         live: [bool; LANES],
     ) -> [bool; LANES] {
-        let mut solves = [false; LANES];
-        let mut add = [false; LANES];
-        for l in (0..LANES).filter(|&l| live[l]) {
-            let adds = t + self.half > self.resume[l];
-            let n = self.n[l] + u64::from(adds);
-            if n as f64 * self.dt + self.half < self.next[l] {
-                (add[l], self.n[l]) = (adds, n);
-            } else {
-                solves[l] = true;
-            }
-        }
-        if add.contains(&true) {
-            let m = M4::of(add);
+        let (dt, half) = (F4::splat(self.dt), F4::splat(self.half));
+        // `track`'s tests: a reading added once `t + half > resume`, a solve once
+        // `n dt + half` is no longer below `next`.
+        let adds = self.resume.lt_mask(F4::splat(t + self.half));
+        let n = adds.pick(self.n + F4::splat(1.0), self.n);
+        let waits = (n * dt + half).lt_mask(self.next) & M4::of(live);
+        let add = waits & adds;
+        if add.any() {
             for i in 0..3 {
-                self.accel[i] = m.pick(self.accel[i] + accel[i], self.accel[i]);
-                self.gyro[i] = m.pick(self.gyro[i] + gyro[i], self.gyro[i]);
+                self.accel[i] = add.pick(self.accel[i] + accel[i], self.accel[i]);
+                self.gyro[i] = add.pick(self.gyro[i] + gyro[i], self.gyro[i]);
             }
+            self.n = add.pick(n, self.n);
         }
-        solves
+        (!waits & M4::of(live)).flags()
     }
 
     /// Lane `l`'s window written into `a`, its algorithm.
@@ -427,9 +424,9 @@ impl TrackingLanes {
         a.phase = Phase::Tracking(Track {
             accel: lane3(&self.accel, l),
             gyro: lane3(&self.gyro, l),
-            n: self.n[l],
-            next: self.next[l],
-            resume: self.resume[l],
+            n: self.n.0[l] as u64,
+            next: self.next.0[l],
+            resume: self.resume.0[l],
         });
     }
 
@@ -443,7 +440,7 @@ impl TrackingLanes {
             self.accel[i].0[l] = tr.accel[i];
             self.gyro[i].0[l] = tr.gyro[i];
         }
-        (self.n[l], self.next[l], self.resume[l]) = (tr.n, tr.next, tr.resume);
+        (self.n.0[l], self.next.0[l], self.resume.0[l]) = (tr.n as f64, tr.next, tr.resume);
     }
 }
 
