@@ -136,7 +136,7 @@ fn plant_lanes(c: &mut Criterion) {
     let rate = columns3(|_| cfg.site.earth_rate_n());
     g.bench_function("lockstep", |b| {
         b.iter(|| {
-            let (d, _) = noise.draw(&mut rngs);
+            let d = noise.draw(&mut rngs);
             black_box(&lanes.step(black_box(&rate), &d));
         })
     });
@@ -167,7 +167,7 @@ fn plant_lanes(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let cmd = columns3(|_| turn(k));
-            let (d, _) = noise.draw(&mut rngs);
+            let d = noise.draw(&mut rngs);
             black_box(&lanes.step(black_box(&cmd), &d));
         })
     });

@@ -59,7 +59,8 @@ fn compare(cfg: &PlantConfig, steps: usize) {
     // Debug prints each f64 as its shortest round trip (and −0 as such): equal strings
     // are equal bits (the fields are private).
     for k in 0..steps {
-        let (columns, by_lane) = lanes.draw(&mut rngs);
+        let columns = lanes.draw(&mut rngs);
+        let by_lane: [Draws; LANES] = std::array::from_fn(|l| columns.lane(l));
         let want: [Draws; LANES] = std::array::from_fn(|l| plants[l].draw(&mut alone[l]));
         assert_eq!(format!("{by_lane:?}"), format!("{want:?}"), "step {k}");
         assert_eq!(

@@ -373,6 +373,31 @@ fn commands(runs: &[Stepper<'_>; LANES], live: [bool; LANES], servo: bool) -> Op
     Some(columns3(|l| cmd[l]))
 }
 
+/// One step's draws of four runs: by axis, and by lane where they were drawn so (a
+/// swaying base: the sway is not in the columns).
+struct StepDraws {
+    columns: DrawLanes,
+    lanes: Option<[Draws; LANES]>,
+}
+
+impl StepDraws {
+    fn of(d: [Draws; LANES]) -> Self {
+        Self {
+            columns: DrawLanes::of(&d),
+            lanes: Some(d),
+        }
+    }
+
+    /// Lane `l`'s draws.
+    #[inline(always)]
+    fn lane(&self, l: usize) -> Draws {
+        match &self.lanes {
+            Some(d) => d[l],
+            None => self.columns.lane(l),
+        }
+    }
+}
+
 /// A member of [`run_lockstep`] in progress: its four runs, and how their plants step.
 struct Group<'a> {
     runs: [Stepper<'a>; LANES],
@@ -628,7 +653,7 @@ impl<'a> Group<'a> {
     fn column_commands(
         &mut self,
         servo: bool,
-        d: &[Draws; LANES],
+        d: &StepDraws,
         failures: &mut [Option<AlignError>; LANES],
     ) -> Option<([bool; LANES], [F4; 3])> {
         let live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
@@ -674,13 +699,13 @@ impl<'a> Group<'a> {
     /// One step lane by lane ([`Stepper::step`]); then the plants go in columns if they
     /// can.
     #[inline(never)]
-    fn step_scalar(&mut self, d: &[Draws; LANES], failures: &mut [Option<AlignError>; LANES]) {
+    fn step_scalar(&mut self, d: &StepDraws, failures: &mut [Option<AlignError>; LANES]) {
         let Engine::Scalar(plants) = &mut self.engine else {
             return;
         };
         for l in 0..LANES {
             if failures[l].is_none()
-                && let Err(e) = self.runs[l].step(&mut plants[l], &d[l])
+                && let Err(e) = self.runs[l].step(&mut plants[l], &d.lane(l))
             {
                 failures[l] = Some(e);
             }
@@ -698,12 +723,7 @@ impl<'a> Group<'a> {
 /// [`run_lockstep`]'s: inlined, it slowed `run_lockstep`'s two-stage columns
 /// (`docs/lockstep.md`).
 #[multiversion(targets("x86_64+avx2"))]
-fn step_caged(
-    group: &mut Group<'_>,
-    columns: Option<&DrawLanes>,
-    d: &[Draws; LANES],
-    failures: &mut [Option<AlignError>; LANES],
-) {
+fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<AlignError>; LANES]) {
     let Some((mut live, cmd)) = group.column_commands(true, d, failures) else {
         return;
     };
@@ -716,8 +736,7 @@ fn step_caged(
         return;
     }
     let still = c.plants.still();
-    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
-    let step = c.plants.step(&cmd, &draws);
+    let step = c.plants.step(&cmd, &d.columns);
     let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
     let plants = &mut c.plants;
     let e = lane_errors(
@@ -743,7 +762,7 @@ fn step_caged(
         for (col, e) in c.error.iter_mut().zip(e.iter()) {
             col.0[l] = *e;
         }
-        let m = || c.plants.measurement(&step, l, &d[l]);
+        let m = || c.plants.measurement(&step, l, &d.lane(l));
         match (solves, &mut c.tracking) {
             (Some(s), _) if !s[l] => {}
             (Some(_), Some(tr)) => {
@@ -775,8 +794,7 @@ fn step_caged(
 #[multiversion(targets("x86_64+avx2"))]
 fn step_stabilized(
     group: &mut Group<'_>,
-    columns: Option<&DrawLanes>,
-    d: &[Draws; LANES],
+    d: &StepDraws,
     failures: &mut [Option<AlignError>; LANES],
 ) {
     let Some((mut live, rate)) = group.column_commands(false, d, failures) else {
@@ -785,8 +803,7 @@ fn step_stabilized(
     let Engine::Stabilized(c) = &mut group.engine else {
         return;
     };
-    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
-    let step = c.plants.step(&rate, &draws);
+    let step = c.plants.step(&rate, &d.columns);
     let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
     let plants = &mut c.plants;
     c.error = lane_errors(
@@ -798,7 +815,7 @@ fn step_stabilized(
         failures,
     );
     for l in (0..LANES).filter(|&l| live[l]) {
-        let m = c.plants.measurement(&step, l, &d[l]);
+        let m = c.plants.measurement(&step, l, &d.lane(l));
         group.runs[l].respond(&m, c.error.map(|c| c.0[l]));
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
@@ -862,27 +879,20 @@ fn lane_errors(
     e
 }
 
-/// One step of `group` by its engine, with the draws `columns` (by axis; `None`: form
-/// them from `d`) and `d` (by lane).
+/// One step of `group` by its engine, with the draws `d`.
 #[inline(always)]
-fn step_group(
-    group: &mut Group<'_>,
-    columns: Option<&DrawLanes>,
-    d: &[Draws; LANES],
-    failures: &mut [Option<AlignError>; LANES],
-) {
+fn step_group(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<AlignError>; LANES]) {
     let c = match &mut group.engine {
         Engine::Scalar(_) => return group.step_scalar(d, failures),
-        Engine::Stabilized(_) => return step_stabilized(group, columns, d, failures),
-        Engine::Servo(_) => return step_caged(group, columns, d, failures),
+        Engine::Stabilized(_) => return step_stabilized(group, d, failures),
+        Engine::Servo(_) => return step_caged(group, d, failures),
         Engine::Algorithm(c) => c.as_mut(),
     };
     let mut live: [bool; LANES] = std::array::from_fn(|l| failures[l].is_none());
     if !live.contains(&true) {
         return;
     }
-    let draws = columns.copied().unwrap_or_else(|| DrawLanes::of(d));
-    let step = c.plants.step(&c.rate, &draws);
+    let step = c.plants.step(&c.rate, &d.columns);
     // The errors as `error_arcmin` forms them, the reference product made unless the
     // lanes' shared azimuth is zero.
     let mut q = *c.plants.attitude();
@@ -926,20 +936,19 @@ pub fn run_lockstep<R: Rng>(
         .collect();
     let mut noise = NoiseLanes::new(sources);
     for _ in 0..steps {
-        let (columns, d) = match noise.as_mut() {
-            Some(n) => {
-                let (columns, d) = n.draw(rngs);
-                (Some(columns), d)
-            }
+        let d = match noise.as_mut() {
+            Some(n) => StepDraws {
+                columns: n.draw(rngs),
+                lanes: None,
+            },
             None => {
                 let [s0, s1, s2, s3] = sources.each_mut();
                 let [r0, r1, r2, r3] = rngs.each_mut();
-                let d: [Draws; LANES] = [s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)];
-                (None, d)
+                StepDraws::of([s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)])
             }
         };
         for (group, failures) in groups.iter_mut() {
-            step_group(group, columns.as_ref(), &d, failures);
+            step_group(group, &d, failures);
         }
     }
     groups
@@ -1006,7 +1015,7 @@ mod tests {
             let mut failures = Default::default();
             for _ in 0..2 {
                 let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
-                step_group(&mut g, None, &d, &mut failures);
+                step_group(&mut g, &StepDraws::of(d), &mut failures);
             }
             assert!(failures.iter().all(Option::is_none));
             (start, engine_kind(&g))
@@ -1094,7 +1103,7 @@ mod tests {
         let mut kinds = vec![];
         for k in 0..steps {
             let d: [Draws; LANES] = std::array::from_fn(|l| sources[l].draw(&mut rngs[l]));
-            step_group(&mut g, None, &d, &mut failures);
+            step_group(&mut g, &StepDraws::of(d), &mut failures);
             if at.contains(&k) {
                 kinds.push(engine_kind(&g));
             }

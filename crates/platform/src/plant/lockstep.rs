@@ -17,6 +17,7 @@ use crate::frames::{exp_rotation_vector, exp_rotation_vector_lanes};
 use crate::gimbal::{Readout, TrueAngles};
 use crate::lanes::{F4, M4, Q4, columns3, lane3};
 use multiversion::multiversion;
+use nalgebra::Vector3;
 
 /// Runs stepped together by [`PlantLanes`] (four `f64` in an AVX2 register).
 pub const LANES: usize = 4;
@@ -214,22 +215,36 @@ impl PlantLanes {
     }
 }
 
-/// One step's sensor noise of four runs, by axis: what the kernel reads of their draws.
+/// One step's sensor noise of four runs on a static base, by axis.
 #[derive(Debug, Clone, Copy)]
 pub struct DrawLanes {
     /// Gyro noise [rad/s].
     pub gyro: [F4; 3],
     /// Accelerometer noise [m/s²].
     pub accel: [F4; 3],
+    /// Angle-sensor noise [rad].
+    pub angle: [F4; 3],
 }
 
 impl DrawLanes {
-    /// Four runs' draws by axis.
+    /// Four runs' draws by axis (their sway angles left out).
     #[inline(always)]
     pub fn of(d: &[Draws; LANES]) -> Self {
         Self {
             gyro: columns3(|l| d[l].gyro),
             accel: columns3(|l| d[l].accel),
+            angle: columns3(|l| d[l].angle),
+        }
+    }
+
+    /// Lane `l`'s draws, as [`Plant::draw`] on a static base draws them (no sway).
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Draws {
+        Draws {
+            gyro: lane3(&self.gyro, l),
+            accel: lane3(&self.accel, l),
+            sway: Vector3::zeros(),
+            angle: lane3(&self.angle, l),
         }
     }
 }

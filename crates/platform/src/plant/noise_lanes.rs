@@ -1,12 +1,11 @@
 //! The draws of four plants of one config made together ([`NoiseLanes`]), their noise
 //! streams in columns ([`StreamLanes`]): the lockstep engine's source of noise.
 
-use super::{DrawLanes, Draws, LANES, Plant};
-use crate::lanes::{F4, lane3};
+use super::{DrawLanes, LANES, Plant};
+use crate::lanes::F4;
 use crate::sensor::{NoiseSource, Triad};
 use gyroalign_noise::gauss::gauss4;
 use gyroalign_noise::stream::StreamLanes;
-use nalgebra::Vector3;
 use rand::Rng;
 
 /// Three standard normals per lane, x, y, z in turn, times `s` (IEEE `×` commutes, so
@@ -99,22 +98,15 @@ impl NoiseLanes {
         })
     }
 
-    /// The next step's draws of the four plants, lane `l` from `rngs[l]`: by axis (what
-    /// the kernel reads) and by lane.
+    /// The next step's draws of the four plants, lane `l` from `rngs[l]`, by axis (lane
+    /// `l`'s as [`Plant::draw`] draws them: [`DrawLanes::lane`]).
     #[inline(always)]
-    pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> (DrawLanes, [Draws; LANES]) {
+    pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> DrawLanes {
         let gyro = self.gyro.draw(rngs);
         let accel = self.accel.draw(rngs);
-        let angle = self.angle.map(|s| scaled_normals(s, rngs));
-        let lane = |l: usize| Draws {
-            gyro: lane3(&gyro, l),
-            accel: lane3(&accel, l),
-            sway: Vector3::zeros(),
-            angle: angle.as_ref().map_or_else(Vector3::zeros, |a| lane3(a, l)),
-        };
-        (
-            DrawLanes { gyro, accel },
-            [lane(0), lane(1), lane(2), lane(3)],
-        )
+        let angle = self
+            .angle
+            .map_or([F4::splat(0.0); 3], |s| scaled_normals(s, rngs));
+        DrawLanes { gyro, accel, angle }
     }
 }
