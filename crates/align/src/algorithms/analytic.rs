@@ -347,7 +347,7 @@ impl Algorithm for Analytic {
 
 /// The growing windows of four analytic algorithms of one job group that all track, in
 /// columns: a step that does not solve only adds its readings to the windows (the lanes
-/// whose `resume` has passed), as [`Analytic::track`] does, bit for bit; a lane whose step
+/// whose `resume` has passed), as `Analytic::track` does, bit for bit; a lane whose step
 /// solves takes that step on its own algorithm ([`Self::put`], [`Algorithm::step`],
 /// [`Self::take`]).
 #[derive(Debug, Clone)]

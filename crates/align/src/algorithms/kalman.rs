@@ -728,6 +728,7 @@ impl Algorithm for Kalman {
         let (sigma, fix) = (self.estimation_sigma(), self.estimate());
         Some(sigma.zip_map(&fix, f64::hypot))
     }
+
     fn kalman(&mut self) -> Option<&mut Kalman> {
         Some(self)
     }

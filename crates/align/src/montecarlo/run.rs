@@ -738,15 +738,8 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
     let still = c.plants.still();
     let step = c.plants.step(&cmd, &d.columns);
     let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
-    let plants = &mut c.plants;
-    let e = lane_errors(
-        &rotated,
-        step.ok,
-        step.t,
-        |l| plants.failure(l),
-        &mut live,
-        failures,
-    );
+    let failure = |l| c.plants.failure(l);
+    let e = lane_errors(&rotated, step.ok, step.t, failure, &mut live, failures);
     // Tracking in columns, the lanes whose step solves (and which answer on their own).
     let solves = c
         .tracking
@@ -805,15 +798,8 @@ fn step_stabilized(
     };
     let step = c.plants.step(&rate, &d.columns);
     let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
-    let plants = &mut c.plants;
-    c.error = lane_errors(
-        &rotated,
-        step.ok,
-        step.t,
-        |l| plants.failure(l),
-        &mut live,
-        failures,
-    );
+    let failure = |l| c.plants.failure(l);
+    c.error = lane_errors(&rotated, step.ok, step.t, failure, &mut live, failures);
     for l in (0..LANES).filter(|&l| live[l]) {
         let m = c.plants.measurement(&step, l, &d.lane(l));
         group.runs[l].respond(&m, c.error.map(|c| c.0[l]));
@@ -899,15 +885,8 @@ fn step_group(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
     if let Some(r) = c.reference.at(c.alg.reference_azimuth()) {
         q = q * Q4::splat(&r);
     }
-    let plants = &mut c.plants;
-    let e = lane_errors(
-        &q,
-        step.ok,
-        step.t,
-        |l| plants.failure(l),
-        &mut live,
-        failures,
-    );
+    let failure = |l| c.plants.failure(l);
+    let e = lane_errors(&q, step.ok, step.t, failure, &mut live, failures);
     c.metrics.push(step.t, &e, M4::of(live));
     c.rate = c.alg.step(step.t, &step.accel, live);
 }

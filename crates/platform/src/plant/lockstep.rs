@@ -222,7 +222,7 @@ pub struct DrawLanes {
     pub gyro: [F4; 3],
     /// Accelerometer noise [m/s²].
     pub accel: [F4; 3],
-    /// Angle-sensor noise [rad].
+    /// Angle-sensor noise \[rad\].
     pub angle: [F4; 3],
 }
 
