@@ -8,7 +8,7 @@ use gyroalign_align::algorithms::kalman::KalmanLanes;
 use gyroalign_align::{Algorithm, Command, Datasheet, Kalman, KalmanConfig, Site};
 use gyroalign_platform::lanes::{F4, lane3};
 use gyroalign_platform::{LANES, Plant, PlantConfig};
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -60,7 +60,11 @@ fn compare(cfg: &KalmanConfig, steps: usize, fail_at: usize) {
             );
             cmd[l] = rate(alone[l].step(&m));
         }
-        let got = lanes.step(t, &accel, live);
+        // The reference rotation as the runner forms it for its error metric, handed over
+        // on even steps; on odd ones the filter forms its own.
+        let a = lanes.reference_azimuth();
+        let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -a);
+        let got = lanes.step(t, &accel, live, (k % 2 == 0).then_some((a, r)));
         for l in (0..LANES).filter(|&l| live[l]) {
             assert_eq!(bits(&lane3(&got, l)), bits(&cmd[l]), "step {k}, lane {l}");
         }

@@ -403,10 +403,12 @@ pub struct Kalman {
     carousel: Option<Discrete>,
 }
 
-/// `R_U(ψ)⁻¹` as a quaternion, with the bits of `ψ` it is of.
+/// `R_U(ψ)⁻¹ = R_U(−ψ)` as a quaternion, with the bits of `ψ` it is of: formed as the
+/// runner forms the reference of its error metric (`run::reference`), so that the
+/// lockstep engine can hand the filter that rotation.
 fn reference_inv(psi: f64) -> (u64, UnitQuaternion<f64>) {
-    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), psi);
-    (psi.to_bits(), r.inverse())
+    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -psi);
+    (psi.to_bits(), r)
 }
 
 fn r_u(psi: f64) -> Matrix3<f64> {
@@ -807,15 +809,28 @@ impl KalmanLanes {
 
     /// [`Algorithm::step`] of every `live` lane, its measurement at time `t` with the
     /// accelerometer outputs `accel` by axis; the next rates commanded, by axis (the other
-    /// lanes' are computed too, and not to be read).
+    /// lanes' are computed too, and not to be read). `reference`: `(a, R_U(−a))` if the
+    /// caller has formed it for some azimuth `a` (the runner, for its error metric at
+    /// [`Self::reference_azimuth`], which is this step's ψ_c): the filter takes it rather
+    /// than forming its own `sin_cos`.
     #[inline(always)]
-    pub fn step(&mut self, t: f64, accel: &[F4; 3], live: [bool; LANES]) -> [F4; 3] {
+    pub fn step(
+        &mut self,
+        t: f64,
+        accel: &[F4; 3],
+        live: [bool; LANES],
+        reference: Option<(f64, UnitQuaternion<f64>)>,
+    ) -> [F4; 3] {
         let skip = !M4::of(live);
         let s = &mut self.one;
         let dt = F4::splat(s.site.dt);
         s.psi += s.in_flight;
-        if s.psi.to_bits() != s.reference_inv.0 {
-            s.reference_inv = reference_inv(s.psi);
+        let psi = s.psi.to_bits();
+        if psi != s.reference_inv.0 {
+            s.reference_inv = match reference {
+                Some((a, r)) if a.to_bits() == psi => (psi, r),
+                _ => reference_inv(s.psi),
+            };
         }
         let before = self.nominal;
         let turn = exp_rotation_vector_lanes(&self.cmd.map(|c| c * dt), skip);

@@ -463,12 +463,19 @@ impl LaneAlgorithm {
 
     /// Every lane's [`Algorithm::step`] on a step that ended at `t` with the accelerometer
     /// outputs `accel`: the next rates commanded, those of the lanes not `live` not to be
-    /// read.
+    /// read. `reference`: the error metric's reference rotation of this step and its
+    /// azimuth, if one was made (the Kalman filter's next reference).
     #[inline(always)]
-    fn step(&mut self, t: f64, accel: &[F4; 3], live: [bool; LANES]) -> [F4; 3] {
+    fn step(
+        &mut self,
+        t: f64,
+        accel: &[F4; 3],
+        live: [bool; LANES],
+        reference: Option<(f64, UnitQuaternion<f64>)>,
+    ) -> [F4; 3] {
         match self {
             Self::TwoStage(a) => a.step(t, accel),
-            Self::Kalman(k) => k.step(t, accel, live),
+            Self::Kalman(k) => k.step(t, accel, live, reference),
         }
     }
 
@@ -882,13 +889,17 @@ fn step_group(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
     // The errors as `error_arcmin` forms them, the reference product made unless the
     // lanes' shared azimuth is zero.
     let mut q = *c.plants.attitude();
-    if let Some(r) = c.reference.at(c.alg.reference_azimuth()) {
-        q = q * Q4::splat(&r);
+    let azimuth = c.alg.reference_azimuth();
+    let reference = c.reference.at(azimuth);
+    if let Some(r) = &reference {
+        q = q * Q4::splat(r);
     }
     let failure = |l| c.plants.failure(l);
     let e = lane_errors(&q, step.ok, step.t, failure, &mut live, failures);
     c.metrics.push(step.t, &e, M4::of(live));
-    c.rate = c.alg.step(step.t, &step.accel, live);
+    c.rate = c
+        .alg
+        .step(step.t, &step.accel, live, reference.map(|r| (azimuth, r)));
 }
 
 /// [`run_together`] of [`LANES`] runs at once (Monte Carlo runs of one case: lane `l` the
