@@ -391,6 +391,12 @@ fn rotate(w: F4, u: [F4; 3], v: &[F4; 3]) -> [F4; 3] {
     std::array::from_fn(|i| (t[i] * w + ut[i]) + v[i])
 }
 
+/// `k v` of a by-axis vector.
+#[inline(always)]
+pub fn scale3(v: &[F4; 3], k: F4) -> [F4; 3] {
+    [v[0] * k, v[1] * k, v[2] * k]
+}
+
 /// Lane `l` of a by-axis vector.
 #[inline(always)]
 pub fn lane3(v: &[F4; 3], l: usize) -> Vector3<f64> {

@@ -30,7 +30,7 @@ use gyroalign_platform::check::positive;
 use gyroalign_platform::frames::{
     exp_rotation_vector, exp_rotation_vector_lanes, rotation_vector, rotation_vector_lanes,
 };
-use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
+use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use gyroalign_platform::units;
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -833,7 +833,7 @@ impl KalmanLanes {
             };
         }
         let before = self.nominal;
-        let turn = exp_rotation_vector_lanes(&self.cmd.map(|c| c * dt), skip);
+        let turn = exp_rotation_vector_lanes(&scale3(&self.cmd, dt), skip);
         self.nominal = Q4::splat(&s.earth_step) * before * turn;
         let (a, b) = (
             before.transform_vector(accel),
@@ -879,7 +879,11 @@ impl KalmanLanes {
         let estimate = rotation_vector_lanes(&(self.nominal * Q4::splat(&s.reference_inv.1)));
         let tau = F4::splat(s.cfg.correction_time_s);
         let e = s.earth_rate_n;
-        let w_n = [0, 1, 2].map(|i| F4::splat(e[i]) - estimate[i] / tau);
+        let w_n = [
+            F4::splat(e.x) - estimate[0] / tau,
+            F4::splat(e.y) - estimate[1] / tau,
+            F4::splat(e.z) - estimate[2] / tau,
+        ];
         let r = self.nominal.inverse_transform_vector(&w_n);
         let turn = F4::splat(s.in_flight / s.site.dt);
         [

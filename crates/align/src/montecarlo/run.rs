@@ -8,7 +8,7 @@ use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
-use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3};
+use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use gyroalign_platform::{
     DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, PlatformError,
     ServoLanes,
@@ -809,7 +809,8 @@ fn step_stabilized(
     c.error = lane_errors(&rotated, step.ok, step.t, failure, &mut live, failures);
     for l in (0..LANES).filter(|&l| live[l]) {
         let m = c.plants.measurement(&step, l, &d.lane(l));
-        group.runs[l].respond(&m, c.error.map(|c| c.0[l]));
+        let e = lane3(&c.error, l);
+        group.runs[l].respond(&m, [e.x, e.y, e.z]);
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
 }
@@ -852,7 +853,7 @@ fn lane_errors(
     live: &mut [bool; LANES],
     failures: &mut [Option<AlignError>; LANES],
 ) -> [F4; 3] {
-    let e = rotation_vector_lanes(rotated).map(|c| c * F4::splat(ARCMIN_PER_RAD));
+    let e = scale3(&rotation_vector_lanes(rotated), F4::splat(ARCMIN_PER_RAD));
     // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
     let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
     let finite = zero.abs().lt(F4::splat(1.0));

@@ -23,7 +23,7 @@ use crate::frames::{
     rotation_vector_lanes,
 };
 use crate::gimbal::{Readout, TrueAngles, check_lock};
-use crate::lanes::{F4, M4, Q4, columns3, lane3};
+use crate::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use crate::plant::LANES;
 use crate::servo::Servo;
 use multiversion::multiversion;
@@ -434,10 +434,7 @@ fn servo(
         }
     };
     // exp([C_n^p Ω^n dt ×]).
-    let r = s
-        .attitude
-        .inverse_transform_vector(&c.earth_rate)
-        .map(|x| x * c.dt);
+    let r = scale3(&s.attitude.inverse_transform_vector(&c.earth_rate), c.dt);
     let earth = exp_rotation_vector_lanes(&r, skip);
     let phi = rotation_vector_lanes(&(earth * relative));
     let mean = [phi[0] / c.dt, phi[1] / c.dt, phi[2] / c.dt];
