@@ -35,6 +35,7 @@ use gyroalign_platform::units;
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex};
 
 const NX: usize = 10;
 type Mat = SMatrix<f64, NX, NX>;
@@ -401,6 +402,72 @@ pub struct Kalman {
     still: [Discrete; 2],
     /// The carousel's interval model from ψ_c = 0 (turned to each interval's start).
     carousel: Option<Discrete>,
+    /// The covariance's interval ends so far, shared by the filter's clones.
+    ends: Arc<Mutex<CovarianceEnds>>,
+}
+
+/// Most interval ends [`CovarianceEnds`] keeps (~1.8 kB each): 4096 s of a 1 s interval.
+const MAX_KEPT_ENDS: usize = 4096;
+
+/// The covariance's part of a filter's interval ends ([`Kalman::covariance_end`]), in
+/// order, for the filter's clones: P reads no measurement, so every run of one job of a
+/// campaign (the clones of one filter) goes through the same ends, bit for bit, and only
+/// the first to reach an end computes it (`docs/lockstep.md`). An end is taken from here
+/// only when the filter's inputs are, to the bit, those it was computed from.
+#[derive(Debug)]
+struct CovarianceEnds {
+    /// P before the first end.
+    first: Mat,
+    ends: Vec<CovarianceEnd>,
+}
+
+/// One kept interval end: its inputs beside P (whose input is the end before's output)
+/// and what it gave.
+#[derive(Debug, Clone)]
+struct CovarianceEnd {
+    input: EndInput,
+    phi: Mat,
+    gain: Option<Gain>,
+    restart: bool,
+    p: Mat,
+}
+
+/// What an interval end reads beside P and the filter's fixed model: the step count,
+/// ψ_c now and at the interval's start (their bits), whether the restart is still due.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EndInput(usize, u64, u64, bool);
+
+impl CovarianceEnds {
+    /// P before end `i` if that end is the next to keep or is kept.
+    fn p_before(&self, i: usize) -> Option<&Mat> {
+        match i {
+            0 => Some(&self.first),
+            _ => self.ends.get(i - 1).map(|e| &e.p),
+        }
+    }
+
+    /// End `i` if it is kept and was computed from `input` and `p`.
+    fn get(&self, i: usize, input: EndInput, p: &Mat) -> Option<&CovarianceEnd> {
+        let end = self.ends.get(i).filter(|e| e.input == input)?;
+        self.p_before(i)
+            .filter(|q| same_mat_bits(q, p))
+            .map(|_| end)
+    }
+
+    /// Keeps `end`, computed from `p`, as end `i` if it is the next and `p` is the P the
+    /// ends kept lead to.
+    fn keep(&mut self, i: usize, p: &Mat, end: CovarianceEnd) {
+        let next = i == self.ends.len() && i < MAX_KEPT_ENDS;
+        if next && self.p_before(i).is_some_and(|q| same_mat_bits(q, p)) {
+            self.ends.push(end);
+        }
+    }
+}
+
+/// Whether `a` and `b` hold the same bits.
+fn same_mat_bits(a: &Mat, b: &Mat) -> bool {
+    let (a, b) = (a.as_slice(), b.as_slice());
+    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// `R_U(ψ)⁻¹ = R_U(−ψ)` as a quaternion, with the bits of `ψ` it is of: formed as the
@@ -458,6 +525,10 @@ impl Kalman {
             updates: 0,
             still: [Discrete::identity(), Discrete::identity()],
             carousel: None,
+            ends: Arc::new(Mutex::new(CovarianceEnds {
+                first: Mat::from_diagonal(&p0),
+                ends: Vec::new(),
+            })),
         };
         me.still = [
             me.discretise(0.0, cfg.update_s),
@@ -571,18 +642,55 @@ impl Kalman {
     /// [`Algorithm::step`]'s stack frame 5.6 kB, probed at every step.
     #[inline(never)]
     fn end_of_interval(&mut self) {
-        let (d, gain, restart) = self.covariance_end();
+        let (phi, gain, restart) = self.covariance_end();
         let (x, nominal, v) = (&mut self.x, &mut self.nominal, &mut self.v);
-        state_end(x, nominal, v, &d, gain.as_ref(), restart);
+        state_end(x, nominal, v, &phi, gain.as_ref(), restart);
         self.schedule_end(restart);
     }
 
     /// The covariance's part of an interval's end, which reads no measurement (the same
-    /// in every run of a job group): P propagated over the interval just ended, the
+    /// in every run of a job): P propagated over the interval just ended, the
     /// zero-velocity update's gain, P updated, and the restart's P if it is due. The
-    /// interval's model, the gain (`None`: no update) and whether the filter restarts,
-    /// for [`state_end`].
-    fn covariance_end(&mut self) -> (Discrete, Option<Gain>, bool) {
+    /// interval's Φ, the gain (`None`: no update) and whether the filter restarts, for
+    /// [`state_end`]; taken from the kept ends when one of the filter's clones has
+    /// computed it (from the same inputs) already.
+    fn covariance_end(&mut self) -> (Mat, Option<Gain>, bool) {
+        let i = self.updates as usize;
+        let input = EndInput(
+            self.k,
+            self.psi.to_bits(),
+            self.psi_start.to_bits(),
+            self.restart_due,
+        );
+        let ends = Arc::clone(&self.ends);
+        // A poisoned lock (a panic elsewhere) only means the ends are computed here.
+        if let Ok(ends) = ends.lock()
+            && let Some(e) = ends.get(i, input, &self.p)
+        {
+            self.p = e.p;
+            return (e.phi, e.gain, e.restart);
+        }
+        let p = self.p;
+        let (phi, gain, restart) = self.compute_covariance_end();
+        if let Ok(mut ends) = ends.lock() {
+            let p_after = self.p;
+            ends.keep(
+                i,
+                &p,
+                CovarianceEnd {
+                    input,
+                    phi,
+                    gain,
+                    restart,
+                    p: p_after,
+                },
+            );
+        }
+        (phi, gain, restart)
+    }
+
+    /// [`Self::covariance_end`] computed.
+    fn compute_covariance_end(&mut self) -> (Mat, Option<Gain>, bool) {
         // The interval just ended, with the u that was applied.
         let d = if (self.psi - self.psi_start).abs() < 1e-12 {
             self.still[usize::from(self.psi > 0.5 * PI)].clone()
@@ -616,7 +724,7 @@ impl Kalman {
                 self.p[(i, i)] += self.q_diag[i] * t;
             }
         }
-        (d, gain, restart)
+        (d.phi, gain, restart)
     }
 
     /// The schedule's part of an interval's end (after [`state_end`]).
@@ -642,7 +750,7 @@ type Matrix2x2 = nalgebra::Matrix2<f64>;
 /// The zero-velocity update's gain.
 type Gain = SMatrix<f64, NX, 2>;
 
-/// The state's part of an interval's end, after [`Kalman::covariance_end`] gave `d`,
+/// The state's part of an interval's end, after [`Kalman::covariance_end`] gave `phi`,
 /// `gain` and `restart`: the state `x` propagated and updated on the velocity `v`, the
 /// estimated errors folded into the `nominal` and `v` and reset, all of `x` reset on a
 /// restart.
@@ -650,11 +758,11 @@ fn state_end(
     x: &mut Vec10,
     nominal: &mut UnitQuaternion<f64>,
     v: &mut Vector2<f64>,
-    d: &Discrete,
+    phi: &Mat,
     gain: Option<&Gain>,
     restart: bool,
 ) {
-    *x = d.phi * *x;
+    *x = phi * *x;
     if let Some(gain) = gain {
         let innov = *v - x.fixed_rows::<2>(3);
         *x += gain * innov;
@@ -857,12 +965,12 @@ impl KalmanLanes {
     /// state's lane by lane; out of line (once an interval), as that is.
     #[inline(never)]
     fn end_of_interval(&mut self, live: [bool; LANES]) {
-        let (d, gain, restart) = self.one.covariance_end();
+        let (phi, gain, restart) = self.one.covariance_end();
         for l in (0..LANES).filter(|&l| live[l]) {
             let mut nominal = self.nominal.lane(l);
             let mut v = Vector2::new(self.v[0].0[l], self.v[1].0[l]);
             let x = &mut self.x[l];
-            state_end(x, &mut nominal, &mut v, &d, gain.as_ref(), restart);
+            state_end(x, &mut nominal, &mut v, &phi, gain.as_ref(), restart);
             self.nominal.set_lane(l, &nominal);
             (self.v[0].0[l], self.v[1].0[l]) = (v.x, v.y);
             for (c, b) in self.bias.iter_mut().zip(&x.as_slice()[5..8]) {
@@ -891,5 +999,117 @@ impl KalmanLanes {
             r[1] + self.bias[1],
             r[2] + self.bias[2] + turn,
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The kept interval ends ([`CovarianceEnds`]): what a clone takes from them is what it
+    //! would have computed, and it takes an end only from the inputs it was computed from.
+    use super::*;
+    use gyroalign_platform::{Plant, PlantConfig};
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// A two-position filter (its turn at 20 s, 10 intervals of it in substeps; the
+    /// restart at 30 s) on a noisy plant, and the plant.
+    fn setup() -> (Kalman, PlantConfig) {
+        let mut pc = PlantConfig::default();
+        pc.gyro.noise.arw_deg_per_sqrt_h = 0.01;
+        pc.accel.noise.vrw_m_per_s_per_sqrt_h = 0.01;
+        let cfg = KalmanConfig {
+            two_position: true,
+            turn_at_s: 20.0,
+            turn_rate_deg_per_s: 18.0,
+            ..KalmanConfig::default()
+        };
+        let (site, sheet) = (Site::from_plant(&pc), Datasheet::of(&pc, 600.0));
+        (Kalman::new(&site, &cfg, &sheet).unwrap(), pc)
+    }
+
+    /// `f` driving a plant of `pc` (noise seed `seed`) for `steps` steps; P, the estimate
+    /// and the bias estimate after each interval end, as bits.
+    fn drive(f: &mut Kalman, pc: &PlantConfig, seed: u64, steps: usize) -> Vec<Vec<u64>> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut plant = Plant::new(pc, &mut rng).unwrap();
+        let mut cmd = f.start();
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            let m = plant.step(&cmd, &mut rng).unwrap();
+            let updates = f.updates;
+            cmd = f.step(&m);
+            if f.updates != updates {
+                let (e, b) = (f.estimate(), f.gyro_bias_estimate());
+                let values = f.p.iter().chain(e.iter()).chain(b.iter());
+                out.push(values.map(|v| v.to_bits()).collect());
+            }
+        }
+        out
+    }
+
+    const STEPS: usize = 4500;
+
+    /// The first interval end at which `a` and `b` differ (`None`: they are the same).
+    fn first_difference(a: &[Vec<u64>], b: &[Vec<u64>]) -> Option<usize> {
+        assert_eq!(a.len(), b.len());
+        a.iter().zip(b).position(|(x, y)| x != y)
+    }
+
+    #[test]
+    fn a_clone_takes_the_ends_it_would_have_computed() {
+        let (proto, pc) = setup();
+        // The first clone computes and keeps every end: 45 of them.
+        let first = drive(&mut proto.clone(), &pc, 1, STEPS);
+        assert_eq!(first.len(), 45);
+        assert_eq!(proto.ends.lock().unwrap().ends.len(), 45);
+        // A second clone on other noise takes them: what a filter of its own computes.
+        let taken = drive(&mut proto.clone(), &pc, 2, STEPS);
+        let (own, _) = setup();
+        assert_eq!(
+            first_difference(&taken, &drive(&mut own.clone(), &pc, 2, STEPS)),
+            None
+        );
+        assert_eq!(
+            first_difference(&taken, &first),
+            Some(0),
+            "the estimate differs"
+        );
+        // And it did take them: a kept end altered shows in the clone that takes it.
+        proto.ends.lock().unwrap().ends[10].p[(0, 0)] = 12345.0;
+        let altered = drive(&mut proto.clone(), &pc, 2, 1100);
+        assert_eq!(f64::from_bits(altered[10][0]), 12345.0);
+    }
+
+    #[test]
+    fn an_end_is_taken_only_from_the_inputs_it_was_computed_from() {
+        let (proto, pc) = setup();
+        drive(&mut proto.clone(), &pc, 1, STEPS);
+        // A clone whose P differs in its last bit computes its own ends, as a filter of its
+        // own with that P does, and keeps none of them.
+        let nudge = |f: &mut Kalman| f.p[(0, 0)] = f64::from_bits(f.p[(0, 0)].to_bits() + 1);
+        let mut odd = proto.clone();
+        nudge(&mut odd);
+        let (mut own, _) = setup();
+        nudge(&mut own);
+        let got = drive(&mut odd, &pc, 2, STEPS);
+        assert_eq!(
+            first_difference(&got, &drive(&mut own, &pc, 2, STEPS)),
+            None
+        );
+        let usual = drive(&mut proto.clone(), &pc, 2, STEPS);
+        assert_eq!(first_difference(&got, &usual), Some(0), "P differs");
+        assert_eq!(proto.ends.lock().unwrap().ends.len(), 45);
+        // Nor is an end taken at another step count, or before the restart is due.
+        let ends = proto.ends.lock().unwrap();
+        let e = &ends.ends[3];
+        let p = ends.p_before(3).unwrap();
+        assert!(ends.get(3, e.input, p).is_some());
+        let EndInput(k, psi, psi_start, due) = e.input;
+        assert!(
+            ends.get(3, EndInput(k + 1, psi, psi_start, due), p)
+                .is_none()
+        );
+        assert!(ends.get(3, EndInput(k, psi, psi_start, !due), p).is_none());
+        assert!(ends.get(4, e.input, p).is_none());
     }
 }
