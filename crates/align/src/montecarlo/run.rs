@@ -762,7 +762,8 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
         for (col, e) in c.error.iter_mut().zip(e.iter()) {
             col.0[l] = *e;
         }
-        let m = || c.plants.measurement(&step, l, &d.lane(l));
+        // The measurement formed in each arm that reads it: a closure called from two
+        // arms was compiled out of line (without AVX2).
         match (solves, &mut c.tracking) {
             (Some(s), _) if !s[l] => {}
             (Some(_), Some(tr)) => {
@@ -770,12 +771,13 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
                 if let Some(a) = run.alg.analytic() {
                     tr.put(l, a);
                 }
-                run.respond(&m(), [e.x, e.y, e.z]);
+                let m = c.plants.measurement(&step, l, &d.lane(l));
+                run.respond(&m, [e.x, e.y, e.z]);
                 if let Some(a) = run.alg.analytic() {
                     tr.take(l, a);
                 }
             }
-            _ => run.respond(&m(), [e.x, e.y, e.z]),
+            _ => run.respond(&c.plants.measurement(&step, l, &d.lane(l)), [e.x, e.y, e.z]),
         }
     }
     c.metrics.push(step.t, &c.error, M4::of(live));

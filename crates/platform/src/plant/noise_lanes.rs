@@ -104,9 +104,12 @@ impl NoiseLanes {
     pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> DrawLanes {
         let gyro = self.gyro.draw(rngs);
         let accel = self.accel.draw(rngs);
-        let angle = self
-            .angle
-            .map_or([F4::splat(0.0); 3], |s| scaled_normals(s, rngs));
+        // A `match`, not `map_or` with a closure: that was compiled out of line (without
+        // AVX2) and cost a call and a round trip through memory every step.
+        let angle = match self.angle {
+            Some(s) => scaled_normals(s, rngs),
+            None => [F4::splat(0.0); 3],
+        };
         DrawLanes { gyro, accel, angle }
     }
 }
