@@ -318,6 +318,10 @@ impl Algorithm for Analytic {
         }
     }
 
+    fn never_turns_reference(&self) -> bool {
+        true
+    }
+
     fn marker(&self) -> Marker {
         Marker {
             stage: match self.phase {

@@ -831,6 +831,10 @@ impl Algorithm for Kalman {
         self.psi + self.in_flight
     }
 
+    fn never_turns_reference(&self) -> bool {
+        !self.cfg.two_position && self.cfg.carousel_rate_deg_per_s == 0.0
+    }
+
     /// The predicted RMS of the platform's misalignment, `√(P_ii + Φ̂_i²)`: the filter's
     /// uncertainty ([`Kalman::estimation_sigma`]) and the correction the closed loop has
     /// not made yet (it takes `correction_time_s`).

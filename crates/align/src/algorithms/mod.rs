@@ -149,6 +149,11 @@ pub trait Algorithm: CloneAlgorithm {
     fn reference_azimuth(&self) -> f64 {
         0.0
     }
+    /// Whether [`Self::reference_azimuth`] is 0 at every step of every run (then the
+    /// lockstep engine never asks it). The default, `false`, has it asked at every step.
+    fn never_turns_reference(&self) -> bool {
+        false
+    }
     /// The algorithm's own 1-σ of its misalignment estimate `[pitch, roll, heading]`
     /// \[rad\], if it has one (the Kalman filter's covariance).
     fn reported_sigma(&self) -> Option<Vector3<f64>> {

@@ -343,6 +343,10 @@ impl Algorithm for Optimization {
         }
     }
 
+    fn never_turns_reference(&self) -> bool {
+        true
+    }
+
     fn marker(&self) -> Marker {
         Marker {
             stage: match self.phase {

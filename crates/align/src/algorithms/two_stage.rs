@@ -307,6 +307,10 @@ impl Algorithm for TwoStage {
         Some(self)
     }
 
+    fn never_turns_reference(&self) -> bool {
+        true
+    }
+
     fn marker(&self) -> Marker {
         Marker {
             stage: self.stage,

@@ -144,6 +144,8 @@ struct Stepper<'a> {
     /// The algorithm holds its command and nothing is traced: while the plant is quiet,
     /// a step only counts and takes the same error ([`Algorithm::holds`]).
     held: bool,
+    /// The algorithm's reference azimuth is always 0 ([`Algorithm::never_turns_reference`]).
+    north: bool,
 }
 
 impl<'a> Stepper<'a> {
@@ -159,6 +161,7 @@ impl<'a> Stepper<'a> {
         let steady_from = 2.0 / 3.0 * steps as f64 * plant.dt();
         let mut metrics = MetricsTracker::new(tol_arcmin, steady_from);
         let cmd = alg.start();
+        let north = alg.never_turns_reference();
         let errors = ErrorCache::new(plant.attitude(), alg.reference_azimuth());
         let e0 = errors.error;
         metrics.push(0.0, e0);
@@ -173,6 +176,7 @@ impl<'a> Stepper<'a> {
             trace,
             k: 0,
             held: false,
+            north,
         }
     }
 
@@ -824,8 +828,10 @@ fn step_stabilized(
 fn rotated(runs: &mut [Stepper<'_>; LANES], q: &Q4, live: [bool; LANES]) -> Q4 {
     let mut rotate = [false; LANES];
     let mut r = [UnitQuaternion::identity(); LANES];
-    for l in (0..LANES).filter(|&l| live[l]) {
-        let run = &mut runs[l];
+    for (l, run) in runs.iter_mut().enumerate() {
+        if !live[l] || run.north {
+            continue;
+        }
         if let Some(x) = run.errors.reference.at(run.alg.reference_azimuth()) {
             (rotate[l], r[l]) = (true, x);
         }
@@ -968,6 +974,42 @@ mod tests {
             Engine::Servo(c) if c.tracking.is_some() => "tracking",
             Engine::Servo(_) => "servo",
             Engine::Scalar(_) => "scalar",
+        }
+    }
+
+    #[test]
+    fn an_algorithm_that_never_turns_its_reference_keeps_it_at_zero() {
+        // The lockstep engine skips `reference_azimuth` for an algorithm that says it
+        // never turns its reference: the four kinds as they come, at every step of 40 s;
+        // the two-position and carousel filters, which turn it, must not say so.
+        let pc = crate::montecarlo::scenario::paper().plant;
+        let (site, sheet) = (
+            crate::Site::from_plant(&pc),
+            crate::Datasheet::of(&pc, 60.0),
+        );
+        let turning = |two_position, carousel_rate_deg_per_s| {
+            crate::AlgorithmConfig::Kalman(crate::KalmanConfig {
+                two_position,
+                turn_at_s: 20.0,
+                carousel_rate_deg_per_s,
+                ..Default::default()
+            })
+        };
+        let mut configs = crate::AlgorithmConfig::defaults().to_vec();
+        configs.extend([turning(true, 0.0), turning(false, 6.0)]);
+        for (i, cfg) in configs.iter().enumerate() {
+            let mut alg = cfg.build(&site, &sheet).unwrap();
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(i as u64);
+            let mut plant = Plant::new(&pc, &mut rng).unwrap();
+            let mut cmd = alg.start();
+            let mut turned = false;
+            for _ in 0..4000 {
+                let m = plant.step(&cmd, &mut rng).unwrap();
+                cmd = alg.step(&m);
+                turned |= alg.reference_azimuth() != 0.0;
+            }
+            assert_eq!(alg.never_turns_reference(), i < 4, "{}", cfg.name());
+            assert_eq!(turned, i >= 4, "{}", cfg.name());
         }
     }
 
