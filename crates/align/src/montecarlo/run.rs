@@ -977,16 +977,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn an_algorithm_that_never_turns_its_reference_keeps_it_at_zero() {
-        // The lockstep engine skips `reference_azimuth` for an algorithm that says it
-        // never turns its reference: the four kinds as they come, at every step of 40 s;
-        // the two-position and carousel filters, which turn it, must not say so.
+    /// The paper's plant, its site and its datasheet (for 60 s).
+    fn paper_plant() -> (PlantConfig, crate::Site, crate::Datasheet) {
         let pc = crate::montecarlo::scenario::paper().plant;
         let (site, sheet) = (
             crate::Site::from_plant(&pc),
             crate::Datasheet::of(&pc, 60.0),
         );
+        (pc, site, sheet)
+    }
+
+    #[test]
+    fn an_algorithm_that_never_turns_its_reference_keeps_it_at_zero() {
+        // The lockstep engine skips `reference_azimuth` for an algorithm that says it
+        // never turns its reference: the four kinds as they come, at every step of 40 s;
+        // the two-position and carousel filters, which turn it, must not say so.
+        let (pc, site, sheet) = paper_plant();
         let turning = |two_position, carousel_rate_deg_per_s| {
             crate::AlgorithmConfig::Kalman(crate::KalmanConfig {
                 two_position,
@@ -1180,11 +1186,7 @@ mod tests {
         // The two-position Kalman filter on the paper's plant for 330 s: its platform turns
         // from 300 to 318 s (the reference azimuth changing every step of the turn, then
         // π), filter, plant and metrics in columns throughout.
-        let pc = crate::montecarlo::scenario::paper().plant;
-        let (site, sheet) = (
-            crate::Site::from_plant(&pc),
-            crate::Datasheet::of(&pc, 60.0),
-        );
+        let (pc, site, sheet) = paper_plant();
         let cfg = crate::AlgorithmConfig::Kalman(crate::KalmanConfig {
             two_position: true,
             ..Default::default()
