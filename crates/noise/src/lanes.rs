@@ -35,28 +35,6 @@ impl F4 {
         let a = self.0;
         Self([a[0].abs(), a[1].abs(), a[2].abs(), a[3].abs()])
     }
-
-    /// Lane by lane `a < b`.
-    #[inline(always)]
-    pub fn lt(self, b: F4) -> [bool; 4] {
-        let (a, b) = (self.0, b.0);
-        [a[0] < b[0], a[1] < b[1], a[2] < b[2], a[3] < b[3]]
-    }
-
-    /// Lane by lane `a <= b`.
-    #[inline(always)]
-    pub fn le(self, b: F4) -> [bool; 4] {
-        let (a, b) = (self.0, b.0);
-        [a[0] <= b[0], a[1] <= b[1], a[2] <= b[2], a[3] <= b[3]]
-    }
-
-    /// Lane by lane `if m { a } else { b }`.
-    #[inline(always)]
-    pub fn select(m: [bool; 4], a: F4, b: F4) -> F4 {
-        let (a, b) = (a.0, b.0);
-        let pick = |l: usize| if m[l] { a[l] } else { b[l] };
-        Self([pick(0), pick(1), pick(2), pick(3)])
-    }
 }
 
 macro_rules! f4_op {

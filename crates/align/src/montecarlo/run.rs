@@ -864,8 +864,8 @@ fn lane_errors(
     let e = scale3(&rotation_vector_lanes(rotated), F4::splat(ARCMIN_PER_RAD));
     // x · 0 is ±0 exactly when x is finite: the lanes to look at one by one.
     let zero = e[0] * F4::splat(0.0) + e[1] * F4::splat(0.0) + e[2] * F4::splat(0.0);
-    let finite = zero.abs().lt(F4::splat(1.0));
-    let fine = ok == [true; LANES] && finite == [true; LANES];
+    let finite = zero.abs().lt_mask(F4::splat(1.0));
+    let fine = ok == [true; LANES] && finite.all();
     for l in (0..LANES).filter(|_| !fine) {
         if !live[l] {
             continue;
