@@ -414,7 +414,6 @@ const MAX_KEPT_ENDS: usize = 4096;
 /// campaign (the clones of one filter) goes through the same ends, bit for bit, and only
 /// the first to reach an end computes it (`docs/lockstep.md`). An end is taken from here
 /// only when the filter's inputs are, to the bit, those it was computed from.
-#[derive(Debug)]
 struct CovarianceEnds {
     /// P before the first end.
     first: Mat,
@@ -423,7 +422,6 @@ struct CovarianceEnds {
 
 /// One kept interval end: its inputs beside P (whose input is the end before's output)
 /// and what it gave.
-#[derive(Debug, Clone)]
 struct CovarianceEnd {
     input: EndInput,
     phi: Mat,
@@ -436,6 +434,15 @@ struct CovarianceEnd {
 /// ψ_c now and at the interval's start (their bits), whether the restart is still due.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct EndInput(usize, u64, u64, bool);
+
+/// A filter's debug form shows how many ends are kept, not the ~1.8 kB of each.
+impl std::fmt::Debug for CovarianceEnds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CovarianceEnds")
+            .field("kept", &self.ends.len())
+            .finish_non_exhaustive()
+    }
+}
 
 impl CovarianceEnds {
     /// P before end `i` if that end is the next to keep or is kept.
@@ -1066,6 +1073,14 @@ mod tests {
         let first = drive(&mut proto.clone(), &pc, 1, STEPS);
         assert_eq!(first.len(), 45);
         assert_eq!(proto.ends.lock().unwrap().ends.len(), 45);
+        // Its debug form counts them: the filter's own fields take ~6.7 k characters, the
+        // ends written out would add ~250 k.
+        let shown = format!("{proto:?}");
+        assert!(
+            shown.contains("kept: 45") && shown.len() < 8000,
+            "{}",
+            shown.len()
+        );
         // A second clone on other noise takes them: what a filter of its own computes.
         let taken = drive(&mut proto.clone(), &pc, 2, STEPS);
         let (own, _) = setup();
