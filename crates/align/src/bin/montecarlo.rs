@@ -525,15 +525,16 @@ fn study(args: &StudyArgs) -> Result<(), Fail> {
     };
     if let Some(k) = folder.shard() {
         let campaigns = folder.study().campaigns()?.unwrap_or_default();
-        for (i, (name, c)) in campaigns.iter().enumerate() {
-            if let Err(e) = point(i, name, c) {
+        let n = campaigns.len();
+        // Each point's campaign dropped once it has run (with what its filters keep).
+        for (i, (name, c)) in campaigns.into_iter().enumerate() {
+            if let Err(e) = point(i, &name, &c) {
                 return Err(failure.take().unwrap_or_else(|| e.into()));
             }
         }
         if !args.run.quiet {
             println!(
-                "study shard {k} done ({} points) in {dir}; merge all shards with: {} study --merge DIR... --out DIR",
-                campaigns.len(),
+                "study shard {k} done ({n} points) in {dir}; merge all shards with: {} study --merge DIR... --out DIR",
                 program()
             );
         }
