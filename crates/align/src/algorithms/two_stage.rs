@@ -331,7 +331,10 @@ pub struct TwoStageLanes {
     k_e: [F4; 2],
     k_n: [F4; 2],
     k_heading: F4,
-    f_low: Option<[F4; 2]>,
+    /// The low-passed specific force, once `f_started` (`TwoStage::f_low`; not an
+    /// `Option`, which kept the columns' store and reload in the hot path).
+    f_low: [F4; 2],
+    f_started: bool,
     psi_low: F4,
     stage: [u8; LANES],
     stage_start: [[Option<f64>; 3]; LANES],
@@ -360,9 +363,8 @@ impl TwoStageLanes {
             k_e: [of(&|s| s.k_e.0), of(&|s| s.k_e.1)],
             k_n: [of(&|s| s.k_n.0), of(&|s| s.k_n.1)],
             k_heading: of(&|s| s.k_heading),
-            f_low: a
-                .f_low
-                .map(|_| [0, 1].map(|i| of(&|s| s.f_low.map_or(0.0, |f| f[i])))),
+            f_low: [0, 1].map(|i| of(&|s| s.f_low.map_or(0.0, |f| f[i]))),
+            f_started: a.f_low.is_some(),
             psi_low: of(&|s| s.psi_low),
             stage: lanes.map(|s| s.stage),
             stage_start: lanes.map(|s| s.stage_start),
@@ -377,7 +379,9 @@ impl TwoStageLanes {
             k_e: (self.k_e[0].0[l], self.k_e[1].0[l]),
             k_n: (self.k_n[0].0[l], self.k_n[1].0[l]),
             k_heading: self.k_heading.0[l],
-            f_low: self.f_low.map(|f| [f[0].0[l], f[1].0[l]]),
+            f_low: self
+                .f_started
+                .then(|| [self.f_low[0].0[l], self.f_low[1].0[l]]),
             psi_low: self.psi_low.0[l],
             stage: self.stage[l],
             stage_start: self.stage_start[l],
@@ -426,10 +430,13 @@ impl TwoStageLanes {
         self.t = t;
         let (fx, fy) = (accel[0], accel[1]);
         let a = F4::splat(self.one.tilt_alpha);
-        let f = self
-            .f_low
-            .map_or([fx, fy], |[x, y]| [x + a * (fx - x), y + a * (fy - y)]);
-        self.f_low = Some(f);
+        let f = if self.f_started {
+            let [x, y] = self.f_low;
+            [x + a * (fx - x), y + a * (fy - y)]
+        } else {
+            [fx, fy]
+        };
+        (self.f_low, self.f_started) = (f, true);
         let tilt = (f[0] * f[0] + f[1] * f[1]).sqrt() / F4::splat(self.one.g);
         let dt = F4::splat(self.one.dt);
         self.v[0] = self.v[0] + (fx - self.k_e[0] * self.v[0]) * dt;
