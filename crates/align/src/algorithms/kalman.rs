@@ -669,29 +669,26 @@ impl Kalman {
             self.psi_start.to_bits(),
             self.restart_due,
         );
-        let ends = Arc::clone(&self.ends);
         // A poisoned lock (a panic elsewhere) only means the ends are computed here.
-        if let Ok(ends) = ends.lock()
-            && let Some(e) = ends.get(i, input, &self.p)
-        {
-            self.p = e.p;
-            return (e.phi, e.gain, e.restart);
+        let kept = self.ends.lock().ok().and_then(|ends| {
+            let e = ends.get(i, input, &self.p)?;
+            Some((e.phi, e.gain, e.restart, e.p))
+        });
+        if let Some((phi, gain, restart, p)) = kept {
+            self.p = p;
+            return (phi, gain, restart);
         }
-        let p = self.p;
+        let p_before = self.p;
         let (phi, gain, restart) = self.compute_covariance_end();
-        if let Ok(mut ends) = ends.lock() {
-            let p_after = self.p;
-            ends.keep(
-                i,
-                &p,
-                CovarianceEnd {
-                    input,
-                    phi,
-                    gain,
-                    restart,
-                    p: p_after,
-                },
-            );
+        let end = CovarianceEnd {
+            input,
+            phi,
+            gain,
+            restart,
+            p: self.p,
+        };
+        if let Ok(mut ends) = self.ends.lock() {
+            ends.keep(i, &p_before, end);
         }
         (phi, gain, restart)
     }
