@@ -7,13 +7,17 @@
 //! (with and without the noise identification and edf of the error bars);
 //! `stream_lanes/<colour>/columns` over `stream_lanes/<colour>/one_by_one` four runs'
 //! streams advanced together in columns (the lockstep engine's) against the same four
-//! streams one after the other (throughput: the four samples).
+//! streams one after the other (throughput: the four samples); `normals4/xoshiro4` over
+//! `normals4/four_rngs` one step's six normals of four runs from the generators in
+//! columns against the four generators each drawing in turn.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::allan::{DataType, Statistic, Taus, deviations, oadev};
 use gyroalign_noise::batch::{self, Method};
+use gyroalign_noise::gauss::Normals4;
 use gyroalign_noise::lanes::F4;
 use gyroalign_noise::stream::{NoiseStream, StreamLanes, Term};
+use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_noise::{Color, GaussMarkov, NoiseModel, PowerLaw};
 use multiversion::multiversion;
 use rand::{RngExt, SeedableRng};
@@ -62,6 +66,34 @@ fn one_by_one(alone: &mut [NoiseStream], rngs: &mut [Xoshiro256PlusPlus; 4]) -> 
 #[multiversion(targets("x86_64+avx2"))]
 fn columns(lanes: &mut StreamLanes, rngs: &mut [Xoshiro256PlusPlus; 4]) -> F4 {
     lanes.next(rngs)
+}
+
+/// Six normals of four runs (a step's sensor draws), compiled as the engine is.
+#[multiversion(targets("x86_64+avx2"))]
+fn six_normals<G: Normals4>(g: &mut G) -> [F4; 6] {
+    [
+        g.gauss4(),
+        g.gauss4(),
+        g.gauss4(),
+        g.gauss4(),
+        g.gauss4(),
+        g.gauss4(),
+    ]
+}
+
+fn normals4(c: &mut Criterion) {
+    let mut g = c.benchmark_group("normals4");
+    g.throughput(Throughput::Elements(24));
+    let mut rngs: [Xoshiro256PlusPlus; 4] =
+        std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64));
+    let mut columns = Xoshiro4::new(&rngs);
+    g.bench_function("four_rngs", |b| {
+        b.iter(|| black_box(six_normals(&mut rngs)))
+    });
+    g.bench_function("xoshiro4", |b| {
+        b.iter(|| black_box(six_normals(&mut columns)))
+    });
+    g.finish();
 }
 
 fn stream_lanes(c: &mut Criterion) {
@@ -157,5 +189,12 @@ fn allan(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stream, stream_lanes, batch_generators, allan);
+criterion_group!(
+    benches,
+    stream,
+    normals4,
+    stream_lanes,
+    batch_generators,
+    allan
+);
 criterion_main!(benches);

@@ -20,6 +20,7 @@
 //! * [`batch`]: N samples at once, exact power law over the band (FFT).
 //! * [`stream`]: O(1)-per-sample generators for the simulation loop ([`lanes`]: four runs).
 //! * [`gauss`]: the standard normal draw they all use (rand_distr's, inlined).
+//! * [`xoshiro4`]: four Xoshiro256++ generators in columns, the lockstep engine's.
 //! * [`allan`]: ADEV, OADEV, MDEV, TDEV, HDEV, OHDEV with EDF confidence intervals.
 //! * [`psd`]: Welch's periodogram and log-binned smoothing.
 //! * [`identify`]: from an Allan curve back to a [`NoiseModel`].
@@ -36,6 +37,7 @@ mod model;
 mod powerlaw;
 pub mod psd;
 pub mod stream;
+pub mod xoshiro4;
 
 pub use error::{NoiseError, Result};
 pub use model::{DEFAULT_FLICKER_LOW_HZ, GaussMarkov, NoiseModel, allan_variance_from_psd};

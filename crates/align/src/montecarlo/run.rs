@@ -7,6 +7,7 @@ use crate::algorithms::kalman::KalmanLanes;
 use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
+use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use gyroalign_platform::{
@@ -16,6 +17,7 @@ use gyroalign_platform::{
 use multiversion::multiversion;
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
+use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Arcminutes per radian.
 pub const ARCMIN_PER_RAD: f64 = 180.0 * 60.0 / std::f64::consts::PI;
@@ -919,35 +921,45 @@ fn step_group(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
 /// another member has its plants, errors
 /// and metrics in columns while they are stabilized from the start ([`PlantLanes`]) or
 /// caged ([`ServoLanes`]), its algorithms lane by lane; the others (traced, or plants the
-/// kernels do not cover) lane by lane. A lane that fails stops; the others go on.
-/// Outcomes by member, then lane.
+/// kernels do not cover) lane by lane. A lane that fails stops; the others go on. On a
+/// static base the four RNGs draw in columns ([`Xoshiro4`]) and are given back as they
+/// end. Outcomes by member, then lane.
 #[multiversion(targets("x86_64+avx2"))]
-pub fn run_lockstep<R: Rng>(
+pub fn run_lockstep(
     sources: &mut [Plant; LANES],
     members: Vec<LaneMember<'_>>,
     steps: usize,
     tol_arcmin: f64,
-    rngs: &mut [R; LANES],
+    rngs: &mut [Xoshiro256PlusPlus; LANES],
 ) -> Vec<[Result<RunOutcome>; LANES]> {
     let mut groups: Vec<(Group<'_>, [Option<AlignError>; LANES])> = members
         .into_iter()
         .map(|m| (Group::new(m, steps, tol_arcmin), Default::default()))
         .collect();
-    let mut noise = NoiseLanes::new(sources);
-    for _ in 0..steps {
-        let d = match noise.as_mut() {
-            Some(n) => StepDraws {
-                columns: n.draw(rngs),
-                lanes: None,
-            },
-            None => {
+    match NoiseLanes::new(sources) {
+        Some(mut noise) => {
+            // The four generators in columns, drawn from together, and given back after.
+            let mut columns = Xoshiro4::new(rngs);
+            for _ in 0..steps {
+                let d = StepDraws {
+                    columns: noise.draw(&mut columns),
+                    lanes: None,
+                };
+                for (group, failures) in groups.iter_mut() {
+                    step_group(group, &d, failures);
+                }
+            }
+            *rngs = columns.lanes();
+        }
+        None => {
+            for _ in 0..steps {
                 let [s0, s1, s2, s3] = sources.each_mut();
                 let [r0, r1, r2, r3] = rngs.each_mut();
-                StepDraws::of([s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)])
+                let d = StepDraws::of([s0.draw(r0), s1.draw(r1), s2.draw(r2), s3.draw(r3)]);
+                for (group, failures) in groups.iter_mut() {
+                    step_group(group, &d, failures);
+                }
             }
-        };
-        for (group, failures) in groups.iter_mut() {
-            step_group(group, &d, failures);
         }
     }
     groups
@@ -1075,6 +1087,36 @@ mod tests {
         };
         assert_eq!(member(&lagged, 0, false), ("scalar", "scalar"));
         assert_eq!(member(&lagged, 3, false), ("scalar", "scalar"));
+    }
+
+    #[test]
+    fn run_lockstep_gives_the_generators_back_where_the_runs_alone_leave_theirs() {
+        // The paper's pink case, on a static base: the four RNGs draw in columns (the
+        // streams' too); after 300 steps each is where its run alone leaves it, and the
+        // outcomes are the runs alone.
+        let pc = crate::montecarlo::scenario::paper().plant_for_case(2);
+        let (site, sheet) = (crate::Site::from_plant(&pc), crate::Datasheet::of(&pc, 60.0));
+        let make = || crate::AlgorithmConfig::defaults()[0].build(&site, &sheet).unwrap();
+        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 7);
+        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
+        let mut sources: [Plant; LANES] =
+            std::array::from_fn(|l| Plant::new(&pc, &mut rngs[l]).unwrap());
+        assert!(NoiseLanes::new(&sources).is_some());
+        let mut algs: [crate::BoxedAlgorithm; LANES] = std::array::from_fn(|_| make());
+        let mut plants = sources.clone().into_iter();
+        let mut lanes = algs.iter_mut();
+        let member: LaneMember<'_> = std::array::from_fn(|_| {
+            let alg = lanes.next().unwrap().as_mut() as &mut dyn Algorithm;
+            (plants.next().unwrap(), alg, None)
+        });
+        let out = run_lockstep(&mut sources, vec![member], 300, 3.0, &mut rngs);
+        for (l, got) in out[0].iter().enumerate() {
+            let mut r = seeded(l);
+            let mut plant = Plant::new(&pc, &mut r).unwrap();
+            let alone = run(&mut plant, make().as_mut(), 300, 3.0, &mut r, None);
+            assert_eq!(format!("{got:?}"), format!("{alone:?}"), "lane {l}");
+            assert_eq!(rngs[l], r, "lane {l}");
+        }
     }
 
     /// Cages the platform at its second step and turns its inner gimbal, frees it at

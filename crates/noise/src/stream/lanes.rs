@@ -2,15 +2,14 @@
 //! ([`StreamLanes`]): the lockstep engine's noise (`docs/lockstep.md`).
 
 use super::{Flicker, LANES, NoiseStream, Term};
-use crate::gauss::gauss4;
+use crate::gauss::Normals4;
 use crate::lanes::F4;
-use rand::Rng;
 
 /// Four [`NoiseStream`]s with the same terms (four runs of one model, each with its own
 /// states) advanced together, every term's coefficients and states in columns.
 ///
-/// Lane `l` draws from RNG `l` what stream `l` alone draws, in the same order (term by
-/// term, one standard normal each), and each lane evaluates the scalar expressions in
+/// Lane `l` draws from RNG `l` (lane `l` of a [`Normals4`]) what stream `l` alone draws,
+/// in the same order (term by term, one standard normal each), and each lane evaluates the scalar expressions in
 /// their operand order, so its samples are the stream's bit for bit: IEEE `+`, `×` give
 /// the same bits in a vector register, and Rust never fuses them.
 ///
@@ -147,23 +146,23 @@ impl TermLanes {
 
     /// [`Term::next`] of the four lanes.
     #[inline(always)]
-    fn next<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> F4 {
+    fn next<G: Normals4>(&mut self, rngs: &mut G) -> F4 {
         match self {
-            Self::White { c } => *c * gauss4(rngs),
+            Self::White { c } => *c * rngs.gauss4(),
             Self::Violet { c, prev } => {
-                let w = gauss4(rngs);
+                let w = rngs.gauss4();
                 let y = *c * (w - *prev);
                 *prev = w;
                 y
             }
             Self::Red { c, y } => {
-                *y = *y + *c * gauss4(rngs);
+                *y = *y + *c * rngs.gauss4();
                 *y
             }
             Self::Flicker(f) => f.next(rngs),
             Self::GaussMarkov { phi, q, x } => {
                 let out = *x;
-                *x = *phi * *x + *q * gauss4(rngs);
+                *x = *phi * *x + *q * rngs.gauss4();
                 out
             }
             Self::Ramp { step, y } => {
@@ -178,8 +177,8 @@ impl FlickerLanes {
     /// [`Flicker::next`] of the four lanes: the same four partial sums per lane, added in
     /// the same order (`[f64]::sum` starts from −0, which adds nothing).
     #[inline(always)]
-    fn next<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> F4 {
-        let x = gauss4(rngs);
+    fn next<G: Normals4>(&mut self, rngs: &mut G) -> F4 {
+        let x = rngs.gauss4();
         let mut acc = [F4::splat(0.0); LANES];
         for ((s, p), r) in self.s.iter_mut().zip(&self.p).zip(&self.r) {
             for j in 0..LANES {
@@ -206,10 +205,10 @@ impl StreamLanes {
         Some(Self { terms })
     }
 
-    /// The next sample of each lane, lane `l` drawing from `rngs[l]`: bit for bit
+    /// The next sample of each lane, lane `l` drawing from RNG `l` of `rngs`: bit for bit
     /// [`NoiseStream::next`] of stream `l` with that RNG.
     #[inline(always)]
-    pub fn next<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> F4 {
+    pub fn next<G: Normals4>(&mut self, rngs: &mut G) -> F4 {
         match self.terms.as_mut_slice() {
             [] => F4::splat(0.0),
             [t] => t.next(rngs),

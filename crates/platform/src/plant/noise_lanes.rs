@@ -4,15 +4,14 @@
 use super::{DrawLanes, LANES, Plant};
 use crate::lanes::F4;
 use crate::sensor::{NoiseSource, Triad};
-use gyroalign_noise::gauss::gauss4;
+use gyroalign_noise::gauss::Normals4;
 use gyroalign_noise::stream::StreamLanes;
-use rand::Rng;
 
 /// Three standard normals per lane, x, y, z in turn, times `s` (IEEE `×` commutes, so
 /// `σ w` and `w σ` alike).
 #[inline(always)]
-fn scaled_normals<R: Rng>(s: F4, rngs: &mut [R; LANES]) -> [F4; 3] {
-    let w = [gauss4(rngs), gauss4(rngs), gauss4(rngs)];
+fn scaled_normals<G: Normals4>(s: F4, rngs: &mut G) -> [F4; 3] {
+    let w = [rngs.gauss4(), rngs.gauss4(), rngs.gauss4()];
     [w[0] * s, w[1] * s, w[2] * s]
 }
 
@@ -54,7 +53,7 @@ impl TriadLanes {
 
     /// `Triad::draw_noise` of each lane, by axis: per lane x, y, z in turn, as it draws.
     #[inline(always)]
-    fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> [F4; 3] {
+    fn draw<G: Normals4>(&mut self, rngs: &mut G) -> [F4; 3] {
         match self {
             Self::Silent => [F4::splat(0.0); 3],
             Self::White(c) => scaled_normals(*c, rngs),
@@ -98,10 +97,10 @@ impl NoiseLanes {
         })
     }
 
-    /// The next step's draws of the four plants, lane `l` from `rngs[l]`, by axis (lane
-    /// `l`'s as [`Plant::draw`] draws them: [`DrawLanes::lane`]).
+    /// The next step's draws of the four plants, lane `l` from RNG `l` of `rngs`, by axis
+    /// (lane `l`'s as [`Plant::draw`] draws them: [`DrawLanes::lane`]).
     #[inline(always)]
-    pub fn draw<R: Rng>(&mut self, rngs: &mut [R; LANES]) -> DrawLanes {
+    pub fn draw<G: Normals4>(&mut self, rngs: &mut G) -> DrawLanes {
         let gyro = self.gyro.draw(rngs);
         let accel = self.accel.draw(rngs);
         // A `match`, not `map_or` with a closure: that was compiled out of line (without

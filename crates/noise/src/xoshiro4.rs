@@ -1,0 +1,106 @@
+//! Four Xoshiro256++ generators in columns ([`Xoshiro4`]), each step of the algorithm one
+//! vector operation on the four lanes: the lockstep engine's RNGs (`docs/lockstep.md`).
+//!
+//! The algorithm is Blackman & Vigna's `xoshiro256plusplus.c` ("Scrambled linear
+//! pseudorandom number generators", ACM TOMS 47(4), 2021), as rand_xoshiro writes it;
+//! lane `l` is rand_xoshiro's generator `l`, bit for bit (tested). rand_xoshiro's type
+//! holds one generator, so four cannot share registers; and on plain `[u64; 4]` arrays
+//! LLVM turns each lane's pair of shifts into a scalar rotate (AVX2 has no vector one)
+//! and takes the lanes out of the register, so the lanes are `wide`'s vector type.
+
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use wide::u64x4;
+
+/// Four Xoshiro256++ generators, word `k` of lane `l`'s state in lane `l` of `s[k]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Xoshiro4 {
+    s: [u64x4; 4],
+}
+
+/// `a` rotated left by `n` bits, lane by lane.
+#[inline(always)]
+fn rotl(a: u64x4, n: u32) -> u64x4 {
+    (a << n) | (a >> (64 - n))
+}
+
+impl Xoshiro4 {
+    /// The four generators as they are now, lane `l` from `rngs[l]`.
+    pub fn new(rngs: &[Xoshiro256PlusPlus; 4]) -> Self {
+        let w = rngs.each_ref().map(words);
+        Self {
+            s: std::array::from_fn(|k| u64x4::from_array([w[0][k], w[1][k], w[2][k], w[3][k]])),
+        }
+    }
+
+    /// Lane `l`'s generator as it is now.
+    pub fn lane(&self, l: usize) -> Xoshiro256PlusPlus {
+        let mut seed = [0u8; 32];
+        for (chunk, w) in seed.chunks_exact_mut(8).zip(&self.s) {
+            chunk.copy_from_slice(&w.as_array()[l].to_le_bytes());
+        }
+        // `from_seed` takes the state as it is: the all-zero state it remaps is
+        // unreachable from any other.
+        Xoshiro256PlusPlus::from_seed(seed)
+    }
+
+    /// Lane `l` becomes `rng`.
+    pub fn set_lane(&mut self, l: usize, rng: &Xoshiro256PlusPlus) {
+        for (w, v) in self.s.iter_mut().zip(words(rng)) {
+            w.as_mut_array()[l] = v;
+        }
+    }
+
+    /// The four generators as they are now.
+    pub fn lanes(self) -> [Xoshiro256PlusPlus; 4] {
+        std::array::from_fn(|l| self.lane(l))
+    }
+
+    /// The next `u64` of each lane (`next_u64` of its generator).
+    #[inline(always)]
+    pub fn next_u64x4(&mut self) -> [u64; 4] {
+        let [s0, s1, s2, s3] = self.s;
+        let out = rotl(s0 + s3, 23) + s0;
+        let t = s1 << 17;
+        let s2 = s2 ^ s0;
+        let s3 = s3 ^ s1;
+        let s1 = s1 ^ s2;
+        let s0 = s0 ^ s3;
+        self.s = [s0, s1, s2 ^ t, rotl(s3, 45)];
+        out.to_array()
+    }
+}
+
+/// The four state words of `rng`, as `state` writes them (little-endian).
+fn words(rng: &Xoshiro256PlusPlus) -> [u64; 4] {
+    let b = rng.state();
+    std::array::from_fn(|k| u64::from_le_bytes(b[8 * k..8 * k + 8].try_into().expect("8")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn each_lane_is_its_generator_bit_for_bit() {
+        let mut rngs: [Xoshiro256PlusPlus; 4] =
+            std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64 + 40));
+        let mut x = Xoshiro4::new(&rngs);
+        for k in 0..10_000 {
+            let got = x.next_u64x4();
+            for (l, rng) in rngs.iter_mut().enumerate() {
+                assert_eq!(got[l], rng.next_u64(), "word {k}, lane {l}");
+            }
+        }
+        assert_eq!(x.lanes(), rngs);
+        // A lane set from another generator goes on as that one; the others as theirs.
+        let mut other = Xoshiro256PlusPlus::seed_from_u64(99);
+        x.set_lane(2, &other);
+        assert_eq!(x.lane(2), other);
+        let got = x.next_u64x4();
+        assert_eq!(got[2], other.next_u64());
+        assert_eq!(got[1], rngs[1].next_u64());
+        assert_eq!(x.lane(1), rngs[1]);
+    }
+}
