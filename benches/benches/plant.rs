@@ -15,6 +15,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::gauss::gauss;
+use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_platform::lanes::columns3;
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
 use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes, ServoLanes};
@@ -130,13 +131,15 @@ fn plant_lanes(c: &mut Criterion) {
             }
         })
     });
-    // The draws as the engine makes them: the four runs' noise in columns.
+    // The draws as the engine makes them: the four runs' noise in columns, from their
+    // generators in columns.
+    let mut columns = Xoshiro4::new(&rngs);
     let mut noise = NoiseLanes::new(&plants).expect("a static base");
     let mut lanes = PlantLanes::new(plants).expect("the kernel covers this config");
     let rate = columns3(|_| cfg.site.earth_rate_n());
     g.bench_function("lockstep", |b| {
         b.iter(|| {
-            let d = noise.draw(&mut rngs);
+            let d = noise.draw(&mut columns);
             black_box(&lanes.step(black_box(&rate), &d));
         })
     });
@@ -160,6 +163,7 @@ fn plant_lanes(c: &mut Criterion) {
             }
         })
     });
+    let mut columns = Xoshiro4::new(&rngs);
     let mut noise = NoiseLanes::new(&caged).expect("a static base");
     let mut lanes = ServoLanes::new(caged).expect("the kernel covers this config");
     let mut k = 0u64;
@@ -167,7 +171,7 @@ fn plant_lanes(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let cmd = columns3(|_| turn(k));
-            let d = noise.draw(&mut rngs);
+            let d = noise.draw(&mut columns);
             black_box(&lanes.step(black_box(&cmd), &d));
         })
     });

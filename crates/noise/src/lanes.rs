@@ -138,11 +138,11 @@ impl M4 {
         [self.lane(0), self.lane(1), self.lane(2), self.lane(3)]
     }
 
-    /// Whether every lane is true.
+    /// Whether every lane is true. Compared whole with all bits set (a true lane's every
+    /// bit is), which AVX2 does in one `vptest`; the lanes ANDed took six instructions.
     #[inline(always)]
     pub fn all(self) -> bool {
-        let m = self.0;
-        (m[0] & m[1] & m[2] & m[3]) != 0
+        self.0 == [u64::MAX; 4]
     }
 
     /// Whether some lane is true.
@@ -190,5 +190,29 @@ impl std::ops::Not for M4 {
     fn not(self) -> M4 {
         let a = self.0;
         M4([!a[0], !a[1], !a[2], !a[3]])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mask_tests_read_every_lane() {
+        for k in 0..16u32 {
+            let flags: [bool; 4] = std::array::from_fn(|l| k >> l & 1 == 1);
+            let m = M4::of(flags);
+            assert_eq!(m.flags(), flags);
+            assert_eq!(m.all(), k == 15, "{flags:?}");
+            assert_eq!(m.any(), k != 0, "{flags:?}");
+            assert_eq!((!m).all(), k == 0, "{flags:?}");
+            let a = F4::from_fn(|l| l as f64);
+            let b = F4::from_fn(|l| -(l as f64) - 1.0);
+            let want = F4::from_fn(|l| if flags[l] { a.0[l] } else { b.0[l] });
+            assert_eq!(m.pick(a, b).same_bits(want), M4::ALL);
+            // Compares leave the same masks as `of`.
+            let x = F4::from_fn(|l| if flags[l] { 0.0 } else { 2.0 });
+            assert_eq!(x.lt_mask(F4::splat(1.0)), m);
+        }
     }
 }

@@ -1095,8 +1095,15 @@ mod tests {
         // streams' too); after 300 steps each is where its run alone leaves it, and the
         // outcomes are the runs alone.
         let pc = crate::montecarlo::scenario::paper().plant_for_case(2);
-        let (site, sheet) = (crate::Site::from_plant(&pc), crate::Datasheet::of(&pc, 60.0));
-        let make = || crate::AlgorithmConfig::defaults()[0].build(&site, &sheet).unwrap();
+        let (site, sheet) = (
+            crate::Site::from_plant(&pc),
+            crate::Datasheet::of(&pc, 60.0),
+        );
+        let make = || {
+            crate::AlgorithmConfig::defaults()[0]
+                .build(&site, &sheet)
+                .unwrap()
+        };
         let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 7);
         let mut rngs: [_; LANES] = std::array::from_fn(seeded);
         let mut sources: [Plant; LANES] =
