@@ -1,8 +1,10 @@
 //! Contract: four noise streams of one model in columns (`StreamLanes`) give each lane,
-//! drawing from its own RNG, what that stream gives alone, bit for bit, and leave each RNG
-//! where the stream alone leaves it; streams of different terms are refused.
+//! drawing from its own RNG (the four RNGs in columns, `Xoshiro4`, as the engine draws),
+//! what that stream gives alone, bit for bit, and leave each RNG where the stream alone
+//! leaves it; streams of different terms are refused.
 
 use gyroalign_noise::stream::{NoiseStream, StreamLanes};
+use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_noise::{GaussMarkov, NoiseModel};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -25,13 +27,15 @@ fn check(model: &NoiseModel, seed: u64, n: usize) -> Result<(), TestCaseError> {
     let mut lanes = StreamLanes::new([&alone[0], &alone[1], &alone[2], &alone[3]])
         .expect("streams of one model go in columns");
     let mut r_alone = r.clone();
+    let mut columns = Xoshiro4::new(&r);
     for k in 0..n {
-        let x = lanes.next(&mut r);
+        let x = lanes.next(&mut columns);
         for l in 0..4 {
             let y = alone[l].next(&mut r_alone[l]);
             prop_assert_eq!(x.0[l].to_bits(), y.to_bits(), "sample {} lane {}", k, l);
         }
     }
+    let mut r = columns.lanes();
     for l in 0..4 {
         prop_assert_eq!(r[l].next_u64(), r_alone[l].next_u64(), "RNG of lane {}", l);
     }

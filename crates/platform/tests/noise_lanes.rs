@@ -1,11 +1,13 @@
 //! Contract: the draws of four plants of one config made together (`NoiseLanes`) are, lane
-//! by lane and bit for bit, what each plant's `Plant::draw` draws from its own RNG, for
-//! every kind of sensor noise (none, white, colored, several terms; angle-sensor noise on
-//! or off), and leave each RNG where the plant alone leaves it; a swaying base is refused.
+//! by lane and bit for bit, what each plant's `Plant::draw` draws from its own RNG (the
+//! four RNGs in columns, `Xoshiro4`, as the engine draws), for every kind of sensor noise
+//! (none, white, colored, several terms; angle-sensor noise on or off), and leave each
+//! RNG where the plant alone leaves it; a swaying base is refused.
 
 mod common;
 
 use common::rng;
+use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_platform::sensor::{AccelNoiseConfig, GyroGaussMarkov, GyroNoiseConfig};
 use gyroalign_platform::{DrawLanes, Draws, LANES, NoiseLanes, Plant, PlantConfig};
 use rand::Rng;
@@ -56,19 +58,21 @@ fn compare(cfg: &PlantConfig, steps: usize) {
         std::array::from_fn(|l| Plant::new(cfg, &mut rngs[l]).unwrap());
     let mut lanes = NoiseLanes::new(&plants).expect("a static base's noise goes in columns");
     let mut alone = rngs.clone();
+    let mut columns = Xoshiro4::new(&rngs);
     // Debug prints each f64 as its shortest round trip (and −0 as such): equal strings
     // are equal bits (the fields are private).
     for k in 0..steps {
-        let columns = lanes.draw(&mut rngs);
-        let by_lane: [Draws; LANES] = std::array::from_fn(|l| columns.lane(l));
+        let drawn = lanes.draw(&mut columns);
+        let by_lane: [Draws; LANES] = std::array::from_fn(|l| drawn.lane(l));
         let want: [Draws; LANES] = std::array::from_fn(|l| plants[l].draw(&mut alone[l]));
         assert_eq!(format!("{by_lane:?}"), format!("{want:?}"), "step {k}");
         assert_eq!(
-            format!("{columns:?}"),
+            format!("{drawn:?}"),
             format!("{:?}", DrawLanes::of(&want)),
             "step {k}"
         );
     }
+    let mut rngs = columns.lanes();
     for l in 0..LANES {
         assert_eq!(rngs[l].next_u64(), alone[l].next_u64(), "RNG of lane {l}");
     }
