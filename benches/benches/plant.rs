@@ -14,11 +14,12 @@
 //! prints steps/s.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_noise::gauss::gauss;
+use gyroalign_noise::gauss::{Normals4, gauss};
 use gyroalign_noise::xoshiro4::Xoshiro4;
-use gyroalign_platform::lanes::columns3;
+use gyroalign_platform::lanes::{F4, columns3};
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
 use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes, ServoLanes};
+use multiversion::multiversion;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -107,6 +108,31 @@ fn plant_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// One step of four stabilized plants in lockstep, their noise drawn in columns from `g`,
+/// compiled as the engine is (AVX2 where the CPU has it).
+#[multiversion(targets("x86_64+avx2"))]
+fn stabilized_lanes<G: Normals4>(
+    noise: &mut NoiseLanes,
+    g: &mut G,
+    lanes: &mut PlantLanes,
+    rate: &[F4; 3],
+) {
+    let d = noise.draw(g);
+    black_box(&lanes.step(black_box(rate), &d));
+}
+
+/// One servo step of four caged plants in lockstep, compiled as the engine is.
+#[multiversion(targets("x86_64+avx2"))]
+fn servo_lanes<G: Normals4>(
+    noise: &mut NoiseLanes,
+    g: &mut G,
+    lanes: &mut ServoLanes,
+    cmd: &[F4; 3],
+) {
+    let d = noise.draw(g);
+    black_box(&lanes.step(black_box(cmd), &d));
+}
+
 /// Four runs' stabilized steps with white noise: four plants stepped one after the other
 /// (`scalar`) against the same four in lockstep (`lockstep`, the campaign's engine for the
 /// two-stage loops, the noise drawn in columns), four elements per iteration, so that the
@@ -138,11 +164,9 @@ fn plant_lanes(c: &mut Criterion) {
     let mut lanes = PlantLanes::new(plants).expect("the kernel covers this config");
     let rate = columns3(|_| cfg.site.earth_rate_n());
     g.bench_function("lockstep", |b| {
-        b.iter(|| {
-            let d = noise.draw(&mut columns);
-            black_box(&lanes.step(black_box(&rate), &d));
-        })
+        b.iter(|| stabilized_lanes(&mut noise, &mut columns, &mut lanes, &rate))
     });
+
     // The same in servo mode, the gimbals moving as in `plant_step/servo_white`: four
     // caged plants one after the other (`servo_scalar`) and in lockstep (`servo_lockstep`,
     // `ServoLanes`; target ≤ 2× `plant_step/six_gaussians`).
@@ -171,8 +195,7 @@ fn plant_lanes(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let cmd = columns3(|_| turn(k));
-            let d = noise.draw(&mut columns);
-            black_box(&lanes.step(black_box(&cmd), &d));
+            servo_lanes(&mut noise, &mut columns, &mut lanes, &cmd);
         })
     });
     g.finish();

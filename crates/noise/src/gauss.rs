@@ -188,8 +188,7 @@ impl<G: Rng> Normals4 for [G; 4] {
 impl Normals4 for Xoshiro4 {
     /// [`gauss`] of the four generators in columns: the four words drawn at once, the
     /// layer test of the four lanes at once; a lane that fails it (~1.2 % of them) goes
-    /// on alone, with its own generator (the cold path takes and gives the state by
-    /// value, so that the hot one keeps it in registers).
+    /// on alone, drawing from its own generator in place.
     #[inline(always)]
     fn gauss4(&mut self) -> F4 {
         let bits = self.next_u64x4();
@@ -207,9 +206,7 @@ impl Normals4 for Xoshiro4 {
         if inside.all() {
             return x;
         }
-        let (after, x) = self.finish_lanes(bits);
-        *self = after;
-        x
+        self.finish_lanes(bits)
     }
 }
 
@@ -218,19 +215,17 @@ impl Xoshiro4 {
     /// finished with its own generator ([`wedge_or_tail`]).
     #[cold]
     #[inline(never)]
-    fn finish_lanes(mut self, bits: [u64; 4]) -> (Self, F4) {
+    fn finish_lanes(&mut self, bits: [u64; 4]) -> F4 {
         let mut out = F4::splat(0.0);
         for (l, (bits, out)) in bits.into_iter().zip(&mut out.0).enumerate() {
             let i = bits as usize & 0xff;
             let u = unit(bits);
             *out = u * X[i];
             if out.abs() >= X[i + 1] {
-                let mut rng = self.lane(l);
-                *out = wedge_or_tail(&mut rng, i, u, *out);
-                self.set_lane(l, &rng);
+                *out = wedge_or_tail(&mut self.lane_mut(l), i, u, *out);
             }
         }
-        (self, out)
+        out
     }
 }
 

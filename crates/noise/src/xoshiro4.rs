@@ -8,8 +8,10 @@
 //! LLVM turns each lane's pair of shifts into a scalar rotate (AVX2 has no vector one)
 //! and takes the lanes out of the register, so the lanes are `wide`'s vector type.
 
-use rand::SeedableRng;
+use rand::rand_core::utils::fill_bytes_via_next_word;
+use rand::{SeedableRng, TryRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use std::convert::Infallible;
 use wide::u64x4;
 
 /// Four Xoshiro256++ generators, word `k` of lane `l`'s state in lane `l` of `s[k]`.
@@ -51,6 +53,12 @@ impl Xoshiro4 {
         }
     }
 
+    /// Lane `l`'s generator in place: drawing from it advances lane `l` alone.
+    pub fn lane_mut(&mut self, l: usize) -> LaneMut<'_> {
+        assert!(l < 4, "lane {l} of 4");
+        LaneMut { s: &mut self.s, l }
+    }
+
     /// The four generators as they are now.
     pub fn lanes(self) -> [Xoshiro256PlusPlus; 4] {
         std::array::from_fn(|l| self.lane(l))
@@ -68,6 +76,45 @@ impl Xoshiro4 {
         let s0 = s0 ^ s3;
         self.s = [s0, s1, s2 ^ t, rotl(s3, 45)];
         out.to_array()
+    }
+}
+
+/// One lane of a [`Xoshiro4`] as a generator of its own ([`Xoshiro4::lane_mut`]):
+/// rand_xoshiro's `Xoshiro256PlusPlus` step on that lane's words, where they are.
+#[derive(Debug)]
+pub struct LaneMut<'a> {
+    s: &'a mut [u64x4; 4],
+    l: usize,
+}
+
+impl TryRng for LaneMut<'_> {
+    type Error = Infallible;
+
+    #[inline]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        // As rand_xoshiro: the upper bits.
+        Ok((self.try_next_u64()? >> 32) as u32)
+    }
+
+    #[inline]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        let l = self.l;
+        let [w0, w1, w2, w3] = &mut *self.s;
+        let (s0, s1) = (&mut w0.as_mut_array()[l], &mut w1.as_mut_array()[l]);
+        let (s2, s3) = (&mut w2.as_mut_array()[l], &mut w3.as_mut_array()[l]);
+        let out = s0.wrapping_add(*s3).rotate_left(23).wrapping_add(*s0);
+        let t = *s1 << 17;
+        *s2 ^= *s0;
+        *s3 ^= *s1;
+        *s1 ^= *s2;
+        *s0 ^= *s3;
+        *s2 ^= t;
+        *s3 = s3.rotate_left(45);
+        Ok(out)
+    }
+
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Infallible> {
+        fill_bytes_via_next_word(dest, || self.try_next_u64())
     }
 }
 
@@ -101,6 +148,21 @@ mod tests {
         let got = x.next_u64x4();
         assert_eq!(got[2], other.next_u64());
         assert_eq!(got[1], rngs[1].next_u64());
+        assert_eq!(got[3], rngs[3].next_u64());
         assert_eq!(x.lane(1), rngs[1]);
+        // A lane drawn in place advances as its generator, and that lane alone.
+        let before = x;
+        let mut bytes = [[0u8; 13]; 2];
+        x.lane_mut(3).fill_bytes(&mut bytes[0]);
+        rngs[3].fill_bytes(&mut bytes[1]);
+        assert_eq!(bytes[0], bytes[1]);
+        for _ in 0..1000 {
+            assert_eq!(x.lane_mut(3).next_u64(), rngs[3].next_u64());
+            assert_eq!(x.lane_mut(3).next_u32(), rngs[3].next_u32());
+        }
+        assert_eq!(x.lane(3), rngs[3]);
+        for l in 0..3 {
+            assert_eq!(x.lane(l), before.lane(l));
+        }
     }
 }

@@ -992,11 +992,23 @@ mod tests {
     /// The paper's plant, its site and its datasheet (for 60 s).
     fn paper_plant() -> (PlantConfig, crate::Site, crate::Datasheet) {
         let pc = crate::montecarlo::scenario::paper().plant;
-        let (site, sheet) = (
-            crate::Site::from_plant(&pc),
-            crate::Datasheet::of(&pc, 60.0),
-        );
+        let (site, sheet) = site_sheet(&pc);
         (pc, site, sheet)
+    }
+
+    /// The site of `pc` and its datasheet (for 60 s).
+    fn site_sheet(pc: &PlantConfig) -> (crate::Site, crate::Datasheet) {
+        (crate::Site::from_plant(pc), crate::Datasheet::of(pc, 60.0))
+    }
+
+    /// Builds default algorithm `kind` for `pc` (its site, its datasheet) at each call.
+    fn default_algorithm(pc: &PlantConfig, kind: usize) -> impl Fn() -> crate::BoxedAlgorithm {
+        let (site, sheet) = site_sheet(pc);
+        move || {
+            crate::AlgorithmConfig::defaults()[kind]
+                .build(&site, &sheet)
+                .unwrap()
+        }
     }
 
     #[test]
@@ -1040,15 +1052,8 @@ mod tests {
         // its plants; all lane by lane when a lane is traced, and when the plant has a
         // stabilization lag.
         let member = |pc: &PlantConfig, kind: usize, traced: bool| {
-            let sheet = crate::Datasheet::of(pc, 60.0);
-            let site = crate::Site::from_plant(pc);
-            let mut algs: Vec<crate::BoxedAlgorithm> = (0..LANES)
-                .map(|_| {
-                    crate::AlgorithmConfig::defaults()[kind]
-                        .build(&site, &sheet)
-                        .unwrap()
-                })
-                .collect();
+            let make = default_algorithm(pc, kind);
+            let mut algs: Vec<crate::BoxedAlgorithm> = (0..LANES).map(|_| make()).collect();
             let mut traces: Vec<Trace> = (0..LANES).map(|_| Trace::every(100)).collect();
             let mut rngs: [_; LANES] =
                 std::array::from_fn(|l| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64));
@@ -1095,15 +1100,7 @@ mod tests {
         // streams' too); after 300 steps each is where its run alone leaves it, and the
         // outcomes are the runs alone.
         let pc = crate::montecarlo::scenario::paper().plant_for_case(2);
-        let (site, sheet) = (
-            crate::Site::from_plant(&pc),
-            crate::Datasheet::of(&pc, 60.0),
-        );
-        let make = || {
-            crate::AlgorithmConfig::defaults()[0]
-                .build(&site, &sheet)
-                .unwrap()
-        };
+        let make = default_algorithm(&pc, 0);
         let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 7);
         let mut rngs: [_; LANES] = std::array::from_fn(seeded);
         let mut sources: [Plant; LANES] =
@@ -1254,15 +1251,7 @@ mod tests {
         pc.gyro.noise.arw_deg_per_sqrt_h = 1e-3;
         pc.accel.noise.vrw_m_per_s_per_sqrt_h = 1e-4;
         pc.gimbal.angle_sensor.noise_arcsec = 1.0;
-        let (site, sheet) = (
-            crate::Site::from_plant(&pc),
-            crate::Datasheet::of(&pc, 60.0),
-        );
-        let make = || {
-            crate::AlgorithmConfig::defaults()[2]
-                .build(&site, &sheet)
-                .unwrap()
-        };
+        let make = default_algorithm(&pc, 2);
         let kinds = by_hand(&pc, &make, 12_000, &[0, 4_990, 5_200, 11_999]);
         let want = ["stabilized", "servo", "tracking", "tracking"];
         assert_eq!(kinds, (want.to_vec(), 0));
