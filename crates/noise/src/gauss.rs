@@ -304,7 +304,7 @@ mod tests {
         let mut alone: [Xoshiro256PlusPlus; 4] =
             std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64 + 20));
         let mut columns = Xoshiro4::new(&alone);
-        let mut slow = 0;
+        let mut tail = 0;
         for k in 0..2_500_000 {
             let want = alone.gauss4();
             let got = columns.gauss4();
@@ -315,11 +315,11 @@ mod tests {
                     "draw {k}, lane {l}"
                 );
             }
-            slow += want.0.iter().filter(|x| x.abs() >= X[1]).count();
+            tail += want.0.iter().filter(|x| x.abs() >= X[1]).count();
         }
         assert_eq!(columns.lanes(), alone);
         // |x| beyond x₁ = 3.654 is drawn only off the fast path: 2.58·10⁻⁴ of 10⁷
         // draws, 2580 expected (σ ≈ 51).
-        assert!((2300..2860).contains(&slow), "{slow}");
+        assert!((2300..2860).contains(&tail), "{tail}");
     }
 }

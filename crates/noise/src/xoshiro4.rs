@@ -15,7 +15,8 @@ use std::convert::Infallible;
 use wide::u64x4;
 
 /// Four Xoshiro256++ generators, word `k` of lane `l`'s state in lane `l` of `s[k]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// `Clone`, not `Copy` (as rand's generators): a copy made unawares repeats the numbers.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Xoshiro4 {
     s: [u64x4; 4],
 }
@@ -46,13 +47,6 @@ impl Xoshiro4 {
         Xoshiro256PlusPlus::from_seed(seed)
     }
 
-    /// Lane `l` becomes `rng`.
-    pub fn set_lane(&mut self, l: usize, rng: &Xoshiro256PlusPlus) {
-        for (w, v) in self.s.iter_mut().zip(words(rng)) {
-            w.as_mut_array()[l] = v;
-        }
-    }
-
     /// Lane `l`'s generator in place: drawing from it advances lane `l` alone.
     pub fn lane_mut(&mut self, l: usize) -> LaneMut<'_> {
         assert!(l < 4, "lane {l} of 4");
@@ -60,7 +54,7 @@ impl Xoshiro4 {
     }
 
     /// The four generators as they are now.
-    pub fn lanes(self) -> [Xoshiro256PlusPlus; 4] {
+    pub fn lanes(&self) -> [Xoshiro256PlusPlus; 4] {
         std::array::from_fn(|l| self.lane(l))
     }
 
@@ -141,17 +135,8 @@ mod tests {
             }
         }
         assert_eq!(x.lanes(), rngs);
-        // A lane set from another generator goes on as that one; the others as theirs.
-        let mut other = Xoshiro256PlusPlus::seed_from_u64(99);
-        x.set_lane(2, &other);
-        assert_eq!(x.lane(2), other);
-        let got = x.next_u64x4();
-        assert_eq!(got[2], other.next_u64());
-        assert_eq!(got[1], rngs[1].next_u64());
-        assert_eq!(got[3], rngs[3].next_u64());
-        assert_eq!(x.lane(1), rngs[1]);
         // A lane drawn in place advances as its generator, and that lane alone.
-        let before = x;
+        let before = x.clone();
         let mut bytes = [[0u8; 13]; 2];
         x.lane_mut(3).fill_bytes(&mut bytes[0]);
         rngs[3].fill_bytes(&mut bytes[1]);
@@ -163,6 +148,11 @@ mod tests {
         assert_eq!(x.lane(3), rngs[3]);
         for l in 0..3 {
             assert_eq!(x.lane(l), before.lane(l));
+        }
+        // And the four go on in columns from there.
+        let got = x.next_u64x4();
+        for (l, rng) in rngs.iter_mut().enumerate() {
+            assert_eq!(got[l], rng.next_u64(), "lane {l}");
         }
     }
 }
