@@ -14,7 +14,7 @@
 //! prints steps/s.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use gyroalign_noise::gauss::{Normals4, gauss};
+use gyroalign_noise::gauss::gauss;
 use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_platform::lanes::{F4, columns3};
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
@@ -108,12 +108,12 @@ fn plant_step(c: &mut Criterion) {
     g.finish();
 }
 
-/// One step of four stabilized plants in lockstep, their noise drawn in columns from `g`,
-/// compiled as the engine is (AVX2 where the CPU has it).
+/// One step of four stabilized plants in lockstep, their noise drawn in columns from the
+/// generators in columns `g`, compiled as the engine is (AVX2 where the CPU has it).
 #[multiversion(targets("x86_64+avx2"))]
-fn stabilized_lanes<G: Normals4>(
+fn stabilized_lanes(
     noise: &mut NoiseLanes,
-    g: &mut G,
+    g: &mut Xoshiro4,
     lanes: &mut PlantLanes,
     rate: &[F4; 3],
 ) {
@@ -123,12 +123,7 @@ fn stabilized_lanes<G: Normals4>(
 
 /// One servo step of four caged plants in lockstep, compiled as the engine is.
 #[multiversion(targets("x86_64+avx2"))]
-fn servo_lanes<G: Normals4>(
-    noise: &mut NoiseLanes,
-    g: &mut G,
-    lanes: &mut ServoLanes,
-    cmd: &[F4; 3],
-) {
+fn servo_lanes(noise: &mut NoiseLanes, g: &mut Xoshiro4, lanes: &mut ServoLanes, cmd: &[F4; 3]) {
     let d = noise.draw(g);
     black_box(&lanes.step(black_box(cmd), &d));
 }
@@ -166,7 +161,6 @@ fn plant_lanes(c: &mut Criterion) {
     g.bench_function("lockstep", |b| {
         b.iter(|| stabilized_lanes(&mut noise, &mut columns, &mut lanes, &rate))
     });
-
     // The same in servo mode, the gimbals moving as in `plant_step/servo_white`: four
     // caged plants one after the other (`servo_scalar`) and in lockstep (`servo_lockstep`,
     // `ServoLanes`; target ≤ 2× `plant_step/six_gaussians`).
