@@ -19,8 +19,7 @@
 //! * [`PowerLaw`], [`NoiseModel`]: what a noise is (colour and level, or IEEE terms).
 //! * [`batch`]: N samples at once, exact power law over the band (FFT).
 //! * [`stream`]: O(1)-per-sample generators for the simulation loop ([`lanes`]: four runs).
-//! * [`gauss`]: the standard normal draw they all use (rand_distr's, inlined).
-//! * [`xoshiro4`]: four Xoshiro256++ generators in columns, the lockstep engine's.
+//! * [`gauss`]: the normal draw they all use (rand_distr's, inlined; [`xoshiro4`]: 4 RNGs).
 //! * [`allan`]: ADEV, OADEV, MDEV, TDEV, HDEV, OHDEV with EDF confidence intervals.
 //! * [`psd`]: Welch's periodogram and log-binned smoothing.
 //! * [`identify`]: from an Allan curve back to a [`NoiseModel`].

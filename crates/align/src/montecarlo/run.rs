@@ -1011,6 +1011,36 @@ mod tests {
         }
     }
 
+    /// Lane `l`'s RNG of the four runs seeded from `seed`.
+    fn seeded(seed: u64, l: usize) -> rand_xoshiro::Xoshiro256PlusPlus {
+        rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed + l as u64)
+    }
+
+    /// Four runs of `pc`, lane `l`'s plant built from [`seeded`]`(seed, l)`, and the RNGs
+    /// where the builds leave them.
+    fn seeded_plants(
+        pc: &PlantConfig,
+        seed: u64,
+    ) -> ([rand_xoshiro::Xoshiro256PlusPlus; LANES], [Plant; LANES]) {
+        let mut rngs: [_; LANES] = std::array::from_fn(|l| seeded(seed, l));
+        let plants = std::array::from_fn(|l| Plant::new(pc, &mut rngs[l]).unwrap());
+        (rngs, plants)
+    }
+
+    /// The member of the four runs `sources` (copies of them) with the algorithms `algs`,
+    /// untraced.
+    fn lane_member<'a>(
+        sources: &[Plant; LANES],
+        algs: &'a mut [crate::BoxedAlgorithm; LANES],
+    ) -> LaneMember<'a> {
+        let mut plants = sources.clone().into_iter();
+        let mut lanes = algs.iter_mut();
+        std::array::from_fn(|_| {
+            let alg = lanes.next().unwrap().as_mut() as &mut dyn Algorithm;
+            (plants.next().unwrap(), alg, None)
+        })
+    }
+
     #[test]
     fn an_algorithm_that_never_turns_its_reference_keeps_it_at_zero() {
         // The lockstep engine skips `reference_azimuth` for an algorithm that says it
@@ -1101,21 +1131,13 @@ mod tests {
         // outcomes are the runs alone.
         let pc = crate::montecarlo::scenario::paper().plant_for_case(2);
         let make = default_algorithm(&pc, 0);
-        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 7);
-        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
-        let mut sources: [Plant; LANES] =
-            std::array::from_fn(|l| Plant::new(&pc, &mut rngs[l]).unwrap());
+        let (mut rngs, mut sources) = seeded_plants(&pc, 7);
         assert!(NoiseLanes::new(&sources).is_some());
         let mut algs: [crate::BoxedAlgorithm; LANES] = std::array::from_fn(|_| make());
-        let mut plants = sources.clone().into_iter();
-        let mut lanes = algs.iter_mut();
-        let member: LaneMember<'_> = std::array::from_fn(|_| {
-            let alg = lanes.next().unwrap().as_mut() as &mut dyn Algorithm;
-            (plants.next().unwrap(), alg, None)
-        });
+        let member = lane_member(&sources, &mut algs);
         let out = run_lockstep(&mut sources, vec![member], 300, 3.0, &mut rngs);
         for (l, got) in out[0].iter().enumerate() {
-            let mut r = seeded(l);
+            let mut r = seeded(7, l);
             let mut plant = Plant::new(&pc, &mut r).unwrap();
             let alone = run(&mut plant, make().as_mut(), 300, 3.0, &mut r, None);
             assert_eq!(format!("{got:?}"), format!("{alone:?}"), "lane {l}");
@@ -1174,18 +1196,9 @@ mod tests {
         steps: usize,
         at: &[usize],
     ) -> (Vec<&'static str>, usize) {
-        let seeded = |l: usize| rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(l as u64 + 3);
-        let mut rngs: [_; LANES] = std::array::from_fn(seeded);
-        let mut sources: [Plant; LANES] =
-            std::array::from_fn(|l| Plant::new(pc, &mut rngs[l]).unwrap());
+        let (mut rngs, mut sources) = seeded_plants(pc, 3);
         let mut algs: [crate::BoxedAlgorithm; LANES] = std::array::from_fn(|_| make());
-        let mut plants = sources.clone().into_iter();
-        let mut lanes = algs.iter_mut();
-        let member: LaneMember<'_> = std::array::from_fn(|_| {
-            let alg = lanes.next().unwrap().as_mut() as &mut dyn Algorithm;
-            (plants.next().unwrap(), alg, None)
-        });
-        let mut g = Group::new(member, steps, 3.0);
+        let mut g = Group::new(lane_member(&sources, &mut algs), steps, 3.0);
         let mut failures = Default::default();
         let mut kinds = vec![];
         for k in 0..steps {
@@ -1198,7 +1211,7 @@ mod tests {
         let failed = failures.iter().filter(|f| f.is_some()).count();
         let together = g.finish(failures).map(|r| format!("{r:?}"));
         for (l, got) in together.iter().enumerate() {
-            let mut r = seeded(l);
+            let mut r = seeded(3, l);
             let mut plant = Plant::new(pc, &mut r).unwrap();
             let alone = run(&mut plant, make().as_mut(), steps, 3.0, &mut r, None);
             assert_eq!(*got, format!("{alone:?}"), "lane {l}");
