@@ -9,7 +9,8 @@
 //! streams advanced together in columns (the lockstep engine's) against the same four
 //! streams one after the other (throughput: the four samples); `normals4/xoshiro4` over
 //! `normals4/four_rngs` one step's six normals of four runs from the generators in
-//! columns against the four generators each drawing in turn.
+//! columns against the four generators each drawing in turn (`normals4/xoshiro4_avx2`:
+//! their words in an AVX2 register, as the engine holds them where the CPU has it).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::allan::{DataType, Statistic, Taus, deviations, oadev};
@@ -17,6 +18,8 @@ use gyroalign_noise::batch::{self, Method};
 use gyroalign_noise::gauss::Normals4;
 use gyroalign_noise::lanes::F4;
 use gyroalign_noise::stream::{NoiseStream, StreamLanes, Term};
+#[cfg(target_arch = "x86_64")]
+use gyroalign_noise::xoshiro4::Avx2;
 use gyroalign_noise::xoshiro4::Xoshiro4;
 use gyroalign_noise::{Color, GaussMarkov, NoiseModel, PowerLaw};
 use multiversion::multiversion;
@@ -93,6 +96,12 @@ fn normals4(c: &mut Criterion) {
     g.bench_function("xoshiro4", |b| {
         b.iter(|| black_box(six_normals(&mut columns)))
     });
+    #[cfg(target_arch = "x86_64")]
+    if let Some(mut columns) = Xoshiro4::<Avx2>::detect(&rngs) {
+        g.bench_function("xoshiro4_avx2", |b| {
+            b.iter(|| black_box(six_normals(&mut columns)))
+        });
+    }
     g.finish();
 }
 

@@ -15,7 +15,9 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_noise::gauss::gauss;
-use gyroalign_noise::xoshiro4::Xoshiro4;
+#[cfg(target_arch = "x86_64")]
+use gyroalign_noise::xoshiro4::Avx2;
+use gyroalign_noise::xoshiro4::{Words, Xoshiro4};
 use gyroalign_platform::lanes::{F4, columns3};
 use gyroalign_platform::sensor::{AccelConfig, AccelNoiseConfig, GyroConfig, GyroNoiseConfig};
 use gyroalign_platform::{Command, LANES, NoiseLanes, Plant, PlantConfig, PlantLanes, ServoLanes};
@@ -111,9 +113,9 @@ fn plant_step(c: &mut Criterion) {
 /// One step of four stabilized plants in lockstep, their noise drawn in columns from the
 /// generators in columns `g`, compiled as the engine is (AVX2 where the CPU has it).
 #[multiversion(targets("x86_64+avx2"))]
-fn stabilized_lanes(
+fn stabilized_lanes<W: Words>(
     noise: &mut NoiseLanes,
-    g: &mut Xoshiro4,
+    g: &mut Xoshiro4<W>,
     lanes: &mut PlantLanes,
     rate: &[F4; 3],
 ) {
@@ -123,7 +125,12 @@ fn stabilized_lanes(
 
 /// One servo step of four caged plants in lockstep, compiled as the engine is.
 #[multiversion(targets("x86_64+avx2"))]
-fn servo_lanes(noise: &mut NoiseLanes, g: &mut Xoshiro4, lanes: &mut ServoLanes, cmd: &[F4; 3]) {
+fn servo_lanes<W: Words>(
+    noise: &mut NoiseLanes,
+    g: &mut Xoshiro4<W>,
+    lanes: &mut ServoLanes,
+    cmd: &[F4; 3],
+) {
     let d = noise.draw(g);
     black_box(&lanes.step(black_box(cmd), &d));
 }
@@ -135,6 +142,20 @@ fn servo_lanes(noise: &mut NoiseLanes, g: &mut Xoshiro4, lanes: &mut ServoLanes,
 /// `plant_step/six_gaussians` (target ≤ 1.2×); then the same in servo mode with the
 /// gimbals moving (`servo_scalar`, `servo_lockstep`; target ≤ 2×).
 fn plant_lanes(c: &mut Criterion) {
+    // The generators' words as the engine holds them: in an AVX2 register where the CPU
+    // has it.
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx2") {
+        return plant_lanes_with(c, |r| Xoshiro4::<Avx2>::detect(r).expect("detected"));
+    }
+    plant_lanes_with(c, Xoshiro4::new);
+}
+
+/// [`plant_lanes`], the generators in columns made by `make_columns`.
+fn plant_lanes_with<W: Words>(
+    c: &mut Criterion,
+    make_columns: fn(&[Xoshiro256PlusPlus; LANES]) -> Xoshiro4<W>,
+) {
     let mut g = c.benchmark_group("plant_lanes");
     g.throughput(Throughput::Elements(LANES as u64));
     let cfg = noisy_config();
@@ -154,7 +175,7 @@ fn plant_lanes(c: &mut Criterion) {
     });
     // The draws as the engine makes them: the four runs' noise in columns, from their
     // generators in columns.
-    let mut columns = Xoshiro4::new(&rngs);
+    let mut columns = make_columns(&rngs);
     let mut noise = NoiseLanes::new(&plants).expect("a static base");
     let mut lanes = PlantLanes::new(plants).expect("the kernel covers this config");
     let rate = columns3(|_| cfg.site.earth_rate_n());
@@ -181,7 +202,7 @@ fn plant_lanes(c: &mut Criterion) {
             }
         })
     });
-    let mut columns = Xoshiro4::new(&rngs);
+    let mut columns = make_columns(&rngs);
     let mut noise = NoiseLanes::new(&caged).expect("a static base");
     let mut lanes = ServoLanes::new(caged).expect("the kernel covers this config");
     let mut k = 0u64;

@@ -15,7 +15,7 @@
 //! `ziggurat_tables.py`; © the Rand project developers, MIT or Apache-2.0).
 
 use crate::lanes::F4;
-use crate::xoshiro4::Xoshiro4;
+use crate::xoshiro4::{Words, Xoshiro4};
 use rand::distr::Open01;
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
@@ -185,7 +185,7 @@ impl<G: Rng> Normals4 for [G; 4] {
     }
 }
 
-impl Normals4 for Xoshiro4 {
+impl<W: Words> Normals4 for Xoshiro4<W> {
     /// [`gauss`] of the four generators in columns: the four words drawn at once, the
     /// layer test of the four lanes at once; a lane that fails it (~1.2 % of them) goes
     /// on alone, drawing from its own generator in place.
@@ -210,7 +210,7 @@ impl Normals4 for Xoshiro4 {
     }
 }
 
-impl Xoshiro4 {
+impl<W: Words> Xoshiro4<W> {
     /// [`Normals4::gauss4`] of the words `bits`, each lane outside its layer's rectangle
     /// finished with its own generator ([`wedge_or_tail`]).
     #[cold]
@@ -298,12 +298,24 @@ mod tests {
 
     #[test]
     fn the_generators_in_columns_draw_what_each_draws_alone() {
+        let alone: [Xoshiro256PlusPlus; 4] =
+            std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64 + 20));
+        draws_as_alone(Xoshiro4::new(&alone), alone.clone());
+        #[cfg(target_arch = "x86_64")]
+        {
+            let avx2 = Xoshiro4::<crate::xoshiro4::Avx2>::detect(&alone);
+            assert_eq!(avx2.is_some(), is_x86_feature_detected!("avx2"));
+            if let Some(columns) = avx2 {
+                draws_as_alone(columns, alone);
+            }
+        }
+    }
+
+    /// `columns`, made from `alone`, draws what each of them draws alone.
+    fn draws_as_alone<W: Words>(mut columns: Xoshiro4<W>, mut alone: [Xoshiro256PlusPlus; 4]) {
         // 2.5·10⁶ draws a lane: ~1.2 % leave the fast path (~4.6 % of the calls have a
         // lane that does, some two or more), ~640 a lane go to the tail; each lane must
         // stay in step with its own generator through them.
-        let mut alone: [Xoshiro256PlusPlus; 4] =
-            std::array::from_fn(|l| Xoshiro256PlusPlus::seed_from_u64(l as u64 + 20));
-        let mut columns = Xoshiro4::new(&alone);
         let mut tail = 0;
         for k in 0..2_500_000 {
             let want = alone.gauss4();

@@ -7,14 +7,16 @@ use crate::algorithms::kalman::KalmanLanes;
 use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
-use gyroalign_noise::xoshiro4::Xoshiro4;
+#[cfg(target_arch = "x86_64")]
+use gyroalign_noise::xoshiro4::Avx2;
+use gyroalign_noise::xoshiro4::{Words, Xoshiro4};
 use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bits};
 use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use gyroalign_platform::{
     DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, PlatformError,
     ServoLanes,
 };
-use multiversion::multiversion;
+use multiversion::{multiversion, target::match_target};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -938,18 +940,19 @@ pub fn run_lockstep(
         .collect();
     match NoiseLanes::new(sources) {
         Some(mut noise) => {
-            // The four generators in columns, drawn from together, and given back after.
-            let mut columns = Xoshiro4::new(rngs);
-            for _ in 0..steps {
-                let d = StepDraws {
-                    columns: noise.draw(&mut columns),
-                    lanes: None,
-                };
-                for (group, failures) in groups.iter_mut() {
-                    step_group(group, &d, failures);
+            // The four generators in columns, drawn from together, and given back after;
+            // their words in an AVX2 register in the AVX2 version.
+            match_target! {
+                "x86_64+avx2" => {
+                    *rngs = match Xoshiro4::<Avx2>::detect(rngs) {
+                        Some(g) => step_columns(&mut noise, g, &mut groups, steps),
+                        None => step_columns(&mut noise, Xoshiro4::new(rngs), &mut groups, steps),
+                    };
+                }
+                _ => {
+                    *rngs = step_columns(&mut noise, Xoshiro4::new(rngs), &mut groups, steps);
                 }
             }
-            *rngs = columns.lanes();
         }
         None => {
             for _ in 0..steps {
@@ -966,6 +969,27 @@ pub fn run_lockstep(
         .into_iter()
         .map(|(group, failures)| group.finish(failures))
         .collect()
+}
+
+/// `steps` steps of `groups` with the draws of `noise` from the four generators in
+/// columns `g`; the generators as they end.
+#[inline(always)]
+fn step_columns<W: Words>(
+    noise: &mut NoiseLanes,
+    mut g: Xoshiro4<W>,
+    groups: &mut [(Group<'_>, [Option<AlignError>; LANES])],
+    steps: usize,
+) -> [Xoshiro256PlusPlus; LANES] {
+    for _ in 0..steps {
+        let d = StepDraws {
+            columns: noise.draw(&mut g),
+            lanes: None,
+        };
+        for (group, failures) in groups.iter_mut() {
+            step_group(group, &d, failures);
+        }
+    }
+    g.lanes()
 }
 
 #[cfg(test)]
