@@ -515,6 +515,9 @@ struct Columns<P> {
     /// they do.
     tracking: Option<TrackingLanes>,
     look_in: u32,
+    /// Caged members only: the live lanes and their commands once every live lane holds
+    /// and the last step was idle ([`step_caged`] then steps the plants idle alone).
+    parked: Option<([bool; LANES], [F4; 3])>,
 }
 
 /// Steps between two looks of a caged member in columns at whether its algorithms all
@@ -536,6 +539,7 @@ impl<P> Columns<P> {
             error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
             tracking: None,
             look_in: TRACKING_LOOK_EVERY,
+            parked: None,
         }
     }
 }
@@ -739,6 +743,17 @@ impl<'a> Group<'a> {
 /// (`docs/lockstep.md`).
 #[multiversion(targets("x86_64+avx2"))]
 fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<AlignError>; LANES]) {
+    // Parked: the lanes that hold keep their commands and no idle step fails, so the
+    // live lanes and the commands are those of the last step.
+    if let Engine::Servo(c) = &mut group.engine
+        && let Some((live, cmd)) = &c.parked
+    {
+        if c.plants.step_idle(cmd, live.map(|b| !b)) {
+            c.metrics.push(c.plants.time(), &c.error, M4::of(*live));
+            return;
+        }
+        c.parked = None;
+    }
     let Some((mut live, cmd)) = group.column_commands(true, d, failures) else {
         return;
     };
@@ -748,6 +763,7 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
     let dead = live.map(|b| !b);
     if (0..LANES).all(|l| !live[l] || group.runs[l].held) && c.plants.step_idle(&cmd, dead) {
         c.metrics.push(c.plants.time(), &c.error, M4::of(live));
+        c.parked = Some((live, cmd));
         return;
     }
     let still = c.plants.still();
