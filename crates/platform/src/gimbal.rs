@@ -187,6 +187,11 @@ impl AngleSensor {
         }
     }
 
+    /// `true` if a reading is the true angle (no bias, noise or quantisation).
+    pub(crate) fn is_ideal(&self) -> bool {
+        self.ideal
+    }
+
     /// `true` if the readings carry noise.
     pub(crate) fn is_random(&self) -> bool {
         self.sigma > 0.0

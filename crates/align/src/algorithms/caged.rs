@@ -4,6 +4,7 @@
 use crate::Measurement;
 use gyroalign_platform::frames::exp_rotation_vector;
 use gyroalign_platform::gimbal;
+use gyroalign_platform::lanes::{F4, M4, lane3};
 use nalgebra::Vector3;
 use std::f64::consts::{PI, TAU};
 
@@ -69,6 +70,89 @@ impl Window {
             gimbal: self.gimbal * k,
             gimbal_rate: (self.last_gimbal - first) / rate_span,
         }
+    }
+}
+
+/// Four [`Window`]s in columns (the lockstep engine's): [`Window::push`] of the lanes that
+/// add a reading at once, bit for bit. The counts as exact `f64` (below 2⁵³).
+#[derive(Debug, Clone)]
+pub(crate) struct WindowColumns {
+    n: F4,
+    accel: [F4; 3],
+    gyro: [F4; 3],
+    gimbal: [F4; 3],
+    has_first: M4,
+    first: [F4; 3],
+    last: [F4; 3],
+    start: F4,
+    end: F4,
+}
+
+impl WindowColumns {
+    /// Four empty windows.
+    pub fn new() -> Self {
+        let zero = [F4::splat(0.0); 3];
+        Self {
+            n: F4::splat(0.0),
+            accel: zero,
+            gyro: zero,
+            gimbal: zero,
+            has_first: M4::NONE,
+            first: zero,
+            last: zero,
+            start: F4::splat(0.0),
+            end: F4::splat(0.0),
+        }
+    }
+
+    /// Lane `l`'s window.
+    pub fn lane(&self, l: usize) -> Window {
+        Window {
+            n: self.n.0[l] as usize,
+            accel: lane3(&self.accel, l),
+            gyro: lane3(&self.gyro, l),
+            gimbal: lane3(&self.gimbal, l),
+            first_gimbal: self.has_first.lane(l).then(|| lane3(&self.first, l)),
+            last_gimbal: lane3(&self.last, l),
+            start: self.start.0[l],
+            end: self.end.0[l],
+        }
+    }
+
+    /// `w` as lane `l`'s window.
+    pub fn set(&mut self, l: usize, w: &Window) {
+        self.n.0[l] = w.n as f64;
+        self.start.0[l] = w.start;
+        self.end.0[l] = w.end;
+        self.has_first.0[l] = if w.first_gimbal.is_some() {
+            u64::MAX
+        } else {
+            0
+        };
+        let first = w.first_gimbal.unwrap_or_default();
+        for i in 0..3 {
+            self.accel[i].0[l] = w.accel[i];
+            self.gyro[i].0[l] = w.gyro[i];
+            self.gimbal[i].0[l] = w.gimbal[i];
+            self.first[i].0[l] = first[i];
+            self.last[i].0[l] = w.last_gimbal[i];
+        }
+    }
+
+    /// [`Window::push`] in the lanes `add` of a measurement at `t` with the outputs
+    /// `accel`, `gyro` and the gimbal readings `gimbal`, by axis.
+    #[inline(always)]
+    pub fn push(&mut self, add: M4, t: f64, accel: &[F4; 3], gyro: &[F4; 3], gimbal: &[F4; 3]) {
+        self.n = add.pick(self.n + F4::splat(1.0), self.n);
+        for i in 0..3 {
+            self.accel[i] = add.pick(self.accel[i] + accel[i], self.accel[i]);
+            self.gyro[i] = add.pick(self.gyro[i] + gyro[i], self.gyro[i]);
+            self.gimbal[i] = add.pick(self.gimbal[i] + gimbal[i], self.gimbal[i]);
+            self.first[i] = (add & !self.has_first).pick(gimbal[i], self.first[i]);
+            self.last[i] = add.pick(gimbal[i], self.last[i]);
+        }
+        self.has_first = self.has_first | add;
+        self.end = add.pick(F4::splat(t), self.end);
     }
 }
 

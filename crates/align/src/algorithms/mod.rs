@@ -182,4 +182,10 @@ pub trait Algorithm: CloneAlgorithm {
     fn analytic(&mut self) -> Option<&mut analytic::Analytic> {
         None
     }
+    /// The algorithm as the optimization, whose schedules and windows the lockstep engine
+    /// keeps four runs at a time in columns ([`optimization::WindowLanes`]); `None` for
+    /// the others.
+    fn optimization(&mut self) -> Option<&mut optimization::Optimization> {
+        None
+    }
 }

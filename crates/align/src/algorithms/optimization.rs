@@ -23,13 +23,15 @@
 //! Noiseless, the defaults give pitch/roll/heading 42.1/42.1/64.1 s (Table 4: 45/42/65 s).
 //! Derivation, the weights, servo settling and calibration: `docs/optimization.md`.
 
-use super::caged::{Means, Window, turn};
+use super::caged::{Means, Window, WindowColumns, turn};
 use super::cg::{BetaRule, next_direction};
 use super::datasheet::{Datasheet, slow_variance};
 use crate::error::{AlignError, Result};
 use crate::{Algorithm, Command, Marker, Measurement, Site};
 use gyroalign_noise::NoiseModel;
+use gyroalign_platform::LANES;
 use gyroalign_platform::check::{non_negative, positive};
+use gyroalign_platform::lanes::{F4, M4};
 use gyroalign_platform::units::ARCSEC;
 use nalgebra::{Matrix3, Matrix6x3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -365,5 +367,90 @@ impl Algorithm for Optimization {
     /// Stopped by eq. 19: the setpoint is held.
     fn holds(&self) -> bool {
         matches!(self.phase, Phase::Aligned)
+    }
+
+    fn optimization(&mut self) -> Option<&mut Optimization> {
+        Some(self)
+    }
+}
+
+/// The schedules and averaging windows of four optimization algorithms at one site in
+/// columns (the lockstep engine's, for a caged member): a step that neither ends a
+/// settling nor a window only adds its readings to the averaging lanes' windows, as
+/// [`Optimization`]'s step does, bit for bit (the command stays the setpoint); a lane
+/// whose step ends one takes that step on its own algorithm ([`Self::put`],
+/// [`Algorithm::step`], [`Self::take`]).
+#[derive(Debug, Clone)]
+pub struct WindowLanes {
+    averaging: M4,
+    /// The end of each lane's settling or window (never, once aligned).
+    until: F4,
+    windows: WindowColumns,
+    /// Half the site's `dt`, as `step` forms it.
+    half: f64,
+}
+
+impl WindowLanes {
+    /// The four algorithms' schedules, if they are at one site and past their first step
+    /// (their setpoints set); `None` otherwise.
+    pub fn new(lanes: [&Optimization; LANES]) -> Option<Self> {
+        let dt = lanes[0].site.dt;
+        if lanes
+            .iter()
+            .any(|a| a.setpoint.is_none() || a.site.dt.to_bits() != dt.to_bits())
+        {
+            return None;
+        }
+        let mut w = Self {
+            averaging: M4::NONE,
+            until: F4::splat(0.0),
+            windows: WindowColumns::new(),
+            half: 0.5 * dt,
+        };
+        for (l, a) in lanes.into_iter().enumerate() {
+            w.take(l, a);
+        }
+        Some(w)
+    }
+
+    /// The `live` lanes whose step at `t` ends their settling or window (they step on their
+    /// own), and the averaging lanes that only add their readings.
+    #[inline(always)]
+    pub fn due(&self, t: f64, live: [bool; LANES]) -> ([bool; LANES], M4) {
+        let live = M4::of(live);
+        let ends = self.until.le_mask(F4::splat(t + self.half)) & live;
+        (ends.flags(), self.averaging & live & !ends)
+    }
+
+    /// [`WindowColumns::push`] of the lanes `add` (from [`Self::due`]).
+    #[inline(always)]
+    pub fn push(&mut self, add: M4, t: f64, accel: &[F4; 3], gyro: &[F4; 3], gimbal: &[F4; 3]) {
+        self.windows.push(add, t, accel, gyro, gimbal);
+    }
+
+    /// Lane `l`'s schedule and window written into `a`, its algorithm.
+    pub fn put(&self, l: usize, a: &mut Optimization) {
+        let until = self.until.0[l];
+        a.phase = if self.averaging.lane(l) {
+            Phase::Averaging(self.windows.lane(l), until)
+        } else if until == f64::INFINITY {
+            Phase::Aligned
+        } else {
+            Phase::Settling(until)
+        };
+    }
+
+    /// Lane `l`'s schedule and window read back from `a`, its algorithm.
+    pub fn take(&mut self, l: usize, a: &Optimization) {
+        let (averaging, until) = match &a.phase {
+            Phase::Settling(until) => (false, *until),
+            Phase::Averaging(w, end) => {
+                self.windows.set(l, w);
+                (true, *end)
+            }
+            Phase::Aligned => (false, f64::INFINITY),
+        };
+        self.averaging.0[l] = if averaging { u64::MAX } else { 0 };
+        self.until.0[l] = until;
     }
 }

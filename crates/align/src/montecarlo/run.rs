@@ -4,6 +4,7 @@ use super::metrics::{MetricsTracker, RunMetrics};
 use super::trace::Trace;
 use crate::algorithms::analytic::TrackingLanes;
 use crate::algorithms::kalman::KalmanLanes;
+use crate::algorithms::optimization::WindowLanes;
 use crate::algorithms::two_stage::TwoStageLanes;
 use crate::montecarlo::metrics::MetricsLanes;
 use crate::{Algorithm, AlignError, Command, Result};
@@ -14,7 +15,7 @@ use gyroalign_platform::frames::{rotation_vector, rotation_vector_lanes, same_bi
 use gyroalign_platform::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use gyroalign_platform::{
     DrawLanes, Draws, LANES, Measurement, Mode, NoiseLanes, Plant, PlantLanes, PlatformError,
-    ServoLanes,
+    ServoLanes, ServoStep,
 };
 use multiversion::{multiversion, target::match_target};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -510,19 +511,80 @@ struct Columns<P> {
     plants: P,
     metrics: MetricsLanes,
     error: [F4; 3],
-    /// Caged members only: the analytic algorithms' windows in columns once every lane
-    /// tracks ([`TrackingLanes`]), and the steps until the engine looks again whether
-    /// they do.
-    tracking: Option<TrackingLanes>,
+    /// Caged members only: the algorithms' windows in columns once every lane's can be
+    /// ([`Windows`]), and the steps until the engine looks again whether they can.
+    windows: Option<Windows>,
     look_in: u32,
     /// Caged members only: the live lanes and their commands once every live lane holds
     /// and the last step was idle ([`step_caged`] then steps the plants idle alone).
     parked: Option<([bool; LANES], [F4; 3])>,
 }
 
-/// Steps between two looks of a caged member in columns at whether its algorithms all
-/// track (a look asks the four algorithms).
-const TRACKING_LOOK_EVERY: u32 = 128;
+/// Steps between two looks of a caged member in columns at whether its algorithms'
+/// windows can go in columns (a look asks the four algorithms).
+const WINDOWS_LOOK_EVERY: u32 = 128;
+
+/// A caged member's algorithms' windows in columns: the analytic algorithms' once every
+/// lane tracks, the optimizations' once every lane has its setpoint. A step adds the
+/// lanes' readings to their windows, and says which lanes answer it on their own
+/// algorithm ([`Windows::put`], [`Stepper::respond`], [`Windows::take`]).
+// Held in a boxed `Columns` and made once a member: the variants' sizes cost nothing.
+#[allow(clippy::large_enum_variant)]
+enum Windows {
+    Analytic(TrackingLanes),
+    Optimization(WindowLanes),
+}
+
+impl Windows {
+    /// The windows of `runs` in columns, if their algorithms' can be.
+    fn of(runs: &mut [Stepper<'_>; LANES]) -> Option<Self> {
+        if let Some(a) = all(runs.each_mut().map(|s| s.alg.analytic())) {
+            return TrackingLanes::new(a).map(Self::Analytic);
+        }
+        all(runs.each_mut().map(|s| s.alg.optimization()))
+            .and_then(WindowLanes::new)
+            .map(Self::Optimization)
+    }
+
+    /// The step `step` of the `live` lanes (their draws from `d`): the readings added to
+    /// the windows of the lanes that only add them; the lanes that answer on their own.
+    #[inline(always)]
+    fn step(
+        &mut self,
+        step: &ServoStep,
+        plants: &ServoLanes,
+        d: &StepDraws,
+        live: [bool; LANES],
+    ) -> [bool; LANES] {
+        match self {
+            Self::Analytic(tr) => tr.step(step.t, &step.accel, &step.gyro, live),
+            Self::Optimization(w) => {
+                let (own, add) = w.due(step.t, live);
+                if add.any() {
+                    let gimbal = plants.readings(step, add, |l| d.lane(l));
+                    w.push(add, step.t, &step.accel, &step.gyro, &gimbal);
+                }
+                own
+            }
+        }
+    }
+
+    /// Lane `l`'s window written into `alg`, its algorithm.
+    fn put(&self, l: usize, alg: &mut dyn Algorithm) {
+        match self {
+            Self::Analytic(tr) => alg.analytic().map(|a| tr.put(l, a)),
+            Self::Optimization(w) => alg.optimization().map(|a| w.put(l, a)),
+        };
+    }
+
+    /// Lane `l`'s window read back from `alg`, its algorithm, after a step of its own.
+    fn take(&mut self, l: usize, alg: &mut dyn Algorithm) {
+        match self {
+            Self::Analytic(tr) => alg.analytic().map(|a| tr.take(l, a)),
+            Self::Optimization(w) => alg.optimization().map(|a| w.take(l, a)),
+        };
+    }
+}
 
 /// The four references if every lane has one.
 fn all<T>(a: [Option<&mut T>; LANES]) -> Option<[&T; LANES]> {
@@ -537,8 +599,8 @@ impl<P> Columns<P> {
             plants,
             metrics: MetricsLanes::new(runs.each_ref().map(|s| &s.metrics)),
             error: std::array::from_fn(|c| F4::from_fn(|l| runs[l].errors.error[c])),
-            tracking: None,
-            look_in: TRACKING_LOOK_EVERY,
+            windows: None,
+            look_in: WINDOWS_LOOK_EVERY,
             parked: None,
         }
     }
@@ -622,7 +684,7 @@ impl<'a> Group<'a> {
     #[cold]
     #[inline(never)]
     fn leave_columns(&mut self) {
-        self.hand_back_tracking();
+        self.hand_back_windows();
         let (back, metrics) = match &self.engine {
             Engine::Stabilized(c) => (c.plants.clone().into_plants(), &c.metrics),
             Engine::Servo(c) => (c.plants.clone().into_plants(), &c.metrics),
@@ -636,31 +698,28 @@ impl<'a> Group<'a> {
         self.engine = Engine::Scalar(Box::new(back));
     }
 
-    /// A caged member in columns whose algorithms all track: their windows in columns
-    /// ([`TrackingLanes`]). Cold (once every [`TRACKING_LOOK_EVERY`] steps).
+    /// A caged member in columns: its algorithms' windows in columns if they can be
+    /// ([`Windows::of`]). Cold (once every [`WINDOWS_LOOK_EVERY`] steps).
     #[cold]
     #[inline(never)]
-    fn look_for_tracking(&mut self) {
+    fn look_for_windows(&mut self) {
         let Engine::Servo(c) = &mut self.engine else {
             return;
         };
-        c.look_in = TRACKING_LOOK_EVERY;
-        c.tracking =
-            all(self.runs.each_mut().map(|s| s.alg.analytic())).and_then(TrackingLanes::new);
+        c.look_in = WINDOWS_LOOK_EVERY;
+        c.windows = Windows::of(&mut self.runs);
     }
 
-    /// The tracking windows in columns, if any, written back into the runs' algorithms.
-    fn hand_back_tracking(&mut self) {
+    /// The windows in columns, if any, written back into the runs' algorithms.
+    fn hand_back_windows(&mut self) {
         let Engine::Servo(c) = &self.engine else {
             return;
         };
-        let Some(tr) = &c.tracking else {
+        let Some(w) = &c.windows else {
             return;
         };
         for (l, run) in self.runs.iter_mut().enumerate() {
-            if let Some(a) = run.alg.analytic() {
-                tr.put(l, a);
-            }
+            w.put(l, run.alg);
         }
     }
 
@@ -690,7 +749,7 @@ impl<'a> Group<'a> {
     /// The outcomes, each lane's failure or its run's metrics (from the columns, if there)
     /// and its algorithm's answers.
     fn finish(mut self, failures: [Option<AlignError>; LANES]) -> [Result<RunOutcome>; LANES] {
-        self.hand_back_tracking();
+        self.hand_back_windows();
         let mut runs = self.runs;
         let metrics = match &self.engine {
             Engine::Algorithm(c) => Some(&c.metrics),
@@ -771,11 +830,11 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
     let rotated = rotated(&mut group.runs, c.plants.attitude(), live);
     let failure = |l| c.plants.failure(l);
     let e = lane_errors(&rotated, step.ok, step.t, failure, &mut live, failures);
-    // Tracking in columns, the lanes whose step solves (and which answer on their own).
-    let solves = c
-        .tracking
+    // The windows in columns, the lanes that answer on their own.
+    let own = c
+        .windows
         .as_mut()
-        .map(|tr| tr.step(step.t, &step.accel, &step.gyro, live));
+        .map(|w| w.step(&step, &c.plants, d, live));
     for l in (0..LANES).filter(|&l| live[l]) {
         let run = &mut group.runs[l];
         // An idle step of a lane keeps its last error (the same, bit for bit).
@@ -788,27 +847,23 @@ fn step_caged(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
         }
         // The measurement formed in each arm that reads it: a closure called from two
         // arms was compiled out of line (without AVX2).
-        match (solves, &mut c.tracking) {
-            (Some(s), _) if !s[l] => {}
-            (Some(_), Some(tr)) => {
+        match (own, &mut c.windows) {
+            (Some(own), _) if !own[l] => {}
+            (Some(_), Some(w)) => {
                 // The lane's own step, from its window and back.
-                if let Some(a) = run.alg.analytic() {
-                    tr.put(l, a);
-                }
+                w.put(l, run.alg);
                 let m = c.plants.measurement(&step, l, &d.lane(l));
                 run.respond(&m, [e.x, e.y, e.z]);
-                if let Some(a) = run.alg.analytic() {
-                    tr.take(l, a);
-                }
+                w.take(l, run.alg);
             }
             _ => run.respond(&c.plants.measurement(&step, l, &d.lane(l)), [e.x, e.y, e.z]),
         }
     }
     c.metrics.push(step.t, &c.error, M4::of(live));
-    if c.tracking.is_none() {
+    if c.windows.is_none() {
         c.look_in -= 1;
         if c.look_in == 0 {
-            group.look_for_tracking();
+            group.look_for_windows();
         }
     }
 }
@@ -1023,8 +1078,11 @@ mod tests {
                 LaneAlgorithm::Kalman(_) => "kalman",
             },
             Engine::Stabilized(_) => "stabilized",
-            Engine::Servo(c) if c.tracking.is_some() => "tracking",
-            Engine::Servo(_) => "servo",
+            Engine::Servo(c) => match c.windows {
+                Some(Windows::Analytic(_)) => "tracking",
+                Some(Windows::Optimization(_)) => "windows",
+                None => "servo",
+            },
             Engine::Scalar(_) => "scalar",
         }
     }
@@ -1308,6 +1366,45 @@ mod tests {
         let kinds = by_hand(&pc, &make, 12_000, &[0, 4_990, 5_200, 11_999]);
         let want = ["stabilized", "servo", "tracking", "tracking"];
         assert_eq!(kinds, (want.to_vec(), 0));
+    }
+
+    #[test]
+    fn optimization_members_keep_their_windows_in_columns_bit_for_bit() {
+        use crate::JacobianForm;
+        // The paper's optimization on noisy sensors for 200 s: caged at its second step,
+        // its schedules and windows in columns from the first look (step 129), each end
+        // of a settling (2 s) or a window (9 s) a lane's own step, aligned (held, the
+        // member parked) at ~86 s. With ideal angle sensors the readings are the
+        // columns' true angles; with noisy ones each lane's own.
+        let mut pc = crate::montecarlo::scenario::paper().plant;
+        pc.gyro.noise.arw_deg_per_sqrt_h = 1e-5;
+        pc.accel.noise.vrw_m_per_s_per_sqrt_h = 1e-4;
+        let want = ["stabilized", "servo", "windows", "windows"];
+        let at = [0, 50, 1_000, 19_999];
+        // The angles-and-rates Jacobian reads the windows' first readings too (it does not
+        // stop by 200 s with noisy angle sensors).
+        let cases = [
+            (0.0, JacobianForm::Angles),
+            (1.0, JacobianForm::Angles),
+            (1.0, JacobianForm::AnglesRates),
+        ];
+        for (angle_noise_arcsec, jacobian) in cases {
+            pc.gimbal.angle_sensor.noise_arcsec = angle_noise_arcsec;
+            let (site, sheet) = site_sheet(&pc);
+            let cfg = crate::AlgorithmConfig::Optimization(crate::OptimizationConfig {
+                criterion: crate::algorithms::optimization::Criterion::Paper,
+                jacobian,
+                ..Default::default()
+            });
+            let make = || cfg.build(&site, &sheet).unwrap();
+            assert_eq!(by_hand(&pc, &make, 20_000, &at), (want.to_vec(), 0));
+            let mut r = seeded(3, 0);
+            let mut plant = Plant::new(&pc, &mut r).unwrap();
+            let alone = run(&mut plant, make().as_mut(), 20_000, 3.0, &mut r, None).unwrap();
+            if jacobian == JacobianForm::Angles {
+                assert!(alone.aligned_at.unwrap() < 150.0, "{:?}", alone.aligned_at);
+            }
+        }
     }
 
     #[test]

@@ -27,7 +27,7 @@ use crate::lanes::{F4, M4, Q4, columns3, lane3, scale3};
 use crate::plant::LANES;
 use crate::servo::Servo;
 use multiversion::multiversion;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// What the kernel reads of each lane and that never changes while caged.
@@ -336,6 +336,23 @@ impl ServoLanes {
                 error: self.plants[l].angle_sensor.error(&draws.angle),
             },
         }
+    }
+
+    /// The angle sensors' readings \[rad\] after `step`, by axis: lane `l`'s
+    /// [`Measurement::gimbal`], its draws `draws(l)`, in the lanes `read` (the others'
+    /// values mean nothing). Ideal sensors read the true angles: the columns as they are.
+    #[inline(always)]
+    pub fn readings(&self, step: &ServoStep, read: M4, draws: impl Fn(usize) -> Draws) -> [F4; 3] {
+        if self.plants.iter().all(|p| p.angle_sensor.is_ideal()) {
+            return self.s.gimbal;
+        }
+        let mut r = [Vector3::zeros(); LANES];
+        for (l, r) in r.iter_mut().enumerate() {
+            if read.lane(l) {
+                *r = self.measurement(step, l, &draws(l)).gimbal();
+            }
+        }
+        columns3(|l| r[l])
     }
 
     fn fail(&mut self, l: usize, e: PlatformError) {
