@@ -6,7 +6,9 @@
 //! lane `l` is rand_xoshiro's generator `l`, bit for bit (tested). rand_xoshiro's type
 //! holds one generator, so four cannot share registers; and on plain `[u64; 4]` arrays
 //! LLVM turns each lane's pair of shifts into a scalar rotate (AVX2 has no vector one)
-//! and takes the lanes out of the register, so the lanes are `wide`'s vector type.
+//! and takes the lanes out of the register. So the lanes are `wide`'s vector type
+//! ([`Portable`]: two 128-bit halves, `wide` choosing at compile time) or, where the CPU
+//! has AVX2, one AVX2 register ([`Avx2`], for the engine's AVX2 version).
 
 use rand::rand_core::utils::fill_bytes_via_next_word;
 use rand::{SeedableRng, TryRng};

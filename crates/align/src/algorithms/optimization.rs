@@ -422,7 +422,8 @@ impl WindowLanes {
         (ends.flags(), self.averaging & live & !ends)
     }
 
-    /// [`WindowColumns::push`] of the lanes `add` (from [`Self::due`]).
+    /// `Window::push` in the lanes `add` (from [`Self::due`]) of a measurement at `t` with
+    /// the outputs `accel`, `gyro` and the gimbal readings `gimbal`, by axis.
     #[inline(always)]
     pub fn push(&mut self, add: M4, t: f64, accel: &[F4; 3], gyro: &[F4; 3], gimbal: &[F4; 3]) {
         self.windows.push(add, t, accel, gyro, gimbal);

@@ -572,17 +572,33 @@ impl Windows {
     /// Lane `l`'s window written into `alg`, its algorithm.
     fn put(&self, l: usize, alg: &mut dyn Algorithm) {
         match self {
-            Self::Analytic(tr) => alg.analytic().map(|a| tr.put(l, a)),
-            Self::Optimization(w) => alg.optimization().map(|a| w.put(l, a)),
-        };
+            Self::Analytic(tr) => {
+                if let Some(a) = alg.analytic() {
+                    tr.put(l, a);
+                }
+            }
+            Self::Optimization(w) => {
+                if let Some(a) = alg.optimization() {
+                    w.put(l, a);
+                }
+            }
+        }
     }
 
     /// Lane `l`'s window read back from `alg`, its algorithm, after a step of its own.
     fn take(&mut self, l: usize, alg: &mut dyn Algorithm) {
         match self {
-            Self::Analytic(tr) => alg.analytic().map(|a| tr.take(l, a)),
-            Self::Optimization(w) => alg.optimization().map(|a| w.take(l, a)),
-        };
+            Self::Analytic(tr) => {
+                if let Some(a) = alg.analytic() {
+                    tr.take(l, a);
+                }
+            }
+            Self::Optimization(w) => {
+                if let Some(a) = alg.optimization() {
+                    w.take(l, a);
+                }
+            }
+        }
     }
 }
 
@@ -995,8 +1011,9 @@ fn step_group(group: &mut Group<'_>, d: &StepDraws, failures: &mut [Option<Align
 /// and metrics in columns while they are stabilized from the start ([`PlantLanes`]) or
 /// caged ([`ServoLanes`]), its algorithms lane by lane; the others (traced, or plants the
 /// kernels do not cover) lane by lane. A lane that fails stops; the others go on. On a
-/// static base the four RNGs draw in columns ([`Xoshiro4`]) and are given back as they
-/// end. Outcomes by member, then lane.
+/// static base the four RNGs draw in columns ([`Xoshiro4`], their words in an AVX2
+/// register where the CPU has it) and are given back as they end. Outcomes by member,
+/// then lane.
 #[multiversion(targets("x86_64+avx2"))]
 pub fn run_lockstep(
     sources: &mut [Plant; LANES],
