@@ -162,8 +162,18 @@ pub fn rotation_vector_lanes(q4: &Q4) -> [F4; 3] {
     ];
     let s2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
     if !s2.lt_mask(F4::splat(LOG_SERIES_MAX_U2) * w * w).all() {
-        let r: [Vector3<f64>; 4] = std::array::from_fn(|l| rotation_vector(&q4.lane(l)));
-        return std::array::from_fn(|i| F4([r[0][i], r[1][i], r[2][i], r[3][i]]));
+        // Written out: `array::from_fn`'s closure was called out of line.
+        let r = [
+            rotation_vector(&q4.lane(0)),
+            rotation_vector(&q4.lane(1)),
+            rotation_vector(&q4.lane(2)),
+            rotation_vector(&q4.lane(3)),
+        ];
+        return [
+            F4([r[0].x, r[1].x, r[2].x, r[3].x]),
+            F4([r[0].y, r[1].y, r[2].y, r[3].y]),
+            F4([r[0].z, r[1].z, r[2].z, r[3].z]),
+        ];
     }
     let inv_w = F4::splat(1.0) / w;
     let u2 = s2 * inv_w * inv_w;
