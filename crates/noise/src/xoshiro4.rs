@@ -118,8 +118,8 @@ mod avx2 {
 
         #[inline(always)]
         fn step(s: &mut [Self; 4]) -> [u64; 4] {
-            // SAFETY: an `Avx2` is made only where AVX2 was detected (`from_array` is
-            // called by `Xoshiro4::<Avx2>::detect` alone), so the CPU has the feature.
+            // SAFETY: an `Avx2` is made only where AVX2 was detected: its `from_array`
+            // is reached only through `Xoshiro4::<Avx2>::detect`, so the CPU has it.
             unsafe { step(s) }
         }
     }
