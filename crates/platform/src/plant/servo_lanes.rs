@@ -112,6 +112,8 @@ pub struct ServoLanes {
     failures: [Option<PlatformError>; LANES],
     /// Failed lanes (still stepped; their values mean nothing).
     dead: M4,
+    /// Every lane's angle sensors ideal: a reading is the true angle.
+    ideal_angles: bool,
 }
 
 impl ServoLanes {
@@ -191,6 +193,7 @@ impl ServoLanes {
         };
         Some(Self {
             steps: p0.steps,
+            ideal_angles: plants.iter().all(|p| p.angle_sensor.is_ideal()),
             plants,
             c,
             s,
@@ -343,7 +346,7 @@ impl ServoLanes {
     /// values mean nothing). Ideal sensors read the true angles: the columns as they are.
     #[inline(always)]
     pub fn readings(&self, step: &ServoStep, read: M4, draws: impl Fn(usize) -> Draws) -> [F4; 3] {
-        if self.plants.iter().all(|p| p.angle_sensor.is_ideal()) {
+        if self.ideal_angles {
             return self.s.gimbal;
         }
         let mut r = [Vector3::zeros(); LANES];
