@@ -16,7 +16,6 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, mpsc};
@@ -818,12 +817,14 @@ pub fn montecarlo<'py>(
 }
 
 /// Runs the jobs `range` of `campaign` in parallel on a pool of `threads` workers (None: one
-/// per core) → their records in job order. Call it with the GIL released.
+/// per core), on the engine the command line uses ([`Campaign::run_range`]: lockstep
+/// groups, no worker waiting for another) → their records in job order. Call it with the
+/// GIL released.
 ///
 /// Ctrl-C: the work runs on a helper thread while this (the calling) thread takes the GIL
 /// every [`SIGNAL_CHECK_INTERVAL`] to run Python's signal handlers (they run only on the
-/// main thread, never inside the pool). On a KeyboardInterrupt the workers start no new run
-/// and the interrupt is the result as soon as the runs in progress end.
+/// main thread, never inside the pool). On a KeyboardInterrupt the workers start no new
+/// task and the interrupt is the result as soon as the tasks in progress end.
 pub(crate) fn run_jobs_interruptible(
     campaign: &Campaign,
     range: Range<u64>,
@@ -849,70 +850,25 @@ fn run_jobs_reporting(
             None => Ok(()),
         }
     };
-    let mut records = Vec::with_capacity((range.end - range.start) as usize);
-    let mut start = range.start;
-    while start < range.end {
-        let end = (start + CHUNK_JOBS).min(range.end);
-        let watch = Watch {
-            stop: &stop,
-            done: &done,
-            report: &report,
-        };
-        records.extend(run_chunk(&pool, campaign, start..end, watch)?);
-        start = end;
-    }
-    report(done.load(Ordering::Relaxed))?;
-    Ok(records)
-}
-
-/// What [`run_chunk`] shares with its caller: the stop flag, the count of jobs done and
-/// the progress report (called with that count at each Ctrl-C check).
-#[derive(Clone, Copy)]
-struct Watch<'a> {
-    stop: &'a AtomicBool,
-    done: &'a AtomicU64,
-    report: &'a dyn Fn(u64) -> Result<()>,
-}
-
-/// Jobs [`run_jobs_interruptible`] collects at a time (their records are gathered run by
-/// run, then moved into the result: a bounded transient copy).
-const CHUNK_JOBS: u64 = 1 << 16;
-
-/// The jobs `range` on `pool`, each run (the jobs of a case and run: they step together on
-/// one noise draw) on its own, skipped once `stop` is set; this thread meanwhile checks for
-/// Ctrl-C, and sets `stop` on a KeyboardInterrupt.
-fn run_chunk(
-    pool: &rayon::ThreadPool,
-    campaign: &Campaign,
-    range: Range<u64>,
-    watch: Watch<'_>,
-) -> Result<Vec<RunRecord>> {
-    let Watch { stop, done, report } = watch;
-    let a = campaign.scenario().algorithms.len().max(1) as u64;
-    let runs = range.start / a..(range.end - 1) / a + 1;
     let (tx, rx) = mpsc::channel();
-    std::thread::scope(|scope| {
+    let records = std::thread::scope(|scope| {
         scope.spawn(|| {
-            let parts: Vec<Vec<RunRecord>> = pool.install(|| {
-                runs.into_par_iter()
-                    .map(|r| {
-                        if stop.load(Ordering::Relaxed) {
-                            return Vec::new();
-                        }
-                        let jobs = (r * a).max(range.start)..((r + 1) * a).min(range.end);
-                        let n = jobs.end - jobs.start;
-                        let records = campaign.run_jobs(jobs);
-                        done.fetch_add(n, Ordering::Relaxed);
-                        records
-                    })
-                    .collect()
+            let mut records = Vec::with_capacity((range.end - range.start) as usize);
+            let count = |n| {
+                done.fetch_add(n, Ordering::Relaxed);
+            };
+            let ran = pool.install(|| {
+                campaign.run_range(range.clone(), &[], SINK_JOBS, &stop, &count, &mut |r| {
+                    records.extend(r);
+                    Ok(())
+                })
             });
             // The receiver waits for this unless it returned on a panic of its own.
-            let _ = tx.send(parts);
+            let _ = tx.send(ran.map(|()| records));
         });
         loop {
             match rx.recv_timeout(SIGNAL_CHECK_INTERVAL) {
-                Ok(parts) => return Ok(parts.into_iter().flatten().collect()),
+                Ok(ran) => return ran.map_err(Error::from),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     let checked = Python::attach(|py| py.check_signals())
                         .map_err(Error::from)
@@ -929,8 +885,14 @@ fn run_chunk(
                 }
             }
         }
-    })
+    })?;
+    report(done.load(Ordering::Relaxed))?;
+    Ok(records)
 }
+
+/// Jobs whose records [`run_jobs_interruptible`]'s engine hands over at a time (moved into
+/// the result: a bounded transient copy).
+const SINK_JOBS: usize = 1 << 16;
 
 /// The dict montecarlo() returns, from every record of `campaign` in job order (the
 /// summary is computed with the GIL released).

@@ -32,9 +32,10 @@ use gyroalign_platform::{LANES, Plant, ValidPlantConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use rayon::prelude::*;
+use std::collections::BTreeMap;
 use std::ops::Range;
-use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{OnceLock, mpsc};
 
 /// The memory a campaign's records need \[bytes\]: every job's record (the front ends keep
 /// them all to summarise) and the traced runs' samples.
@@ -495,50 +496,79 @@ impl Campaign {
     }
 
     /// Runs the jobs of `range` not in `done` (sorted), in parallel on the current rayon
-    /// pool, in chunks of about `chunk` jobs (whole runs, rounded up to whole groups of
-    /// [`LANES`] runs for each thread, so that no thread idles at a chunk's end while
-    /// another finishes a group); after each chunk, `sink` receives its records in job
-    /// order (to store them) and `progress` is told how many jobs finished.
+    /// pool, and hands their records to `sink` in job order, about `chunk` jobs at a time
+    /// (whole runs: the algorithms of a run run together).
+    ///
+    /// The tasks (a lockstep group of [`LANES`] runs, or a run alone) are taken in job
+    /// order by each worker as it becomes free, and `sink` runs on a thread of its own
+    /// while the workers go on: no worker waits for another at a chunk's end or for a
+    /// database commit (docs/lockstep.md, "Threads"). `progress` is told how many jobs
+    /// each task finished. Once `stop` is set, or `sink` fails, no new task starts; the
+    /// tasks under way finish, and (after a stop) their records still reach `sink`, so
+    /// what it received is every job of a prefix of the order.
     pub fn run_range(
         &self,
         range: Range<u64>,
         done: &[u64],
         chunk: usize,
+        stop: &AtomicBool,
         progress: &(dyn Fn(u64) + Sync),
-        sink: &mut dyn FnMut(Vec<RunRecord>) -> Result<()>,
+        sink: &mut (dyn FnMut(Vec<RunRecord>) -> Result<()> + Send),
     ) -> Result<()> {
         let todo: Vec<u64> = range.filter(|g| done.binary_search(g).is_err()).collect();
-        let realisations = self.realisations(&todo);
-        let runs = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
-        let per_chunk = runs
-            .checked_next_multiple_of(LANES * rayon::current_num_threads())
-            .unwrap_or(runs);
-        for part in realisations.chunks(per_chunk) {
-            let recs: Vec<RunRecord> = self
-                .tasks(part)
-                .par_iter()
-                .map(|task| {
-                    let r = match task {
-                        Task::One(case, run, algs) => self.run_together(*case, *run, algs),
-                        Task::Lanes(case, runs, algs) => self.run_lanes(*case, *runs, algs),
-                    };
-                    progress(r.len() as u64);
-                    r
-                })
-                .collect::<Vec<_>>()
-                .into_iter()
-                .flatten()
-                .collect();
-            sink(recs)?;
+        let tasks = self.tasks(&self.realisations(&todo));
+        let per_sink = chunk.div_ceil(self.scenario.algorithms.len()).max(1);
+        let next = AtomicUsize::new(0);
+        let failed = AtomicBool::new(false);
+        let workers = rayon::current_num_threads();
+        // Bounded: should `sink` fall behind, the workers wait rather than pile up records.
+        let (tx, rx) = mpsc::sync_channel::<(usize, Vec<RunRecord>)>(2 * workers);
+        std::thread::scope(|scope| {
+            let sinking = scope.spawn(|| {
+                let sunk = sink_in_order(&tasks, rx, per_sink, sink);
+                if sunk.is_err() {
+                    failed.store(true, Ordering::Relaxed);
+                }
+                sunk
+            });
+            rayon::scope(|s| {
+                for _ in 0..workers {
+                    let tx = tx.clone();
+                    let (next, failed, tasks) = (&next, &failed, &tasks);
+                    s.spawn(move |_| {
+                        while !stop.load(Ordering::Relaxed) && !failed.load(Ordering::Relaxed) {
+                            let i = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(task) = tasks.get(i) else { break };
+                            let records = self.run_task(task);
+                            progress(records.len() as u64);
+                            if tx.send((i, records)).is_err() {
+                                break;
+                            }
+                        }
+                    });
+                }
+            });
+            drop(tx);
+            sinking
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    }
+
+    /// The records of one task, in job order.
+    fn run_task(&self, task: &Task) -> Vec<RunRecord> {
+        match task {
+            Task::One(case, run, algs) => self.run_together(*case, *run, algs),
+            Task::Lanes(case, runs, algs) => self.run_lanes(*case, *runs, algs),
         }
-        Ok(())
     }
 
     /// Runs the jobs of `range` in parallel on the current rayon pool; the records in job
     /// order.
     pub fn run_jobs(&self, range: Range<u64>) -> Vec<RunRecord> {
         let mut all = Vec::with_capacity((range.end - range.start) as usize);
-        self.run_range(range, &[], usize::MAX, &|_| {}, &mut |r| {
+        let never = AtomicBool::new(false);
+        self.run_range(range, &[], usize::MAX, &never, &|_| {}, &mut |r| {
             all.extend(r);
             Ok(())
         })
@@ -552,11 +582,51 @@ impl Campaign {
     }
 }
 
+/// [`Campaign::run_range`]'s sink thread: the tasks' records as they arrive (`(task index,
+/// records)`, in any order) put back in task order and handed to `sink` once they make
+/// `per_sink` runs, the rest at the end; the first error of `sink` ends it.
+fn sink_in_order(
+    tasks: &[Task],
+    arrivals: mpsc::Receiver<(usize, Vec<RunRecord>)>,
+    per_sink: usize,
+    sink: &mut (dyn FnMut(Vec<RunRecord>) -> Result<()> + Send),
+) -> Result<()> {
+    let mut early: BTreeMap<usize, Vec<RunRecord>> = BTreeMap::new();
+    let (mut next, mut batch, mut runs) = (0, Vec::new(), 0);
+    for (i, records) in arrivals {
+        early.insert(i, records);
+        while let Some(records) = early.remove(&next) {
+            batch.extend(records);
+            runs += tasks[next].runs();
+            next += 1;
+            if runs >= per_sink {
+                sink(std::mem::take(&mut batch))?;
+                runs = 0;
+            }
+        }
+    }
+    if batch.is_empty() {
+        Ok(())
+    } else {
+        sink(batch)
+    }
+}
+
 /// The unit of parallel work of [`Campaign::run_range`]: `(case, run, algorithms)` of one
 /// run, or of [`LANES`] runs in lockstep.
 enum Task {
     One(usize, usize, Vec<usize>),
     Lanes(usize, [usize; LANES], Vec<usize>),
+}
+
+impl Task {
+    /// The runs it computes.
+    fn runs(&self) -> usize {
+        match self {
+            Task::One(..) => 1,
+            Task::Lanes(..) => LANES,
+        }
+    }
 }
 
 #[cfg(test)]
