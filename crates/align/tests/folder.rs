@@ -34,7 +34,14 @@ fn reruns_resume_the_same_campaign_and_refuse_another() {
     let d = tempfile::tempdir().unwrap();
     let never = || false;
     let mut f = CampaignFolder::start(d.path(), campaign(1), None).unwrap();
-    f.run(8, &|_| {}, &|| true).unwrap_err(); // interrupted after the first chunk
+    // Interrupted after the first chunk, on one worker: the runs then under way (at most
+    // one in hand and two queued for the database) are committed too.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let e = one.install(|| f.run(8, &|_| {}, &|| true)).unwrap_err();
+    assert!(e.to_string().starts_with("interrupted: "), "{e}");
     let kept = f.records().len();
     assert!(kept > 0 && kept < 60);
     drop(f);

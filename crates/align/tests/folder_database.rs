@@ -39,7 +39,14 @@ fn damaged_records_are_recomputed_and_the_files_come_out_the_same() {
     drop(f);
 
     let mut f = CampaignFolder::start(&cut, campaign(), None).unwrap();
-    f.run(16, &|_| {}, &|| true).unwrap_err(); // interrupted after the first chunk
+    // Interrupted after the first chunk, on one worker: the runs then under way (at most
+    // one in hand and two queued for the database) are committed too.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let e = one.install(|| f.run(16, &|_| {}, &|| true)).unwrap_err();
+    assert!(e.to_string().starts_with("interrupted: "), "{e}");
     drop(f);
     let kept = CampaignFolder::runs_in(&cut).unwrap();
     assert!((3..60).contains(&kept), "{kept}");

@@ -230,10 +230,11 @@ fn default_out(s: &Scenario, imu_log: Option<&Path>) -> PathBuf {
     PathBuf::from("montecarlo-out").join(format!("{}-seed{}-runs{}{log}", s.name, s.seed, s.runs))
 }
 
-/// Set by Ctrl-C: the campaign stops after the chunk of runs in progress.
+/// Set by Ctrl-C: the campaign stops at its next commit (the runs under way finish and are
+/// committed).
 static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// The first Ctrl-C stops after the chunk in progress; a second one at once.
+/// The first Ctrl-C stops at the next commit; a second one at once.
 fn on_ctrl_c() {
     use std::sync::atomic::Ordering;
     let _ = ctrlc::set_handler(|| {

@@ -29,7 +29,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The scenario file of a campaign folder.
 pub const SCENARIO_FILE: &str = "scenario.toml";
@@ -556,42 +556,45 @@ impl CampaignFolder {
 
     /// Runs the jobs left (in parallel on the current rayon pool), committing them to the
     /// database in chunks of about `chunk` jobs; `progress` is told how many jobs finished.
-    /// When `interrupted()` is true after a commit, it stops there with
-    /// [`AlignError::Interrupted`]: the chunks committed are kept, the runs then under way
-    /// (at most a task per worker) are dropped.
+    /// When `interrupted()` is true after a commit, no new run starts: the runs under way
+    /// finish and are committed, then it returns [`AlignError::Interrupted`] (unless no
+    /// run was left).
     pub fn run(
         &mut self,
         chunk: usize,
         progress: &(dyn Fn(u64) + Sync),
         interrupted: &(dyn Fn() -> bool + Sync),
     ) -> Result<()> {
-        let done: Vec<u64> = self.records.iter().map(|r| r.job).collect();
+        let done = self.records.len() as u64;
         let path = self.dir.join(DB_FILE);
         let total = self.range.end - self.range.start;
         let mut new = Vec::new();
         let (campaign, db) = (&self.campaign, &mut self.db);
-        let never = AtomicBool::new(false);
+        let done_jobs: Vec<u64> = self.records.iter().map(|r| r.job).collect();
+        let stop = AtomicBool::new(false);
         let outcome = campaign.run_range(
             self.range.clone(),
-            &done,
+            &done_jobs,
             chunk,
-            &never,
+            &stop,
             progress,
             &mut |recs| {
                 append_rows(db, &path, campaign, &recs)?;
                 new.extend(recs);
                 if interrupted() {
-                    return Err(AlignError::Interrupted {
-                        kept: (done.len() + new.len()) as u64,
-                        total,
-                    });
+                    stop.store(true, Ordering::Relaxed);
                 }
                 Ok(())
             },
         );
+        let kept = done + new.len() as u64;
         self.records.extend(new);
         self.records.sort_by_key(|r| r.job);
-        outcome
+        outcome?;
+        if stop.load(Ordering::Relaxed) && kept < total {
+            return Err(AlignError::Interrupted { kept, total });
+        }
+        Ok(())
     }
 
     /// Writes the result `files` (paths relative to the folder, contents), each
