@@ -4,7 +4,7 @@
 //! a prefix of the order, bit for bit what the campaign gives whole.
 
 use gyroalign_align::montecarlo::scenario;
-use gyroalign_align::{AlignError, Campaign, RunRecord};
+use gyroalign_align::{AlignError, Campaign, Result, RunRecord};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -31,6 +31,29 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 
 fn bits(records: &[RunRecord]) -> Vec<String> {
     records.iter().map(|r| format!("{r:?}")).collect()
+}
+
+/// `run_range` of every job on two workers, a batch a task at least (chunk 1), no stop:
+/// its outcome and the jobs the workers finished, which `sink` sees counted as they go.
+fn counted(
+    c: &Campaign,
+    mut sink: impl FnMut(Vec<RunRecord>, &AtomicU64) -> Result<()> + Send,
+) -> (Result<()>, u64) {
+    let finished = AtomicU64::new(0);
+    let never = AtomicBool::new(false);
+    let outcome = pool(2).install(|| {
+        c.run_range(
+            0..JOBS,
+            &[],
+            1,
+            &never,
+            &|n| {
+                finished.fetch_add(n, Ordering::Relaxed);
+            },
+            &mut |batch| sink(batch, &finished),
+        )
+    });
+    (outcome, finished.into_inner())
 }
 
 #[test]
@@ -92,37 +115,22 @@ fn the_workers_go_on_while_the_sink_works() {
     // batch (five runs of the `none` case, first in the order): more than the two workers
     // can have in hand when it starts, fewer than they can finish meanwhile (one in hand
     // and two queued for the sink each). Were a batch a barrier, they would never get there.
-    let c = campaign();
-    let finished = AtomicU64::new(0);
     let (mut first, mut seen) = (true, 0);
-    let never = AtomicBool::new(false);
-    pool(2)
-        .install(|| {
-            c.run_range(
-                0..JOBS,
-                &[],
-                1,
-                &never,
-                &|n| {
-                    finished.fetch_add(n, Ordering::Relaxed);
-                },
-                &mut |batch| {
-                    if std::mem::take(&mut first) {
-                        let goal = batch.len() as u64 + 5 * ALGORITHMS;
-                        let deadline = Instant::now() + Duration::from_secs(120);
-                        while finished.load(Ordering::Relaxed) < goal {
-                            assert!(Instant::now() < deadline, "the workers waited for the sink");
-                            std::thread::sleep(Duration::from_millis(1));
-                        }
-                        seen = goal;
-                    }
-                    Ok(())
-                },
-            )
-        })
-        .unwrap();
+    let (outcome, finished) = counted(&campaign(), |batch, finished| {
+        if std::mem::take(&mut first) {
+            let goal = batch.len() as u64 + 5 * ALGORITHMS;
+            let deadline = Instant::now() + Duration::from_secs(120);
+            while finished.load(Ordering::Relaxed) < goal {
+                assert!(Instant::now() < deadline, "the workers waited for the sink");
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            seen = goal;
+        }
+        Ok(())
+    });
+    outcome.unwrap();
     assert_eq!(seen, 6 * ALGORITHMS);
-    assert_eq!(finished.load(Ordering::Relaxed), JOBS);
+    assert_eq!(finished, JOBS);
 }
 
 #[test]
@@ -154,36 +162,19 @@ fn a_stop_starts_no_new_task_and_the_sink_gets_a_prefix() {
 
 #[test]
 fn a_sink_error_stops_the_work_and_is_returned() {
-    let c = campaign();
-    let finished = AtomicU64::new(0);
     let (mut calls, mut at_failure) = (0, 0);
-    let never = AtomicBool::new(false);
-    let workers = 2;
-    let e = pool(workers as usize)
-        .install(|| {
-            c.run_range(
-                0..JOBS,
-                &[],
-                1,
-                &never,
-                &|n| {
-                    finished.fetch_add(n, Ordering::Relaxed);
-                },
-                &mut |_| {
-                    calls += 1;
-                    at_failure = finished.load(Ordering::Relaxed);
-                    Err(AlignError::Folder("the disk is full".into()))
-                },
-            )
-        })
-        .unwrap_err();
+    let (outcome, ran) = counted(&campaign(), |_, finished| {
+        calls += 1;
+        at_failure = finished.load(Ordering::Relaxed);
+        Err(AlignError::Folder("the disk is full".into()))
+    });
+    let e = outcome.unwrap_err();
     assert!(e.to_string().contains("the disk is full"), "{e}");
     assert_eq!(calls, 1);
-    // After the failure each worker finishes the task in its hands, and may have taken
-    // one more before it saw the failure: two tasks a worker at most.
-    let ran = finished.load(Ordering::Relaxed);
+    // After the failure each of the two workers finishes the task in its hands, and may
+    // have taken one more before it saw the failure: two tasks a worker at most.
     assert!(
-        ran <= at_failure + 2 * workers * GROUP_JOBS,
+        ran <= at_failure + 2 * 2 * GROUP_JOBS,
         "{ran} jobs ran, {at_failure} before"
     );
     assert!(ran < JOBS);
