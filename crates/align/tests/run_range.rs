@@ -171,10 +171,10 @@ fn a_sink_error_stops_the_work_and_is_returned() {
     let e = outcome.unwrap_err();
     assert!(e.to_string().contains("the disk is full"), "{e}");
     assert_eq!(calls, 1);
-    // After the failure each of the two workers finishes the task in its hands, and may
-    // have taken one more before it saw the failure: two tasks a worker at most.
+    // After the failure the two workers finish at most what the channel to the sink holds
+    // (two tasks a worker) and the task in each one's hands: three tasks a worker.
     assert!(
-        ran <= at_failure + 2 * 2 * GROUP_JOBS,
+        ran <= at_failure + 3 * 2 * GROUP_JOBS,
         "{ran} jobs ran, {at_failure} before"
     );
     assert!(ran < JOBS);
