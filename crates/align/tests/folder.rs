@@ -1,6 +1,7 @@
 //! Contract: a campaign folder has one writer at a time (a second is refused while the
-//! first lives), a rerun of the same campaign resumes it, another campaign is refused
-//! unless replaced, and a killed writer's temporary files are cleaned.
+//! first lives), an interrupt keeps every run finished, a rerun of the same campaign
+//! resumes it, another campaign is refused unless replaced, and a killed writer's
+//! temporary files are cleaned.
 
 use gyroalign_align::{Campaign, CampaignFolder, Shard, preset};
 use std::fs;
@@ -40,10 +41,22 @@ fn reruns_resume_the_same_campaign_and_refuse_another() {
         .num_threads(1)
         .build()
         .unwrap();
-    let e = one.install(|| f.run(8, &|_| {}, &|| true)).unwrap_err();
-    assert!(e.to_string().starts_with("interrupted: "), "{e}");
+    let finished = std::sync::atomic::AtomicU64::new(0);
+    let count = |n| {
+        finished.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+    };
+    let e = one.install(|| f.run(8, &count, &|| true)).unwrap_err();
     let kept = f.records().len();
-    assert!(kept > 0 && kept < 60);
+    assert_eq!(
+        e.to_string(),
+        format!("interrupted: {kept} of 60 runs are kept")
+    );
+    assert!((10..60).contains(&kept), "{kept}");
+    assert_eq!(
+        kept as u64,
+        finished.into_inner(),
+        "every run finished is kept"
+    );
     drop(f);
     let mut f = CampaignFolder::start_or_resume(d.path(), campaign(1), None).unwrap();
     assert_eq!(f.records().len(), kept);

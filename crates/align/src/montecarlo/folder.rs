@@ -565,16 +565,15 @@ impl CampaignFolder {
         progress: &(dyn Fn(u64) + Sync),
         interrupted: &(dyn Fn() -> bool + Sync),
     ) -> Result<()> {
-        let done = self.records.len() as u64;
+        let done: Vec<u64> = self.records.iter().map(|r| r.job).collect();
         let path = self.dir.join(DB_FILE);
         let total = self.range.end - self.range.start;
         let mut new = Vec::new();
         let (campaign, db) = (&self.campaign, &mut self.db);
-        let done_jobs: Vec<u64> = self.records.iter().map(|r| r.job).collect();
         let stop = AtomicBool::new(false);
         let outcome = campaign.run_range(
             self.range.clone(),
-            &done_jobs,
+            &done,
             chunk,
             &stop,
             progress,
@@ -587,7 +586,7 @@ impl CampaignFolder {
                 Ok(())
             },
         );
-        let kept = done + new.len() as u64;
+        let kept = (done.len() + new.len()) as u64;
         self.records.extend(new);
         self.records.sort_by_key(|r| r.job);
         outcome?;
