@@ -536,15 +536,11 @@ impl Campaign {
                     let tx = tx.clone();
                     let (next, failed, tasks) = (&next, &failed, &tasks);
                     s.spawn(move |_| {
-                        while !stop.load(Ordering::Relaxed) && !failed.load(Ordering::Relaxed) {
-                            let i = next.fetch_add(1, Ordering::Relaxed);
-                            let Some(task) = tasks.get(i) else { break };
+                        work(tasks, next, [stop, failed], tx, |task| {
                             let records = self.run_task(task);
                             progress(records.len() as u64);
-                            if tx.send((i, records)).is_err() {
-                                break;
-                            }
-                        }
+                            records
+                        })
                     });
                 }
             });
@@ -579,6 +575,35 @@ impl Campaign {
     /// Runs every job in memory and returns the records in job order.
     pub fn run_all(&self) -> Vec<RunRecord> {
         self.run_jobs(0..self.jobs())
+    }
+}
+
+/// One worker of [`Campaign::run_range`]: the next task of `tasks` (counted by `next`) run
+/// and sent with its index, until none is left, a flag of `halts` is set or the sink is
+/// gone. A panic sets the last flag (`failed`): the other workers start no new task, and
+/// the panic surfaces as soon as theirs end.
+fn work<T>(
+    tasks: &[T],
+    next: &AtomicUsize,
+    halts: [&AtomicBool; 2],
+    out: mpsc::SyncSender<(usize, Vec<RunRecord>)>,
+    run: impl Fn(&T) -> Vec<RunRecord>,
+) {
+    struct FailOnPanic<'a>(&'a AtomicBool);
+    impl Drop for FailOnPanic<'_> {
+        fn drop(&mut self) {
+            if std::thread::panicking() {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+    let _fail_on_panic = FailOnPanic(halts[1]);
+    while !halts.iter().any(|h| h.load(Ordering::Relaxed)) {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        let Some(task) = tasks.get(i) else { break };
+        if out.send((i, run(task))).is_err() {
+            break;
+        }
     }
 }
 
@@ -632,6 +657,46 @@ impl Task {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_panicking_task_stops_the_other_workers() {
+        // 10 000 tasks of 5 ms on two workers, task 100 panics: without the stop the other
+        // worker would go on through the ~9 900 left (25 s) before the panic surfaces.
+        let tasks: Vec<usize> = (0..10_000).collect();
+        let next = AtomicUsize::new(0);
+        let (stop, failed) = (AtomicBool::new(false), AtomicBool::new(false));
+        let ran = AtomicUsize::new(0);
+        let (tx, _rx) = mpsc::sync_channel(tasks.len());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| {
+                rayon::scope(|s| {
+                    for _ in 0..2 {
+                        let tx = tx.clone();
+                        let (tasks, next, stop, failed, ran) =
+                            (&tasks, &next, &stop, &failed, &ran);
+                        s.spawn(move |_| {
+                            work(tasks, next, [stop, failed], tx, |&t| {
+                                ran.fetch_add(1, Ordering::Relaxed);
+                                assert_ne!(t, 100, "task 100 fails");
+                                std::thread::sleep(std::time::Duration::from_millis(5));
+                                Vec::new()
+                            })
+                        });
+                    }
+                })
+            })
+        }));
+        assert!(outcome.is_err());
+        assert!(failed.load(Ordering::Relaxed) && !stop.load(Ordering::Relaxed));
+        // Tasks 0..=100, and the other worker's while the panic hook prints (~170 ms with
+        // RUST_BACKTRACE=1 on this machine: ~35 tasks; 2000 would take ~9.5 s).
+        let ran = ran.load(Ordering::Relaxed);
+        assert!((101..2000).contains(&ran), "{ran} tasks ran");
+    }
 
     #[test]
     fn streams_are_shared_by_the_algorithms_of_a_run() {
