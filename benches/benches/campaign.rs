@@ -1,25 +1,33 @@
 //! Monte Carlo throughput in simulated run-steps per second on one and on two threads
 //! (`Throughput::Elements` = runs × steps): the ratio of the two is the parallel speed-up
-//! (target ≥ 1.8 on two cores). `campaign_folder`: the same campaign in memory and
-//! through a campaign folder (its SQLite database of runs, one transaction per chunk),
-//! on one thread: the ratio is the database's cost (issue 13's budget: ≤ 5 %).
+//! (issue 17's target: ≥ 1.85 on two cores). `campaign_folder`: a smaller campaign in
+//! memory and through a campaign folder (its SQLite database of runs, one transaction per
+//! chunk), on one thread: the ratio is the database's cost (issue 13's budget: ≤ 5 %).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use gyroalign_align::montecarlo::scenario;
-use gyroalign_align::{Campaign, CampaignFolder};
+use gyroalign_align::{Campaign, CampaignFolder, Scenario};
 use std::hint::black_box;
 
-fn throughput(c: &mut Criterion) {
-    // The paper's campaign cut to 8 runs of 300 s per case and algorithm, without its
-    // `none` case (computed once for all its runs, it would not be stepped run by run):
-    // 5 × 8 × 5 = 200 jobs in 10 lockstep groups of 4 runs of 5 algorithms, tasks of one
-    // size that two threads share evenly (with 6 runs a case, a group and two single runs,
-    // the unequal tasks left a thread idle at the end: 1.59× on two threads). A new
-    // campaign each iteration (one keeps what it has computed).
+/// The paper's campaign cut to `runs` runs of 300 s per case and algorithm, without its
+/// `none` case (computed once for all its runs, it would not be stepped run by run): with
+/// a multiple of 4 runs, 5 × `runs` / 4 tasks, each a lockstep group of 4 runs of the 5
+/// algorithms.
+fn bench_scenario(runs: usize) -> Scenario {
     let mut s = scenario::paper();
-    s.runs = 8;
+    s.runs = runs;
     s.duration_s = 300.0;
     s.noise_cases.retain(|c| c.name != "none");
+    s
+}
+
+fn throughput(c: &mut Criterion) {
+    // 30 tasks (24 runs a case). The tasks are not of one size (26–38 ms on one thread
+    // with 8 runs a case: the noise cases differ), so with the 10 tasks of 8 runs a case
+    // the best split over two threads was ~1.9×, the bench measuring its own tail; with
+    // 30 the tail is a task in fifteen. A campaign has hundreds (the full paper campaign
+    // 1500). A new campaign each iteration (one keeps what it has computed).
+    let s = bench_scenario(24);
     let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
     let mut g = c.benchmark_group("campaign");
     g.throughput(Throughput::Elements(steps));
@@ -37,6 +45,9 @@ fn throughput(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The folder's cost on the 8-run campaign (10 tasks), one thread.
+    let s = bench_scenario(8);
+    let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -70,10 +81,7 @@ fn engine(c: &mut Criterion) {
         .num_threads(1)
         .build()
         .unwrap();
-    let mut s = scenario::paper();
-    s.runs = 8;
-    s.duration_s = 300.0;
-    s.noise_cases.retain(|c| c.name != "none");
+    let s = bench_scenario(8);
     let mut paper = s.clone();
     paper.algorithms.truncate(2);
     for (name, s) in [("paper_algorithms", paper), ("default_algorithms", s)] {
