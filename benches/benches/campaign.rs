@@ -26,7 +26,8 @@ fn throughput(c: &mut Criterion) {
     // with 8 runs a case: the noise cases differ), so with the 10 tasks of 8 runs a case
     // the best split over two threads was ~1.9×, the bench measuring its own tail; with
     // 30 the tail is a task in fifteen. A campaign has hundreds (the full paper campaign
-    // 1500). A new campaign each iteration (one keeps what it has computed).
+    // 1251, its `none` case one). A new campaign each iteration (one keeps what it has
+    // computed).
     let s = bench_scenario(24);
     let steps = Campaign::new(s.clone()).unwrap().jobs() * s.steps() as u64;
     let mut g = c.benchmark_group("campaign");
