@@ -817,7 +817,7 @@ pub fn montecarlo<'py>(
 }
 
 /// Runs the jobs `range` of `campaign` in parallel on a pool of `threads` workers (None: one
-/// per core), on the engine the command line uses ([`Campaign::run_range`]: lockstep
+/// per core), on the engine the command line uses ([`Campaign::run_jobs_until`]: lockstep
 /// groups, no worker waiting for another) → their records in job order. Call it with the
 /// GIL released.
 ///
@@ -853,22 +853,16 @@ fn run_jobs_reporting(
     let (tx, rx) = mpsc::channel();
     let records = std::thread::scope(|scope| {
         scope.spawn(|| {
-            let mut records = Vec::with_capacity((range.end - range.start) as usize);
             let count = |n| {
                 done.fetch_add(n, Ordering::Relaxed);
             };
-            let ran = pool.install(|| {
-                campaign.run_range(range.clone(), &[], SINK_JOBS, &stop, &count, &mut |r| {
-                    records.extend(r);
-                    Ok(())
-                })
-            });
+            let records = pool.install(|| campaign.run_jobs_until(range.clone(), &stop, &count));
             // The receiver waits for this unless it returned on a panic of its own.
-            let _ = tx.send(ran.map(|()| records));
+            let _ = tx.send(records);
         });
         loop {
             match rx.recv_timeout(SIGNAL_CHECK_INTERVAL) {
-                Ok(ran) => return ran.map_err(Error::from),
+                Ok(records) => return Ok(records),
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     let checked = Python::attach(|py| py.check_signals())
                         .map_err(Error::from)
@@ -889,10 +883,6 @@ fn run_jobs_reporting(
     report(done.load(Ordering::Relaxed))?;
     Ok(records)
 }
-
-/// Jobs whose records [`run_jobs_interruptible`]'s engine hands over at a time (moved into
-/// the result: a bounded transient copy).
-const SINK_JOBS: usize = 1 << 16;
 
 /// The dict montecarlo() returns, from every record of `campaign` in job order (the
 /// summary is computed with the GIL released).

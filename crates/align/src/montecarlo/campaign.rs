@@ -562,9 +562,22 @@ impl Campaign {
     /// Runs the jobs of `range` in parallel on the current rayon pool; the records in job
     /// order.
     pub fn run_jobs(&self, range: Range<u64>) -> Vec<RunRecord> {
+        self.run_jobs_until(range, &AtomicBool::new(false), &|_| {})
+    }
+
+    /// [`Self::run_jobs`] with `progress` told how many jobs each task finished; once
+    /// `stop` is set no new task starts, and the records are those of a prefix of the
+    /// order ([`Self::run_range`]).
+    pub fn run_jobs_until(
+        &self,
+        range: Range<u64>,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Vec<RunRecord> {
+        // Handed over 2¹⁶ jobs at a time: a bounded transient copy, not a second one of all.
+        const BATCH_JOBS: usize = 1 << 16;
         let mut all = Vec::with_capacity((range.end - range.start) as usize);
-        let never = AtomicBool::new(false);
-        self.run_range(range, &[], usize::MAX, &never, &|_| {}, &mut |r| {
+        self.run_range(range, &[], BATCH_JOBS, stop, progress, &mut |r| {
             all.extend(r);
             Ok(())
         })
